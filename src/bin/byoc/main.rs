@@ -1,0 +1,67 @@
+//! The `byoc` command line: the same work as the plugin, without Unity.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod reference;
+mod track;
+
+#[derive(Parser)]
+#[command(name = "byoc", version, about = "Facial animation for the characters you bring")]
+struct Cli {
+    /// Provisioned model folder (default: $BYOC_HOME, beside the program, or .cache/byoc)
+    #[arg(long, global = true)]
+    home: Option<PathBuf>,
+    /// ONNX Runtime library (default: $BYOC_ORT_LIB, beside the program, or <home>/lib)
+    #[arg(long, global = true)]
+    ort_lib: Option<PathBuf>,
+    /// ONNX Runtime intra-op threads per model
+    #[arg(long, global = true, default_value_t = 1)]
+    threads: usize,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Track faces in images, folders of frames or videos; one JSON object per frame
+    Track(track::Args),
+    /// Build the reference face (assets/reference_face.json) from frontal neutral photos
+    Reference(reference::Args),
+}
+
+pub struct Common {
+    pub home: Option<PathBuf>,
+    pub ort_lib: Option<PathBuf>,
+    pub threads: usize,
+}
+
+impl Common {
+    pub fn tracker_options(&self, mode: byoc::tracker::Mode, max_faces: usize) -> byoc::tracker::TrackerOptions {
+        byoc::tracker::TrackerOptions {
+            mode,
+            max_faces,
+            session: byoc::model::SessionOptions { intra_threads: self.threads, spinning: false },
+            ort_library: self.ort_lib.clone(),
+            ..Default::default()
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let common = Common { home: cli.home, ort_lib: cli.ort_lib, threads: cli.threads };
+    let result = match cli.command {
+        Command::Track(a) => track::run(&common, a),
+        Command::Reference(a) => reference::run(&common, a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("byoc: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

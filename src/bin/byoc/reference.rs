@@ -1,0 +1,40 @@
+//! `byoc reference`: rebuild the reference face from frontal, neutral photos.
+
+use std::path::PathBuf;
+
+use byoc::frame::RgbImage;
+use byoc::pose::to_camera;
+use byoc::reference::ReferenceFace;
+use byoc::tracker::{FaceTracker, Mode};
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Frontal, neutral face photos
+    #[arg(required = true)]
+    photos: Vec<PathBuf>,
+    #[arg(long, default_value = "assets/reference_face.json")]
+    out: PathBuf,
+}
+
+pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
+    let mut tracker = FaceTracker::open(common.home.as_deref(), common.tracker_options(Mode::Still, 1))?;
+    let mut shapes = Vec::new();
+    let mut names = Vec::new();
+    for p in &a.photos {
+        let img = RgbImage::load(p)?;
+        let faces = tracker.find_landmarks(&img.frame())?;
+        let Some(f) = faces.first() else {
+            return Err(byoc::Error::invalid(format!("{}: no face found", p.display())));
+        };
+        shapes.push(f.points.iter().map(|&q| to_camera(q)).collect());
+        names.push(p.file_name().unwrap_or_default().to_string_lossy().into_owned());
+    }
+    let mut made_from = vec!["byoc reference".to_string()];
+    made_from.extend(names);
+    let r = ReferenceFace::build(&shapes, made_from)?;
+    let json = serde_json::to_string(&r).expect("reference serialises");
+    byoc::fsutil::write_atomic(&a.out, json.as_bytes())?;
+    let pairs = r.mirror.iter().enumerate().filter(|(i, m)| *i != **m).count() / 2;
+    eprintln!("wrote {} ({} mirror pairs, fingerprint {})", a.out.display(), pairs, r.fingerprint());
+    Ok(())
+}

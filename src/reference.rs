@@ -1,0 +1,189 @@
+//! The reference face: a symmetric, neutral 468-point shape in the head frame, used as
+//! the target of the pose fit and as the generic neutral for expression features.
+//!
+//! It is made by the project (`byoc reference PHOTOS...`) from the landmark model's own
+//! output on frontal sample photos: Procrustes mean, mirrored onto a symmetry plane
+//! fitted to midline points, oriented with x from the right to the left eye, y the photos'
+//! mean camera up within the midline plane, origin at the stable points' centroid,
+//! scaled to one outer inter-ocular distance. The result is committed as `assets/reference_face.json` and compiled in, so
+//! every build of the library computes the same features.
+
+use glam::Vec3;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::landmarker::NUM_LANDMARKS;
+use crate::pose::{fit_similarity, Similarity};
+
+/// Points that move little with expression: forehead, nose bridge and tip, outer and
+/// inner eye corners, temples, cheekbones. Jaw, lips, lids and brows are left out.
+pub const STABLE_POINTS: &[usize] = &[
+    10, 151, 9, 8, 168, 6, 197, 195, 5, 4, 1, // midline: forehead to nose tip
+    109, 67, 103, 338, 297, 332, // upper forehead
+    33, 133, 263, 362, // eye corners
+    127, 356, 234, 454, 21, 251, 54, 284, // temples / upper face oval
+    116, 345, 123, 352, 50, 280, // cheekbones
+    48, 278, 115, 344, 217, 437, // nose sides
+];
+
+/// Landmarks on the face's midline, used to find its symmetry plane.
+pub const MIDLINE_POINTS: &[usize] = &[
+    10, 151, 9, 8, 168, 6, 197, 195, 5, 4, 1, 19, 94, 2, 164, 0, 11, 12, 13, 14, 15, 16, 17, 18, 200, 199, 175, 152,
+];
+
+pub const RIGHT_EYE_OUTER: usize = 33;
+pub const LEFT_EYE_OUTER: usize = 263;
+pub const FOREHEAD: usize = 10;
+pub const CHIN: usize = 152;
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct ReferenceFace {
+    pub format_version: u32,
+    /// How the shape was made (command, photos), for the record.
+    pub made_from: Vec<String>,
+    pub points: Vec<[f32; 3]>,
+    /// Index of each point's mirror image (itself on the midline).
+    pub mirror: Vec<usize>,
+    /// `points` as vectors, filled on parse/build.
+    #[serde(skip)]
+    shape: Vec<Vec3>,
+}
+
+static BUILTIN_JSON: &str = include_str!("../assets/reference_face.json");
+
+impl ReferenceFace {
+    pub const FORMAT_VERSION: u32 = 1;
+
+    pub fn builtin() -> &'static ReferenceFace {
+        static R: std::sync::OnceLock<ReferenceFace> = std::sync::OnceLock::new();
+        R.get_or_init(|| {
+            ReferenceFace::parse(BUILTIN_JSON).expect("assets/reference_face.json is valid (checked by tests)")
+        })
+    }
+
+    pub fn parse(json: &str) -> Result<ReferenceFace> {
+        let r: ReferenceFace = serde_json::from_str(json).map_err(|e| Error::format("reference face", e.to_string()))?;
+        if r.format_version != Self::FORMAT_VERSION {
+            return Err(Error::format("reference face", format!("format_version {} (expected {})", r.format_version, Self::FORMAT_VERSION)));
+        }
+        if r.points.len() != NUM_LANDMARKS || r.mirror.len() != NUM_LANDMARKS {
+            return Err(Error::format("reference face", "needs 468 points and 468 mirror indices"));
+        }
+        if r.mirror.iter().any(|&m| m >= NUM_LANDMARKS) || r.points.iter().flatten().any(|v| !v.is_finite()) {
+            return Err(Error::format("reference face", "mirror index out of range or non-finite point"));
+        }
+        Ok(r.with_shape())
+    }
+
+    fn with_shape(mut self) -> Self {
+        self.shape = self.points.iter().map(|p| Vec3::from_array(*p)).collect();
+        self
+    }
+
+    pub fn shape(&self) -> &[Vec3] {
+        &self.shape
+    }
+
+    /// A short identity of the shape, recorded by everything trained on its features.
+    pub fn fingerprint(&self) -> String {
+        // FNV-1a over the rounded coordinates: stable across platforms and serde versions
+        let mut h: u64 = 0xcbf29ce484222325;
+        for v in self.points.iter().flatten() {
+            for b in ((v * 1e5).round() as i64).to_le_bytes() {
+                h ^= b as u64;
+                h = h.wrapping_mul(0x100000001b3);
+            }
+        }
+        format!("{h:016x}")
+    }
+
+    /// Builds the reference from several landmark sets of (roughly) neutral faces, given
+    /// in the camera frame.
+    pub fn build(shapes: &[Vec<Vec3>], made_from: Vec<String>) -> Result<ReferenceFace> {
+        if shapes.is_empty() || shapes.iter().any(|s| s.len() != NUM_LANDMARKS) {
+            return Err(Error::invalid("reference needs at least one set of 468 landmarks"));
+        }
+        // Generalised Procrustes: align all to the running mean, twice.
+        let mut mean = shapes[0].clone();
+        for _ in 0..3 {
+            let mut acc = vec![Vec3::ZERO; NUM_LANDMARKS];
+            for s in shapes {
+                let fit = fit_similarity(s, &mean, STABLE_POINTS)?;
+                for (a, p) in acc.iter_mut().zip(s) {
+                    *a += fit.apply(*p);
+                }
+            }
+            mean = acc.into_iter().map(|a| a / shapes.len() as f32).collect();
+        }
+        // Anatomical frame: x = normal of the midline plane (towards the left eye),
+        // y = chin -> forehead within that plane, z = x × y (out of the face).
+        let mid: Vec<Vec3> = MIDLINE_POINTS.iter().map(|&i| mean[i]).collect();
+        let centroid = mid.iter().copied().sum::<Vec3>() / mid.len() as f32;
+        let mut x = plane_normal(&mid, centroid);
+        if x.dot(mean[LEFT_EYE_OUTER] - mean[RIGHT_EYE_OUTER]) < 0.0 {
+            x = -x;
+        }
+        // y: the photographs' camera "up" (each photo's up axis carried into the mean's
+        // frame), within the midline plane. So pitch 0 is how people hold their heads
+        // when photographed frontally, rather than an anatomical line.
+        let mut up = Vec3::ZERO;
+        for s in shapes {
+            up += fit_similarity(s, &mean, STABLE_POINTS)?.rotation * Vec3::Y;
+        }
+        if up.dot(mean[FOREHEAD] - mean[CHIN]) < 0.0 {
+            return Err(Error::invalid("reference photos are upside down"));
+        }
+        let y = (up - x * up.dot(x)).normalize();
+        let z = x.cross(y);
+        let to_head = |p: Vec3| {
+            let d = p - centroid;
+            Vec3::new(d.dot(x), d.dot(y), d.dot(z))
+        };
+        let local: Vec<Vec3> = mean.iter().map(|&p| to_head(p)).collect();
+        // Mirror pairs: the nearest point to each point's reflection, kept when mutual.
+        let mirror: Vec<usize> = (0..NUM_LANDMARKS)
+            .map(|i| {
+                let r = local[i] * Vec3::new(-1.0, 1.0, 1.0);
+                (0..NUM_LANDMARKS).min_by(|&a, &b| local[a].distance(r).total_cmp(&local[b].distance(r))).unwrap()
+            })
+            .collect();
+        let mirror: Vec<usize> = (0..NUM_LANDMARKS).map(|i| if mirror[mirror[i]] == i { mirror[i] } else { i }).collect();
+        let flip = Vec3::new(-1.0, 1.0, 1.0);
+        let mut sym: Vec<Vec3> = (0..NUM_LANDMARKS).map(|i| (local[i] + local[mirror[i]] * flip) * 0.5).collect();
+        // origin at the stable centroid, unit outer inter-ocular distance
+        let origin = STABLE_POINTS.iter().map(|&i| sym[i]).sum::<Vec3>() / STABLE_POINTS.len() as f32;
+        let iod = sym[RIGHT_EYE_OUTER].distance(sym[LEFT_EYE_OUTER]);
+        for p in &mut sym {
+            *p = (*p - origin) / iod;
+        }
+        Ok(ReferenceFace {
+            format_version: Self::FORMAT_VERSION,
+            made_from,
+            points: sym.iter().map(|p| p.to_array()).collect(),
+            mirror,
+            shape: Vec::new(),
+        }
+        .with_shape())
+    }
+
+    /// Fits this reference onto camera-frame landmarks.
+    pub fn fit(&self, camera_points: &[Vec3]) -> Result<Similarity> {
+        fit_similarity(&self.shape, camera_points, STABLE_POINTS)
+    }
+}
+
+/// Least-squares plane normal through `points` (smallest-variance direction).
+fn plane_normal(points: &[Vec3], centroid: Vec3) -> Vec3 {
+    let mut c = glam::Mat3::ZERO;
+    for p in points {
+        let d = *p - centroid;
+        c += glam::Mat3::from_cols(d * d.x, d * d.y, d * d.z);
+    }
+    // inverse power iteration on the covariance: converges to the smallest eigenvector
+    let inv = (c + glam::Mat3::IDENTITY * 1e-9 * c.col(0).length().max(1.0)).inverse();
+    let mut v = Vec3::new(1.0, 0.1, 0.05).normalize();
+    for _ in 0..100 {
+        v = (inv * v).normalize();
+    }
+    v
+}
