@@ -18,6 +18,7 @@ pub mod pose;
 pub mod reference;
 pub mod roi;
 pub mod runtime;
+pub mod stats;
 pub mod tracker;
 
 pub use error::{Error, Result};

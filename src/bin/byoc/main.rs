@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod bench;
 mod reference;
 mod track;
 
@@ -28,6 +29,8 @@ struct Cli {
 enum Command {
     /// Track faces in images, folders of frames or videos; one JSON object per frame
     Track(track::Args),
+    /// Time our tracker against MediaPipe's face mesh; landmark parity; peak memory
+    Bench(bench::Args),
     /// Build the reference face (assets/reference_face.json) from frontal neutral photos
     Reference(reference::Args),
 }
@@ -56,6 +59,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Track(a) => track::run(&common, a),
         Command::Reference(a) => reference::run(&common, a),
+        Command::Bench(a) => bench::run(&common, a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,84 @@
+//! `byoc track` end to end: the JSON schema, the neutral modes, overlays.
+
+mod common;
+
+use std::process::Command;
+
+fn track(args: &[&str]) -> Vec<serde_json::Value> {
+    let out = Command::new(env!("CARGO_BIN_EXE_byoc")).env("BYOC_HOME", common::home()).arg("track").args(args).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8(out.stdout).unwrap().lines().map(|l| serde_json::from_str(l).unwrap()).collect()
+}
+
+fn mean_abs(v: &serde_json::Value) -> f64 {
+    let a = v.as_array().unwrap();
+    a.iter().map(|x| x.as_f64().unwrap().abs()).sum::<f64>() / a.len() as f64
+}
+
+#[test]
+fn json_lines_have_the_documented_fields() {
+    let p = common::photo("obama2.jpg");
+    let lines = track(&["--still", "--neutral", "none", p.to_str().unwrap()]);
+    assert_eq!(lines.len(), 1);
+    let l = &lines[0];
+    assert_eq!(l["frame"], 0);
+    assert_eq!(l["time"], 0.0);
+    let f = &l["face"];
+    assert_eq!(f["landmarks"].as_array().unwrap().len(), 468);
+    assert_eq!(f["landmarks"][0].as_array().unwrap().len(), 3);
+    assert_eq!(f["features"].as_array().unwrap().len(), byoc::features::FEATURE_LEN);
+    assert_eq!(f["box"].as_array().unwrap().len(), 4);
+    let q: Vec<f64> = f["pose"]["quaternion"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    assert!((q.iter().map(|v| v * v).sum::<f64>() - 1.0).abs() < 1e-4, "unit quaternion");
+    for k in ["yaw", "pitch", "roll", "scale"] {
+        assert!(f["pose"][k].is_number(), "{k}");
+    }
+    assert_eq!(f["pose"]["translation"].as_array().unwrap().len(), 3);
+    for k in ["detect", "landmarks", "total"] {
+        assert!(l["ms"][k].as_f64().unwrap() >= 0.0);
+    }
+}
+
+/// The sequence is one still face under a moving camera: with the clip's own neutral the
+/// expression features stay near zero however the head turns in the picture, and well
+/// below the generic neutral's (which is somebody else's face).
+#[test]
+fn auto_neutral_cancels_identity_and_pose() {
+    let seq = common::sequence_dir();
+    let frames: Vec<String> = (0..60).step_by(3).map(|i| seq.join(format!("frame_{i:04}.jpg")).to_string_lossy().into_owned()).collect();
+    let args = |n: &'static str| -> Vec<String> { ["--neutral", n].iter().map(|s| s.to_string()).chain(frames.iter().cloned()).collect() };
+    let run = |n: &'static str| track(&args(n).iter().map(|s| s.as_str()).collect::<Vec<_>>());
+    let auto = run("auto");
+    let generic = run("none");
+    let calibrated = run("0");
+    assert_eq!(auto.len(), 20);
+    let worst_auto = auto.iter().map(|l| mean_abs(&l["face"]["features"])).fold(0.0, f64::max);
+    let best_generic = generic.iter().map(|l| mean_abs(&l["face"]["features"])).fold(f64::MAX, f64::min);
+    assert!(worst_auto < 0.008, "auto-neutral features {worst_auto}");
+    assert!(worst_auto * 1.5 < best_generic, "auto {worst_auto} vs generic {best_generic}");
+    // calibrating on frame 0 makes frame 0 exactly neutral
+    assert!(mean_abs(&calibrated[0]["face"]["features"]) < 1e-6);
+}
+
+#[test]
+fn neutral_frame_without_a_face_is_an_error_and_overlays_are_written() {
+    let coffee = common::photo("coffee.png");
+    let out = Command::new(env!("CARGO_BIN_EXE_byoc")).env("BYOC_HOME", common::home()).args(["track", "--neutral", "0"]).arg(&coffee).output().unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--neutral 0"));
+
+    let dir = common::tmp_dir("overlay");
+    let face = common::photo("astronaut.png");
+    track(&["--still", "--overlay", dir.to_str().unwrap(), face.to_str().unwrap(), coffee.to_str().unwrap()]);
+    for i in 0..2 {
+        let png = byoc::frame::RgbImage::load(&dir.join(format!("frame_{i:05}.png"))).unwrap();
+        assert!(png.width > 0);
+    }
+    // the overlay differs from the photo where the face is, not elsewhere
+    let src = byoc::frame::RgbImage::load(&face).unwrap();
+    let drawn = byoc::frame::RgbImage::load(&dir.join("frame_00000.png")).unwrap();
+    let changed = src.data.iter().zip(&drawn.data).filter(|(a, b)| a != b).count();
+    assert!(changed > 1000, "nothing drawn");
+    let corner = (0..50 * 3).all(|i| src.data[i] == drawn.data[i]);
+    assert!(corner, "drawing outside the face");
+}
