@@ -99,7 +99,8 @@ impl ReferenceFace {
 
     /// Builds the reference from several landmark sets of (roughly) neutral faces, given
     /// in the camera frame.
-    pub fn build(shapes: &[Vec<Vec3>], made_from: Vec<String>) -> Result<ReferenceFace> {
+    /// `edges` is the landmark mesh (MediaPipe's tessellation), used to pair mirror points.
+    pub fn build(shapes: &[Vec<Vec3>], edges: &[[usize; 2]], made_from: Vec<String>) -> Result<ReferenceFace> {
         if shapes.is_empty() || shapes.iter().any(|s| s.len() != NUM_LANDMARKS) {
             return Err(Error::invalid("reference needs at least one set of 468 landmarks"));
         }
@@ -140,14 +141,8 @@ impl ReferenceFace {
             Vec3::new(d.dot(x), d.dot(y), d.dot(z))
         };
         let local: Vec<Vec3> = mean.iter().map(|&p| to_head(p)).collect();
-        // Mirror pairs: the nearest point to each point's reflection, kept when mutual.
-        let mirror: Vec<usize> = (0..NUM_LANDMARKS)
-            .map(|i| {
-                let r = local[i] * Vec3::new(-1.0, 1.0, 1.0);
-                (0..NUM_LANDMARKS).min_by(|&a, &b| local[a].distance(r).total_cmp(&local[b].distance(r))).unwrap()
-            })
-            .collect();
-        let mirror: Vec<usize> = (0..NUM_LANDMARKS).map(|i| if mirror[mirror[i]] == i { mirror[i] } else { i }).collect();
+        let unit = local[RIGHT_EYE_OUTER].distance(local[LEFT_EYE_OUTER]);
+        let mirror = mirror_pairs(&local.iter().map(|p| *p / unit).collect::<Vec<_>>(), edges);
         let flip = Vec3::new(-1.0, 1.0, 1.0);
         let mut sym: Vec<Vec3> = (0..NUM_LANDMARKS).map(|i| (local[i] + local[mirror[i]] * flip) * 0.5).collect();
         // origin at the stable centroid, unit outer inter-ocular distance
@@ -172,6 +167,65 @@ impl ReferenceFace {
     }
 }
 
+/// Mirror pairs of a roughly symmetric shape (x = 0 the symmetry plane). A greedy global
+/// matching, cheapest first, on the cost |reflect(a) - b| + |reflect(b) - a| plus a
+/// penalty for mesh neighbours of `a` whose current partners are not neighbours of `b`;
+/// repeated until stable. Geometry alone pairs smiling mouth corners wrongly; the mesh
+/// term restores the pairs the topology implies.
+fn mirror_pairs(local: &[Vec3], edges: &[[usize; 2]]) -> Vec<usize> {
+    let n = local.len();
+    let mut adj = vec![std::collections::HashSet::new(); n];
+    for e in edges.iter().filter(|e| e[0] < n && e[1] < n) {
+        adj[e[0]].insert(e[1]);
+        adj[e[1]].insert(e[0]);
+    }
+    let reflect = |v: Vec3| v * Vec3::new(-1.0, 1.0, 1.0);
+    let mut geo = Vec::new();
+    for a in 0..n {
+        for b in a..n {
+            let g = reflect(local[a]).distance(local[b]) + reflect(local[b]).distance(local[a]);
+            if g < 0.5 {
+                geo.push((g, a, b));
+            }
+        }
+    }
+    let mut sigma: Vec<usize> = (0..n).collect();
+    let mut first = true;
+    for _round in 0..8 {
+        let inconsistency = |a: usize, b: usize, sigma: &[usize]| -> f32 {
+            let part = |x: usize, y: usize| {
+                if adj[x].is_empty() {
+                    return 0.0;
+                }
+                adj[x].iter().filter(|&&k| sigma[k] != y && !adj[y].contains(&sigma[k])).count() as f32 / adj[x].len() as f32
+            };
+            part(a, b) + part(b, a)
+        };
+        let mut cands: Vec<(f32, usize, usize)> =
+            geo.iter().map(|&(g, a, b)| (if first { g } else { g + 0.3 * inconsistency(a, b, &sigma) }, a, b)).collect();
+        cands.sort_by(|x, y| x.0.total_cmp(&y.0));
+        let mut next = vec![usize::MAX; n];
+        for (_, a, b) in cands {
+            if next[a] == usize::MAX && next[b] == usize::MAX {
+                next[a] = b;
+                next[b] = a;
+            }
+        }
+        for (i, m) in next.iter_mut().enumerate() {
+            if *m == usize::MAX {
+                *m = i;
+            }
+        }
+        let stable = !first && next == sigma;
+        sigma = next;
+        first = false;
+        if stable {
+            break;
+        }
+    }
+    sigma
+}
+
 /// Least-squares plane normal through `points` (smallest-variance direction).
 fn plane_normal(points: &[Vec3], centroid: Vec3) -> Vec3 {
     let mut c = glam::Mat3::ZERO;
@@ -186,4 +240,38 @@ fn plane_normal(points: &[Vec3], centroid: Vec3) -> Vec3 {
         v = (inv * v).normalize();
     }
     v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn builtin_reference_is_symmetric_with_anatomical_pairs() {
+        let r = ReferenceFace::builtin();
+        let p = r.shape();
+        for i in 0..NUM_LANDMARKS {
+            let m = r.mirror[i];
+            assert_eq!(r.mirror[m], i, "mirror is an involution");
+            let reflected = p[i] * Vec3::new(-1.0, 1.0, 1.0);
+            assert!(reflected.distance(p[m]) < 1e-4, "{i} and {m} are not reflections");
+        }
+        for (a, b) in [(33, 263), (61, 291), (133, 362), (159, 386), (70, 300), (78, 308)] {
+            assert_eq!(r.mirror[a], b);
+        }
+        for i in MIDLINE_POINTS {
+            assert_eq!(r.mirror[*i], *i, "midline point {i}");
+        }
+        // unit outer inter-ocular distance, face up the +y axis, nose out along +z
+        assert!((p[RIGHT_EYE_OUTER].distance(p[LEFT_EYE_OUTER]) - 1.0).abs() < 1e-4);
+        assert!(p[FOREHEAD].y > p[CHIN].y && p[1].z > p[RIGHT_EYE_OUTER].z);
+        assert!(p[LEFT_EYE_OUTER].x > 0.0);
+    }
+
+    #[test]
+    fn parse_rejects_bad_files() {
+        assert!(ReferenceFace::parse("{}").is_err());
+        assert!(ReferenceFace::parse(r#"{"format_version":2,"made_from":[],"points":[],"mirror":[]}"#).is_err());
+        assert!(ReferenceFace::parse(r#"{"format_version":1,"made_from":[],"points":[[0,0,0]],"mirror":[0]}"#).is_err());
+    }
 }

@@ -31,7 +31,9 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
     }
     let mut made_from = vec!["byoc reference".to_string()];
     made_from.extend(names);
-    let r = ReferenceFace::build(&shapes, made_from)?;
+    let home = byoc::runtime::find_home(common.home.as_deref())?;
+    let edges = byoc::indices::FaceIndices::load(&home)?.set("tesselation")?.edges.clone();
+    let r = ReferenceFace::build(&shapes, &edges, made_from)?;
     let json = serde_json::to_string(&r).expect("reference serialises");
     byoc::fsutil::write_atomic(&a.out, json.as_bytes())?;
     let pairs = r.mirror.iter().enumerate().filter(|(i, m)| *i != **m).count() / 2;
