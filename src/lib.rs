@@ -4,6 +4,8 @@
 //! Pipeline: [`frame`] -> [`tracker`] ([`detector`], [`roi`], [`landmarker`], [`pose`])
 //! -> [`features`] -> adapters (per character) -> clips and exports.
 
+pub mod character;
+pub mod dataset;
 pub mod detector;
 pub mod error;
 pub mod features;
@@ -16,8 +18,11 @@ pub mod model;
 pub mod overlay;
 pub mod pose;
 pub mod reference;
+pub mod render;
+pub mod rng;
 pub mod roi;
 pub mod runtime;
+pub mod sampling;
 pub mod stats;
 pub mod tracker;
 

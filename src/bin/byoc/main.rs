@@ -6,6 +6,9 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod bench;
+mod character;
+mod dataset;
+mod progress;
 mod reference;
 mod track;
 
@@ -29,6 +32,16 @@ struct Cli {
 enum Command {
     /// Track faces in images, folders of frames or videos; one JSON object per frame
     Track(track::Args),
+    /// Sample characters, topology, contact sheets
+    #[command(subcommand)]
+    Character(character::Command),
+    /// Render a character with blendshape weights and a head pose to PNG
+    Render(character::RenderArgs),
+    /// Generate an adapter's training data: render, track, store features and labels
+    Dataset(dataset::Args),
+    /// Sampling rules
+    #[command(subcommand)]
+    Rules(dataset::RulesCommand),
     /// Time our tracker against MediaPipe's face mesh; landmark parity; peak memory
     Bench(bench::Args),
     /// Build the reference face (assets/reference_face.json) from frontal neutral photos
@@ -60,6 +73,10 @@ fn main() -> ExitCode {
         Command::Track(a) => track::run(&common, a),
         Command::Reference(a) => reference::run(&common, a),
         Command::Bench(a) => bench::run(&common, a),
+        Command::Character(c) => character::run(&common, c),
+        Command::Render(a) => character::render(a),
+        Command::Dataset(a) => dataset::run(&common, a),
+        Command::Rules(c) => dataset::rules(c),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,168 @@
+//! `byoc character ...` and `byoc render`: sample characters, topology, pictures.
+
+use std::path::PathBuf;
+
+use byoc::character::{self, gltf_io, sample, shapes};
+use byoc::frame::RgbImage;
+use byoc::indices::FaceIndices;
+use byoc::render::{contact_sheet, Camera, RenderOptions, Renderer};
+use byoc::tracker::{FaceTracker, Mode};
+
+#[derive(clap::Subcommand)]
+pub enum Command {
+    /// Build a sample character from a frontal portrait
+    Make {
+        #[arg(long)]
+        photo: PathBuf,
+        /// One of simple25, arkit52, unity66, vroid113
+        #[arg(long)]
+        topology: String,
+        #[arg(long)]
+        out: PathBuf,
+        #[arg(long)]
+        name: Option<String>,
+    },
+    /// Build the bundled sample characters and their pictures
+    Samples {
+        #[arg(long, default_value = "Samples~/Characters")]
+        out: PathBuf,
+        #[arg(long, default_value = "docs/characters")]
+        docs: PathBuf,
+    },
+    /// Print a character's topology (its blendshapes, in order)
+    Info {
+        character: PathBuf,
+        #[arg(long)]
+        topology: Option<PathBuf>,
+    },
+    /// Contact sheet: one tile per blendshape at full weight
+    Sheet {
+        character: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+        #[arg(long, default_value_t = 160)]
+        tile: u32,
+    },
+}
+
+#[derive(clap::Args)]
+pub struct RenderArgs {
+    #[arg(long)]
+    character: PathBuf,
+    /// Topology JSON regrouping the morph targets
+    #[arg(long)]
+    topology: Option<PathBuf>,
+    /// Blendshape weights by name, e.g. '{"jawOpen":0.8}'
+    #[arg(long, default_value = "{}")]
+    weights: String,
+    /// Head rotation yaw,pitch,roll in degrees
+    #[arg(long, allow_hyphen_values = true)]
+    pose: Option<String>,
+    #[arg(long, default_value_t = 256)]
+    size: u32,
+    #[arg(long)]
+    out: PathBuf,
+}
+
+struct Spec {
+    file: &'static str,
+    photo: &'static str,
+    topology: &'static str,
+}
+
+/// The bundled samples: four topologies on one face, and one topology on three faces.
+const SAMPLES: &[Spec] = &[
+    Spec { file: "astronaut_simple25", photo: "astronaut.png", topology: "simple25" },
+    Spec { file: "astronaut_arkit52", photo: "astronaut.png", topology: "arkit52" },
+    Spec { file: "astronaut_unity66", photo: "astronaut.png", topology: "unity66" },
+    Spec { file: "astronaut_vroid113", photo: "astronaut.png", topology: "vroid113" },
+    Spec { file: "obama_arkit52", photo: "obama.jpg", topology: "arkit52" },
+    Spec { file: "biden_arkit52", photo: "biden.jpg", topology: "arkit52" },
+];
+
+fn build(common: &crate::Common, photo: &std::path::Path, topology: &str, name: &str) -> byoc::Result<(character::Character, Vec<u8>)> {
+    let home = byoc::runtime::find_home(common.home.as_deref())?;
+    let indices = FaceIndices::load(&home)?;
+    let mut tracker = FaceTracker::open(Some(&home), common.tracker_options(Mode::Still, 1))?;
+    let img = RgbImage::load(photo)?;
+    let face = tracker.process(&img.frame())?.into_iter().next().ok_or_else(|| byoc::Error::invalid(format!("{}: no face found", photo.display())))?;
+    sample::make(&img, &face, &indices, topology, name)
+}
+
+fn write_glb(c: &character::Character, jpeg: Vec<u8>, out: &std::path::Path, extras: serde_json::Value) -> byoc::Result<()> {
+    let glb = gltf_io::to_glb(c, &[jpeg], None, Some(extras))?;
+    byoc::fsutil::write_atomic(out, &glb)
+}
+
+pub fn run(common: &crate::Common, cmd: Command) -> byoc::Result<()> {
+    match cmd {
+        Command::Make { photo, topology, out, name } => {
+            let name = name.unwrap_or_else(|| out.file_stem().unwrap_or_default().to_string_lossy().into_owned());
+            let (c, jpeg) = build(common, &photo, &topology, &name)?;
+            write_glb(&c, jpeg, &out, serde_json::json!({"byoc": {"topology": topology, "photo": photo.file_name().map(|f| f.to_string_lossy().into_owned())}}))?;
+            eprintln!("wrote {} ({} blendshapes)", out.display(), c.blendshapes.len());
+        }
+        Command::Samples { out, docs } => {
+            let home = byoc::runtime::find_home(common.home.as_deref())?;
+            let photos = home.join("samples/photos");
+            let mut sheets = Vec::new();
+            for s in SAMPLES {
+                let (c, jpeg) = build(common, &photos.join(s.photo), s.topology, s.file)?;
+                let path = out.join(format!("{}.glb", s.file));
+                write_glb(&c, jpeg, &path, serde_json::json!({"byoc": {"topology": s.topology, "photo": s.photo}}))?;
+                // reload what was written: the pictures show the file, not the builder's memory
+                let c = character::load(&path, None)?;
+                let sheet = contact_sheet(&c, 128, 10)?;
+                let sheet_path = docs.join(format!("{}_sheet.png", s.file));
+                sheet.save_png(&sheet_path)?;
+                let portrait = Renderer::new().render(&c, &vec![0.0; c.blendshapes.len()], &Camera::front_of_face(&c, 1.35), &RenderOptions { width: 384, height: 384, ..Default::default() })?;
+                portrait.save_png(&docs.join(format!("{}.png", s.file)))?;
+                eprintln!("wrote {} ({} blendshapes), {}", path.display(), c.blendshapes.len(), sheet_path.display());
+                sheets.push((s.file, c.topology()));
+            }
+            // the topology of each sample, tile order of its sheet
+            let mut md = String::from("# Sample characters\n\nMade by `byoc character samples`. Each sheet's first tile is the rest pose, then one tile per blendshape at 1.0, row by row, in this order:\n\n");
+            for (f, names) in sheets {
+                md.push_str(&format!("## {f}\n\n![{f}]({f}.png)\n\n![{f} sheet]({f}_sheet.png)\n\n{}\n\n", names.iter().enumerate().map(|(i, n)| format!("{}. `{n}`", i + 1)).collect::<Vec<_>>().join("  \n")));
+            }
+            byoc::fsutil::write_atomic(&docs.join("README.md"), md.as_bytes())?;
+        }
+        Command::Info { character: path, topology } => {
+            let c = character::load(&path, topology.as_deref())?;
+            println!("{}: {} blendshapes", c.name, c.blendshapes.len());
+            for (i, b) in c.blendshapes.iter().enumerate() {
+                println!("{i:4}  {}", b.name);
+            }
+        }
+        Command::Sheet { character: path, out, tile } => {
+            let c = character::load(&path, None)?;
+            contact_sheet(&c, tile, 10)?.save_png(&out)?;
+            eprintln!("wrote {}", out.display());
+        }
+    }
+    let _ = shapes::SAMPLE_TOPOLOGIES;
+    Ok(())
+}
+
+pub fn render(a: RenderArgs) -> byoc::Result<()> {
+    let c = character::load(&a.character, a.topology.as_deref())?;
+    let weights: std::collections::BTreeMap<String, f32> =
+        serde_json::from_str(&a.weights).map_err(|e| byoc::Error::invalid(format!("--weights: {e}")))?;
+    let mut coefs = vec![0.0; c.blendshapes.len()];
+    for (name, w) in weights {
+        let i = c.blendshape_index(&name).ok_or_else(|| byoc::Error::invalid(format!("--weights: {} has no blendshape {name}", c.name)))?;
+        coefs[i] = w;
+    }
+    let mut o = RenderOptions { width: a.size, height: a.size, ..Default::default() };
+    if let Some(p) = &a.pose {
+        let v: Vec<f32> = p.split(',').map(|s| s.trim().parse::<f32>()).collect::<Result<_, _>>().map_err(|_| byoc::Error::invalid("--pose takes yaw,pitch,roll in degrees"))?;
+        if v.len() != 3 {
+            return Err(byoc::Error::invalid("--pose takes yaw,pitch,roll in degrees"));
+        }
+        o.head_rotation = glam::Quat::from_euler(glam::EulerRot::YXZ, v[0].to_radians(), v[1].to_radians(), v[2].to_radians());
+    }
+    let img = Renderer::new().render(&c, &coefs, &Camera::front_of_face(&c, 1.35), &o)?;
+    img.save_png(&a.out)?;
+    eprintln!("wrote {}", a.out.display());
+    Ok(())
+}

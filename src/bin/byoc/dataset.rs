@@ -1,0 +1,112 @@
+//! `byoc dataset` and `byoc rules suggest`.
+
+use std::path::PathBuf;
+
+use byoc::character;
+use byoc::dataset::{self, Spec};
+use byoc::sampling::{self, Rules, Sampler};
+use byoc::tracker::{FaceTracker, Mode};
+use serde_json::json;
+
+#[derive(clap::Args)]
+pub struct Args {
+    #[arg(long)]
+    character: PathBuf,
+    /// Topology JSON regrouping the character's morph targets
+    #[arg(long)]
+    topology: Option<PathBuf>,
+    #[arg(long, default_value_t = 10000)]
+    n: usize,
+    /// Train,validation,test sizes (default 80/10/10)
+    #[arg(long)]
+    split: Option<String>,
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// default | paper | uniform:MAX | khot:K:LO:HI | sparse:P
+    #[arg(long, default_value = "default")]
+    sampler: String,
+    /// Rules JSON (conflicts, symmetry, groups, ranges)
+    #[arg(long)]
+    rules: Option<PathBuf>,
+    /// Render size in pixels
+    #[arg(long, default_value_t = 256)]
+    size: u32,
+    /// Render without head, light and background variation
+    #[arg(long)]
+    no_augment: bool,
+    #[arg(long)]
+    out: PathBuf,
+    /// Print one JSON object with the figures as the last line
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn spec_from(n: usize, split: Option<&str>, seed: u64, sampler: &str, rules: Option<&std::path::Path>, size: u32, no_augment: bool) -> byoc::Result<Spec> {
+    let mut spec = Spec::new(n, seed);
+    if let Some(s) = split {
+        let v: Vec<usize> = s.split(',').map(|x| x.trim().parse()).collect::<Result<_, _>>().map_err(|_| byoc::Error::invalid("--split takes TRAIN,VAL,TEST"))?;
+        if v.len() != 3 {
+            return Err(byoc::Error::invalid("--split takes TRAIN,VAL,TEST"));
+        }
+        spec.split = [v[0], v[1], v[2]];
+    }
+    spec.sampler = Sampler::parse(sampler)?;
+    if let Some(r) = rules {
+        spec.rules = Rules::load(r)?;
+    }
+    spec.size = size;
+    if no_augment {
+        spec.augment = dataset::Augment::none();
+    }
+    Ok(spec)
+}
+
+pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
+    let c = character::load(&a.character, a.topology.as_deref())?;
+    let spec = spec_from(a.n, a.split.as_deref(), a.seed, &a.sampler, a.rules.as_deref(), a.size, a.no_augment)?;
+    let render_only = dataset::render_throughput(&c, &spec, 300.min(a.n))?;
+    let mut tracker = FaceTracker::open(common.home.as_deref(), common.tracker_options(Mode::Video, 1))?;
+    let pb = crate::progress::bar(a.n, "dataset");
+    let d = dataset::generate(&c, &mut tracker, &spec, |done, _| pb.set_position(done as u64))?;
+    pb.finish_and_clear();
+    d.save(&a.out)?;
+    let m = &d.manifest;
+    println!("dataset: {} samples of {} ({} blendshapes) in {}", m.n, c.name, m.topology.len(), a.out.display());
+    println!("  detection rate   {:.2}%", m.detection_rate * 100.0);
+    println!("  total            {:.1} s ({:.0} samples/s, render + base model)", m.seconds, m.renders_per_s);
+    println!("  renderer alone   {:.0} renders/s at {}x{} (one thread)", render_only, a.size, a.size);
+    if a.json {
+        println!("{}", json!({"n": m.n, "detection_rate": m.detection_rate, "seconds": m.seconds, "samples_per_s": m.renders_per_s, "renders_per_s": render_only, "size": a.size, "blendshapes": m.topology.len()}));
+    }
+    Ok(())
+}
+
+#[derive(clap::Subcommand)]
+pub enum RulesCommand {
+    /// Propose conflict and symmetry rules from a character's blendshape names
+    Suggest {
+        character: PathBuf,
+        #[arg(long)]
+        topology: Option<PathBuf>,
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+}
+
+pub fn rules(cmd: RulesCommand) -> byoc::Result<()> {
+    match cmd {
+        RulesCommand::Suggest { character: path, topology, out } => {
+            let c = character::load(&path, topology.as_deref())?;
+            let r = sampling::suggest(&c.topology());
+            let text = serde_json::to_string_pretty(&r).expect("rules serialise");
+            match out {
+                Some(p) => {
+                    byoc::fsutil::write_atomic(&p, text.as_bytes())?;
+                    eprintln!("wrote {} ({} conflicts, {} symmetric pairs)", p.display(), r.conflicts.len(), r.symmetry.len());
+                }
+                None => println!("{text}"),
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,426 @@
+//! glTF 2.0 / VRM in and out.
+//!
+//! Reading uses the `gltf` crate: meshes in rest pose (node transforms applied), morph
+//! targets (positions, normals), base colour textures and factors, vertex colours, and
+//! the topology from VRM 1.0 expressions (`VRMC_vrm`), VRM 0.x blend shape groups
+//! (`VRM.blendShapeMaster`) or, for plain glTF, the morph targets by name.
+//! Writing produces a self-contained `.glb` (sparse morph targets, embedded texture)
+//! that Blender, three.js and Unity's glTFast open.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use glam::{Mat4, Vec2, Vec3};
+use serde_json::{json, Value};
+
+use super::{Bind, Blendshape, Character, Material, MorphTarget, Primitive, Texture};
+use crate::error::{Error, Result};
+
+fn to_rgba(img: &gltf::image::Data) -> Option<Texture> {
+    use gltf::image::Format::*;
+    let n = (img.width * img.height) as usize;
+    let px = &img.pixels;
+    let rgba: Vec<u8> = match img.format {
+        R8G8B8A8 => px.clone(),
+        R8G8B8 => px.chunks_exact(3).flat_map(|p| [p[0], p[1], p[2], 255]).collect(),
+        R8 => px.iter().flat_map(|&g| [g, g, g, 255]).collect(),
+        R8G8 => px.chunks_exact(2).flat_map(|p| [p[0], p[0], p[0], p[1]]).collect(),
+        R16G16B16A16 => px.chunks_exact(8).flat_map(|p| [p[1], p[3], p[5], p[7]]).collect(),
+        R16G16B16 => px.chunks_exact(6).flat_map(|p| [p[1], p[3], p[5], 255]).collect(),
+        _ => return None,
+    };
+    (rgba.len() == n * 4).then_some(Texture { width: img.width, height: img.height, rgba })
+}
+
+fn target_names(mesh: &gltf::Mesh, count: usize) -> Vec<String> {
+    let from_extras = mesh
+        .extras()
+        .as_ref()
+        .and_then(|raw| serde_json::from_str::<Value>(raw.get()).ok())
+        .and_then(|v| v.get("targetNames").cloned())
+        .and_then(|v| serde_json::from_value::<Vec<String>>(v).ok())
+        .filter(|v| v.len() == count);
+    from_extras.unwrap_or_else(|| (0..count).map(|i| format!("morph_{i}")).collect())
+}
+
+pub fn load(path: &Path) -> Result<Character> {
+    let what = path.display().to_string();
+    let (doc, buffers, images) = gltf::import(path).map_err(|e| match e {
+        gltf::Error::Io(io) => Error::io(path, io),
+        other => Error::format(what.clone(), format!("not a readable glTF/GLB/VRM file: {other}")),
+    })?;
+    let textures_by_image: Vec<Option<Texture>> = images.iter().map(to_rgba).collect();
+    let mut textures = Vec::new();
+    let mut texture_slot = BTreeMap::new();
+    let mut materials: Vec<Material> = doc
+        .materials()
+        .map(|m| {
+            let pbr = m.pbr_metallic_roughness();
+            let texture = pbr.base_color_texture().and_then(|t| {
+                let img = t.texture().source().index();
+                let tex = textures_by_image.get(img)?.clone()?;
+                Some(*texture_slot.entry(img).or_insert_with(|| {
+                    textures.push(tex);
+                    textures.len() - 1
+                }))
+            });
+            Material { name: m.name().unwrap_or("material").to_string(), base_color: pbr.base_color_factor(), texture }
+        })
+        .collect();
+    let default_material = materials.len();
+    materials.push(Material { name: "default".into(), base_color: [0.8, 0.8, 0.8, 1.0], texture: None });
+
+    let mut primitives = Vec::new();
+    let mut names: Vec<Vec<String>> = vec![Vec::new(); doc.meshes().len()];
+    let mut head = None;
+    let mut node_mesh = BTreeMap::new();
+    let scene = doc.default_scene().or_else(|| doc.scenes().next());
+    let mut stack: Vec<(gltf::Node, Mat4)> = match &scene {
+        Some(s) => s.nodes().map(|n| (n, Mat4::IDENTITY)).collect(),
+        None => doc.nodes().map(|n| (n, Mat4::IDENTITY)).collect(),
+    };
+    while let Some((node, parent)) = stack.pop() {
+        let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
+        if head.is_none() && node.name().is_some_and(|n| n.to_ascii_lowercase().ends_with("head")) {
+            head = Some(world.transform_point3(Vec3::ZERO));
+        }
+        for c in node.children() {
+            stack.push((c, world));
+        }
+        let Some(mesh) = node.mesh() else { continue };
+        node_mesh.insert(node.index(), mesh.index());
+        let normal_m = world.inverse().transpose();
+        for prim in mesh.primitives() {
+            if prim.mode() != gltf::mesh::Mode::Triangles {
+                continue;
+            }
+            let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
+            let Some(pos) = reader.read_positions() else { continue };
+            let positions: Vec<Vec3> = pos.map(|p| world.transform_point3(Vec3::from_array(p))).collect();
+            let n = positions.len();
+            let indices: Vec<u32> = match reader.read_indices() {
+                Some(i) => i.into_u32().collect(),
+                None => (0..n as u32).collect(),
+            };
+            if indices.len() < 3 {
+                continue;
+            }
+            let normals: Vec<Vec3> = match reader.read_normals() {
+                Some(ns) => ns.map(|v| normal_m.transform_vector3(Vec3::from_array(v)).normalize_or_zero()).collect(),
+                None => smooth_normals(&positions, &indices),
+            };
+            let uvs: Vec<Vec2> = match reader.read_tex_coords(0) {
+                Some(t) => t.into_f32().map(Vec2::from_array).collect(),
+                None => vec![Vec2::ZERO; n],
+            };
+            let colors: Vec<[f32; 4]> = match reader.read_colors(0) {
+                Some(c) => c.into_rgba_f32().collect(),
+                None => vec![[1.0; 4]; n],
+            };
+            let targets: Vec<MorphTarget> = reader
+                .read_morph_targets()
+                .map(|(p, nrm, _tangent)| {
+                    let dp: Vec<Vec3> = match p {
+                        Some(p) => p.map(|d| world.transform_vector3(Vec3::from_array(d))).collect(),
+                        None => vec![Vec3::ZERO; n],
+                    };
+                    let dn: Option<Vec<Vec3>> = nrm.map(|it| it.map(|d| normal_m.transform_vector3(Vec3::from_array(d))).collect());
+                    MorphTarget::from_dense(&dp, dn.as_deref())
+                })
+                .collect();
+            if names[mesh.index()].is_empty() && !targets.is_empty() {
+                names[mesh.index()] = target_names(&mesh, targets.len());
+            }
+            if uvs.len() != n || colors.len() != n || normals.len() != n {
+                return Err(Error::format(what, "vertex attributes of different lengths"));
+            }
+            let material = prim.material().index().unwrap_or(default_material);
+            primitives.push(Primitive { mesh: mesh.index(), positions, normals, uvs, colors, indices, material, targets });
+        }
+    }
+    if primitives.is_empty() {
+        return Err(Error::format(what, "has no triangle mesh"));
+    }
+    let stem = path.file_stem().unwrap_or_default().to_string_lossy().into_owned();
+    let mut c = Character { name: stem, primitives, materials, textures, blendshapes: Vec::new(), target_names: names, head };
+    c.blendshapes = vrm1_expressions(&doc, &node_mesh)
+        .or_else(|| vrm0_groups(&doc))
+        .unwrap_or_else(|| blendshapes_by_target_name(&c));
+    c.blendshapes.retain(|b| !b.binds.is_empty());
+    c.validate()?;
+    Ok(c)
+}
+
+/// Plain glTF: one blendshape per distinct morph target name; meshes that share a name
+/// (face, teeth, lashes) move together.
+fn blendshapes_by_target_name(c: &Character) -> Vec<Blendshape> {
+    let mut out: Vec<Blendshape> = Vec::new();
+    for (mesh, names) in c.target_names.iter().enumerate() {
+        for (ti, name) in names.iter().enumerate() {
+            let bind = Bind { mesh, target: ti, weight: 1.0 };
+            match out.iter_mut().find(|b| &b.name == name) {
+                Some(b) => b.binds.push(bind),
+                None => out.push(Blendshape { name: name.clone(), binds: vec![bind] }),
+            }
+        }
+    }
+    out
+}
+
+/// VRM 0.x: `extensions.VRM.blendShapeMaster.blendShapeGroups[].binds[] {mesh, index,
+/// weight 0..100}`.
+fn vrm0_groups(doc: &gltf::Document) -> Option<Vec<Blendshape>> {
+    let groups = doc.extension_value("VRM")?.get("blendShapeMaster")?.get("blendShapeGroups")?.as_array()?;
+    Some(
+        groups
+            .iter()
+            .map(|g| {
+                let name = g["name"].as_str().filter(|s| !s.is_empty()).or(g["presetName"].as_str()).unwrap_or("unnamed");
+                let binds = g["binds"]
+                    .as_array()
+                    .into_iter()
+                    .flatten()
+                    .filter_map(|b| {
+                        Some(Bind {
+                            mesh: b["mesh"].as_u64()? as usize,
+                            target: b["index"].as_u64()? as usize,
+                            weight: b["weight"].as_f64().unwrap_or(100.0) as f32 / 100.0,
+                        })
+                    })
+                    .collect();
+                Blendshape { name: name.to_string(), binds }
+            })
+            .collect(),
+    )
+}
+
+/// VRM 1.0: `extensions.VRMC_vrm.expressions.{preset,custom}.<name>.morphTargetBinds[]
+/// {node, index, weight 0..1}`.
+fn vrm1_expressions(doc: &gltf::Document, node_mesh: &BTreeMap<usize, usize>) -> Option<Vec<Blendshape>> {
+    let ex = doc.extension_value("VRMC_vrm")?.get("expressions")?;
+    let mut out = Vec::new();
+    for kind in ["preset", "custom"] {
+        let Some(map) = ex.get(kind).and_then(|v| v.as_object()) else { continue };
+        for (name, e) in map {
+            let binds = e["morphTargetBinds"]
+                .as_array()
+                .into_iter()
+                .flatten()
+                .filter_map(|b| {
+                    let node = b["node"].as_u64()? as usize;
+                    Some(Bind {
+                        mesh: *node_mesh.get(&node)?,
+                        target: b["index"].as_u64()? as usize,
+                        weight: b["weight"].as_f64().unwrap_or(1.0) as f32,
+                    })
+                })
+                .collect();
+            out.push(Blendshape { name: name.clone(), binds });
+        }
+    }
+    Some(out)
+}
+
+pub fn smooth_normals(positions: &[Vec3], indices: &[u32]) -> Vec<Vec3> {
+    let mut n = vec![Vec3::ZERO; positions.len()];
+    for t in indices.chunks_exact(3) {
+        let (a, b, c) = (t[0] as usize, t[1] as usize, t[2] as usize);
+        let f = (positions[b] - positions[a]).cross(positions[c] - positions[a]);
+        n[a] += f;
+        n[b] += f;
+        n[c] += f;
+    }
+    n.into_iter().map(|v| v.normalize_or(Vec3::Z)).collect()
+}
+
+/// Builds the binary chunk and the accessor/bufferView JSON as data is appended.
+struct Bin {
+    data: Vec<u8>,
+    views: Vec<Value>,
+    accessors: Vec<Value>,
+    /// A zero-filled view shared as the base of sparse accessors, per element count
+    /// (readers such as the `gltf` crate want every accessor to have a buffer view).
+    zeros: BTreeMap<usize, usize>,
+}
+
+impl Bin {
+    fn view(&mut self, bytes: &[u8], target: Option<u32>) -> usize {
+        while self.data.len() % 4 != 0 {
+            self.data.push(0);
+        }
+        let mut v = json!({"buffer": 0, "byteOffset": self.data.len(), "byteLength": bytes.len()});
+        if let Some(t) = target {
+            v["target"] = json!(t);
+        }
+        self.data.extend_from_slice(bytes);
+        self.views.push(v);
+        self.views.len() - 1
+    }
+
+    fn floats(&mut self, values: &[f32], width: usize, kind: &str, min_max: bool) -> usize {
+        let bytes: Vec<u8> = values.iter().flat_map(|f| f.to_le_bytes()).collect();
+        let view = self.view(&bytes, Some(34962));
+        let mut a = json!({"bufferView": view, "componentType": 5126, "count": values.len() / width, "type": kind});
+        if min_max {
+            let (lo, hi) = min_max_of(values, width);
+            a["min"] = json!(lo);
+            a["max"] = json!(hi);
+        }
+        self.accessors.push(a);
+        self.accessors.len() - 1
+    }
+
+    /// A VEC3 accessor of `count` elements that is zero except at `vertices`.
+    fn sparse_vec3(&mut self, count: usize, vertices: &[u32], values: &[Vec3]) -> usize {
+        let flat: Vec<f32> = values.iter().flat_map(|v| v.to_array()).collect();
+        let (mut lo, mut hi) = min_max_of(&flat, 3);
+        for k in 0..3 {
+            lo[k] = lo[k].min(0.0);
+            hi[k] = hi[k].max(0.0);
+        }
+        let zero_view = match self.zeros.get(&count) {
+            Some(v) => *v,
+            None => {
+                let v = self.view(&vec![0u8; count * 12], None);
+                self.zeros.insert(count, v);
+                v
+            }
+        };
+        let mut a = json!({"bufferView": zero_view, "componentType": 5126, "count": count, "type": "VEC3", "min": lo, "max": hi});
+        if !vertices.is_empty() {
+            let idx: Vec<u8> = vertices.iter().flat_map(|i| i.to_le_bytes()).collect();
+            let iv = self.view(&idx, None);
+            let vals: Vec<u8> = flat.iter().flat_map(|f| f.to_le_bytes()).collect();
+            let vv = self.view(&vals, None);
+            a["sparse"] = json!({"count": vertices.len(), "indices": {"bufferView": iv, "componentType": 5125}, "values": {"bufferView": vv}});
+        }
+        self.accessors.push(a);
+        self.accessors.len() - 1
+    }
+}
+
+fn min_max_of(values: &[f32], width: usize) -> (Vec<f32>, Vec<f32>) {
+    let mut lo = vec![f32::INFINITY; width];
+    let mut hi = vec![f32::NEG_INFINITY; width];
+    for c in values.chunks_exact(width) {
+        for k in 0..width {
+            lo[k] = lo[k].min(c[k]);
+            hi[k] = hi[k].max(c[k]);
+        }
+    }
+    if values.is_empty() {
+        lo.fill(0.0);
+        hi.fill(0.0);
+    }
+    (lo, hi)
+}
+
+/// Encodes a character as GLB bytes. One glTF mesh per distinct `Primitive::mesh`, one
+/// node per mesh; `extras.targetNames` carries the morph target names; the topology is
+/// exactly the morph targets by name. `jpeg_textures` holds the encoded texture images
+/// (same order as `c.textures`); `extensions` is merged into the root (e.g. VRM).
+pub fn to_glb(c: &Character, jpeg_textures: &[Vec<u8>], extensions: Option<Value>, extras: Option<Value>) -> Result<Vec<u8>> {
+    if jpeg_textures.len() != c.textures.len() {
+        return Err(Error::invalid("one encoded image per texture is needed"));
+    }
+    let mut bin = Bin { data: Vec::new(), views: Vec::new(), accessors: Vec::new(), zeros: BTreeMap::new() };
+    let mut images = Vec::new();
+    for bytes in jpeg_textures {
+        let view = bin.view(bytes, None);
+        let mime = if bytes.starts_with(&[0x89, b'P']) { "image/png" } else { "image/jpeg" };
+        images.push(json!({"bufferView": view, "mimeType": mime}));
+    }
+    let textures: Vec<Value> = (0..images.len()).map(|i| json!({"source": i, "sampler": 0})).collect();
+    let materials: Vec<Value> = c
+        .materials
+        .iter()
+        .map(|m| {
+            let mut pbr = json!({"baseColorFactor": m.base_color, "metallicFactor": 0.0, "roughnessFactor": 0.9});
+            if let Some(t) = m.texture {
+                pbr["baseColorTexture"] = json!({"index": t});
+            }
+            json!({"name": m.name, "pbrMetallicRoughness": pbr, "doubleSided": true})
+        })
+        .collect();
+    let mesh_ids: Vec<usize> = {
+        let mut v: Vec<usize> = c.primitives.iter().map(|p| p.mesh).collect();
+        v.sort();
+        v.dedup();
+        v
+    };
+    let mut meshes = Vec::new();
+    let mut nodes = Vec::new();
+    for (out_index, mesh) in mesh_ids.iter().enumerate() {
+        let mut prims = Vec::new();
+        let mut ntargets = 0;
+        for p in c.primitives.iter().filter(|p| p.mesh == *mesh) {
+            let n = p.positions.len();
+            let flat = |v: &[Vec3]| v.iter().flat_map(|x| x.to_array()).collect::<Vec<f32>>();
+            let pos = bin.floats(&flat(&p.positions), 3, "VEC3", true);
+            let nrm = bin.floats(&flat(&p.normals), 3, "VEC3", false);
+            let uv = bin.floats(&p.uvs.iter().flat_map(|x| x.to_array()).collect::<Vec<_>>(), 2, "VEC2", false);
+            let col = bin.floats(&p.colors.iter().flatten().copied().collect::<Vec<_>>(), 4, "VEC4", false);
+            let idx: Vec<u8> = p.indices.iter().flat_map(|i| i.to_le_bytes()).collect();
+            let iv = bin.view(&idx, Some(34963));
+            bin.accessors.push(json!({"bufferView": iv, "componentType": 5125, "count": p.indices.len(), "type": "SCALAR"}));
+            let ia = bin.accessors.len() - 1;
+            let targets: Vec<Value> = p
+                .targets
+                .iter()
+                .map(|t| {
+                    let tp = bin.sparse_vec3(n, &t.vertices, &t.dpos);
+                    let tn = bin.sparse_vec3(n, &t.vertices, &t.dnorm);
+                    json!({"POSITION": tp, "NORMAL": tn})
+                })
+                .collect();
+            ntargets = targets.len();
+            let mut prim = json!({
+                "attributes": {"POSITION": pos, "NORMAL": nrm, "TEXCOORD_0": uv, "COLOR_0": col},
+                "indices": ia, "material": p.material, "mode": 4
+            });
+            if !targets.is_empty() {
+                prim["targets"] = Value::Array(targets);
+            }
+            prims.push(prim);
+        }
+        let mut m = json!({"name": format!("{}_mesh{}", c.name, out_index), "primitives": prims});
+        if ntargets > 0 {
+            let names = c.target_names.get(*mesh).cloned().unwrap_or_default();
+            m["weights"] = json!(vec![0.0; ntargets]);
+            m["extras"] = json!({"targetNames": names});
+        }
+        meshes.push(m);
+        nodes.push(json!({"name": if out_index == 0 { format!("{}_face", c.name) } else { format!("{}_part{out_index}", c.name) }, "mesh": out_index}));
+    }
+    let node_ids: Vec<usize> = (0..nodes.len()).collect();
+    let mut root = json!({
+        "asset": {"version": "2.0", "generator": "byoc character make"},
+        "scene": 0,
+        "scenes": [{"nodes": node_ids}],
+        "nodes": nodes,
+        "meshes": meshes,
+        "materials": materials,
+        "accessors": bin.accessors,
+        "bufferViews": bin.views,
+        "buffers": [{"byteLength": bin.data.len()}],
+    });
+    if !images.is_empty() {
+        root["images"] = Value::Array(images);
+        root["textures"] = Value::Array(textures);
+        root["samplers"] = json!([{"magFilter": 9729, "minFilter": 9729, "wrapS": 33071, "wrapT": 33071}]);
+    }
+    if let Some(ext) = extensions {
+        root["extensionsUsed"] = json!(ext.as_object().map(|o| o.keys().cloned().collect::<Vec<_>>()).unwrap_or_default());
+        root["extensions"] = ext;
+    }
+    if let Some(x) = extras {
+        root["extras"] = x;
+    }
+    let json_bytes = serde_json::to_vec(&root).expect("glTF JSON serialises");
+    let glb = gltf::binary::Glb {
+        header: gltf::binary::Header { magic: *b"glTF", version: 2, length: 0 },
+        json: std::borrow::Cow::Owned(json_bytes),
+        bin: Some(std::borrow::Cow::Owned(bin.data)),
+    };
+    glb.to_vec().map_err(|e| Error::format("glb", e.to_string()))
+}

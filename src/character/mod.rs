@@ -1,0 +1,355 @@
+//! Characters: triangle meshes with morph targets, materials and textures, in rest pose,
+//! and the *topology* that names what can be animated.
+//!
+//! A character's topology is its ordered list of blendshapes. Each blendshape drives one
+//! or more morph targets with a weight (a glTF morph target by name, a VRM expression's
+//! binds, or a group from a topology JSON), so names and order are whatever the artist
+//! chose.
+
+pub mod gltf_io;
+pub mod sample;
+pub mod shapes;
+
+use glam::{Mat4, Vec2, Vec3};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+
+#[derive(Clone, Debug)]
+pub struct Texture {
+    pub width: u32,
+    pub height: u32,
+    /// RGBA8, top row first.
+    pub rgba: Vec<u8>,
+}
+
+impl Texture {
+    /// Bilinear sample with wrap-around, (u, v) in glTF convention (v down), RGB in 0..1.
+    #[inline]
+    pub fn sample(&self, u: f32, v: f32) -> [f32; 3] {
+        let (w, h) = (self.width as usize, self.height as usize);
+        let x = u.rem_euclid(1.0) * w as f32 - 0.5;
+        let y = v.rem_euclid(1.0) * h as f32 - 0.5;
+        let (x0f, y0f) = (x.floor(), y.floor());
+        let (ax, ay) = (x - x0f, y - y0f);
+        let wrap = |i: i64, n: usize| i.rem_euclid(n as i64) as usize;
+        let (x0, x1) = (wrap(x0f as i64, w), wrap(x0f as i64 + 1, w));
+        let (y0, y1) = (wrap(y0f as i64, h), wrap(y0f as i64 + 1, h));
+        let px = |x: usize, y: usize| {
+            let i = (y * w + x) * 4;
+            [self.rgba[i] as f32, self.rgba[i + 1] as f32, self.rgba[i + 2] as f32]
+        };
+        let (p00, p10, p01, p11) = (px(x0, y0), px(x1, y0), px(x0, y1), px(x1, y1));
+        let mut out = [0.0; 3];
+        for c in 0..3 {
+            let top = p00[c] + (p10[c] - p00[c]) * ax;
+            let bot = p01[c] + (p11[c] - p01[c]) * ax;
+            out[c] = (top + (bot - top) * ay) * (1.0 / 255.0);
+        }
+        out
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct Material {
+    pub name: String,
+    pub base_color: [f32; 4],
+    pub texture: Option<usize>,
+}
+
+/// A morph target as sparse per-vertex offsets (most targets move a small region).
+#[derive(Clone, Debug, Default)]
+pub struct MorphTarget {
+    pub vertices: Vec<u32>,
+    pub dpos: Vec<Vec3>,
+    pub dnorm: Vec<Vec3>,
+}
+
+impl MorphTarget {
+    /// From dense offsets, keeping the vertices that move (or whose normal turns).
+    pub fn from_dense(dpos: &[Vec3], dnorm: Option<&[Vec3]>) -> MorphTarget {
+        let mut t = MorphTarget::default();
+        for (i, d) in dpos.iter().enumerate() {
+            let n = dnorm.map(|n| n[i]).unwrap_or(Vec3::ZERO);
+            if d.length_squared() > 1e-16 || n.length_squared() > 1e-16 {
+                t.vertices.push(i as u32);
+                t.dpos.push(*d);
+                t.dnorm.push(n);
+            }
+        }
+        t
+    }
+
+    pub fn dense_positions(&self, n: usize) -> Vec<Vec3> {
+        let mut v = vec![Vec3::ZERO; n];
+        for (i, d) in self.vertices.iter().zip(&self.dpos) {
+            v[*i as usize] = *d;
+        }
+        v
+    }
+}
+
+/// One drawable piece: a glTF primitive with its mesh's morph targets, in world space.
+#[derive(Clone, Debug)]
+pub struct Primitive {
+    /// Index of the glTF mesh it came from (morph binds refer to meshes).
+    pub mesh: usize,
+    pub positions: Vec<Vec3>,
+    pub normals: Vec<Vec3>,
+    pub uvs: Vec<Vec2>,
+    /// Linear RGBA per vertex (white when the file has none).
+    pub colors: Vec<[f32; 4]>,
+    pub indices: Vec<u32>,
+    pub material: usize,
+    pub targets: Vec<MorphTarget>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Bind {
+    pub mesh: usize,
+    pub target: usize,
+    pub weight: f32,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Blendshape {
+    pub name: String,
+    pub binds: Vec<Bind>,
+}
+
+#[derive(Clone, Debug)]
+pub struct Character {
+    pub name: String,
+    pub primitives: Vec<Primitive>,
+    pub materials: Vec<Material>,
+    pub textures: Vec<Texture>,
+    /// The topology: animatable blendshapes, in order.
+    pub blendshapes: Vec<Blendshape>,
+    /// Morph target names per mesh (from `extras.targetNames`, else `morph_<i>`).
+    pub target_names: Vec<Vec<String>>,
+    /// World position of a head node, when the file has one.
+    pub head: Option<Vec3>,
+}
+
+/// Geometry after morphing, ready to draw.
+pub struct Posed<'a> {
+    pub primitive: &'a Primitive,
+    pub positions: Vec<Vec3>,
+    pub normals: Vec<Vec3>,
+}
+
+impl Character {
+    pub fn topology(&self) -> Vec<String> {
+        self.blendshapes.iter().map(|b| b.name.clone()).collect()
+    }
+
+    pub fn blendshape_index(&self, name: &str) -> Option<usize> {
+        self.blendshapes.iter().position(|b| b.name == name)
+    }
+
+    /// Checks the invariants every consumer relies on.
+    pub fn validate(&self) -> Result<()> {
+        let err = |m: String| Error::format(format!("character {}", self.name), m);
+        if self.primitives.is_empty() {
+            return Err(err("has no triangle mesh".into()));
+        }
+        if self.blendshapes.is_empty() {
+            return Err(err("has no blendshapes (morph targets): nothing to animate".into()));
+        }
+        for b in &self.blendshapes {
+            for bind in &b.binds {
+                let ok = self.primitives.iter().any(|p| p.mesh == bind.mesh && bind.target < p.targets.len());
+                if !ok || !bind.weight.is_finite() {
+                    return Err(err(format!("blendshape {} binds a morph target that does not exist", b.name)));
+                }
+            }
+        }
+        for p in &self.primitives {
+            let n = p.positions.len();
+            if p.normals.len() != n || p.uvs.len() != n || p.colors.len() != n {
+                return Err(err("vertex attributes of different lengths".into()));
+            }
+            if p.indices.iter().any(|&i| i as usize >= n) || p.material >= self.materials.len() {
+                return Err(err("index out of range".into()));
+            }
+            if p.positions.iter().any(|v| !v.is_finite()) {
+                return Err(err("non-finite vertex".into()));
+            }
+        }
+        Ok(())
+    }
+
+    /// Per-mesh, per-target weights from blendshape coefficients (one per blendshape).
+    pub fn target_weights(&self, coefficients: &[f32]) -> Result<Vec<Vec<f32>>> {
+        if coefficients.len() != self.blendshapes.len() {
+            return Err(Error::invalid(format!(
+                "{} coefficients for a character with {} blendshapes",
+                coefficients.len(),
+                self.blendshapes.len()
+            )));
+        }
+        if let Some(bad) = coefficients.iter().position(|c| !c.is_finite()) {
+            return Err(Error::invalid(format!("coefficient {bad} is not a finite number")));
+        }
+        let meshes = self.primitives.iter().map(|p| p.mesh).max().map_or(0, |m| m + 1);
+        let mut w: Vec<Vec<f32>> = vec![Vec::new(); meshes];
+        for p in &self.primitives {
+            let len = w[p.mesh].len().max(p.targets.len());
+            w[p.mesh].resize(len, 0.0);
+        }
+        for (b, c) in self.blendshapes.iter().zip(coefficients) {
+            for bind in &b.binds {
+                w[bind.mesh][bind.target] += c * bind.weight;
+            }
+        }
+        Ok(w)
+    }
+
+    /// Applies blendshape coefficients (order of [`Character::topology`]).
+    pub fn pose(&self, coefficients: &[f32]) -> Result<Vec<Posed<'_>>> {
+        let weights = self.target_weights(coefficients)?;
+        Ok(self
+            .primitives
+            .iter()
+            .map(|p| {
+                let mut positions = p.positions.clone();
+                let mut normals = p.normals.clone();
+                for (t, w) in p.targets.iter().zip(&weights[p.mesh]) {
+                    if *w == 0.0 {
+                        continue;
+                    }
+                    for ((i, dp), dn) in t.vertices.iter().zip(&t.dpos).zip(&t.dnorm) {
+                        positions[*i as usize] += *dp * *w;
+                        normals[*i as usize] += *dn * *w;
+                    }
+                }
+                Posed { primitive: p, positions, normals }
+            })
+            .collect())
+    }
+
+    /// Bounding box (min, max) of the vertices that any blendshape moves: the face.
+    /// Falls back to the whole character when no vertex moves.
+    pub fn face_bounds(&self) -> (Vec3, Vec3) {
+        let mut lo = Vec3::splat(f32::INFINITY);
+        let mut hi = Vec3::splat(f32::NEG_INFINITY);
+        let bound: std::collections::HashSet<(usize, usize)> =
+            self.blendshapes.iter().flat_map(|b| b.binds.iter().map(|x| (x.mesh, x.target))).collect();
+        for p in &self.primitives {
+            for (ti, t) in p.targets.iter().enumerate() {
+                if !bound.contains(&(p.mesh, ti)) {
+                    continue;
+                }
+                for (i, d) in t.vertices.iter().zip(&t.dpos) {
+                    if d.length_squared() > 1e-12 {
+                        lo = lo.min(p.positions[*i as usize]);
+                        hi = hi.max(p.positions[*i as usize]);
+                    }
+                }
+            }
+        }
+        if !lo.is_finite() {
+            for p in &self.primitives {
+                for v in &p.positions {
+                    lo = lo.min(*v);
+                    hi = hi.max(*v);
+                }
+            }
+        }
+        (lo, hi)
+    }
+
+    /// Bounding box of all vertices.
+    pub fn bounds(&self) -> (Vec3, Vec3) {
+        let mut lo = Vec3::splat(f32::INFINITY);
+        let mut hi = Vec3::splat(f32::NEG_INFINITY);
+        for p in &self.primitives {
+            for v in &p.positions {
+                lo = lo.min(*v);
+                hi = hi.max(*v);
+            }
+        }
+        (lo, hi)
+    }
+
+    /// Replaces the topology with groups of morph targets given by name, e.g. to rename
+    /// `Face.M_F00_000_Fcl_EYE_Close` to `blink` or to tie two targets to one slider.
+    pub fn apply_topology(&mut self, t: &TopologyFile) -> Result<()> {
+        if t.format_version != 1 {
+            return Err(Error::format("topology", format!("format_version {} (expected 1)", t.format_version)));
+        }
+        let mut out = Vec::new();
+        for g in &t.blendshapes {
+            let mut binds = Vec::new();
+            for (target, weight) in &g.targets {
+                let mut found = false;
+                for (mesh, names) in self.target_names.iter().enumerate() {
+                    if let Some(ti) = names.iter().position(|n| n == target) {
+                        binds.push(Bind { mesh, target: ti, weight: *weight });
+                        found = true;
+                    }
+                }
+                if !found {
+                    return Err(Error::format("topology", format!("blendshape {}: no morph target named {target}", g.name)));
+                }
+            }
+            out.push(Blendshape { name: g.name.clone(), binds });
+        }
+        self.blendshapes = out;
+        self.validate()
+    }
+
+    /// Applies a transform to every vertex (normals by its inverse transpose).
+    pub fn transform(&mut self, m: Mat4) {
+        let n = m.inverse().transpose();
+        for p in &mut self.primitives {
+            for v in &mut p.positions {
+                *v = m.transform_point3(*v);
+            }
+            for v in &mut p.normals {
+                *v = n.transform_vector3(*v).normalize_or_zero();
+            }
+            for t in &mut p.targets {
+                for d in &mut t.dpos {
+                    *d = m.transform_vector3(*d);
+                }
+                for d in &mut t.dnorm {
+                    *d = n.transform_vector3(*d);
+                }
+            }
+        }
+        self.head = self.head.map(|h| m.transform_point3(h));
+    }
+}
+
+/// A topology file: blendshapes as named groups of morph targets with weights.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct TopologyFile {
+    pub format_version: u32,
+    pub blendshapes: Vec<TopologyGroup>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct TopologyGroup {
+    pub name: String,
+    /// Morph target name -> weight.
+    pub targets: Vec<(String, f32)>,
+}
+
+impl TopologyFile {
+    pub fn load(path: &std::path::Path) -> Result<TopologyFile> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        serde_json::from_str(&text).map_err(|e| Error::format(path.display().to_string(), e.to_string()))
+    }
+}
+
+/// Loads a character from a `.glb`, `.gltf` or `.vrm` file, optionally regrouped by a
+/// topology JSON.
+pub fn load(path: &std::path::Path, topology: Option<&std::path::Path>) -> Result<Character> {
+    let mut c = gltf_io::load(path)?;
+    if let Some(t) = topology {
+        c.apply_topology(&TopologyFile::load(t)?)?;
+    }
+    c.validate()?;
+    Ok(c)
+}

@@ -1,0 +1,299 @@
+//! Training data for a character's adapter, generated automatically: random (rule-
+//! constrained) coefficients -> render the character -> base model -> expression
+//! features. The coefficients are the labels.
+//!
+//! On disk a dataset is a folder: `manifest.json` (format version, topology, feature
+//! layout, reference fingerprint, sampler, rules, splits, figures) and little-endian
+//! binary arrays `features.f32` (n x 1404), `coefficients.f32` (n x N), `pose.f32`
+//! (n x 3: tracked yaw, pitch, roll in degrees) and `found.u8` (n). Every file is written
+//! atomically and the manifest last, so a folder with a manifest is complete.
+
+use std::path::Path;
+use std::time::Instant;
+
+use glam::{EulerRot, Quat, Vec3};
+use serde::{Deserialize, Serialize};
+
+use crate::character::Character;
+use crate::error::{Error, Result};
+use crate::features::{Neutral, FEATURE_LEN, FEATURE_VERSION};
+use crate::reference::ReferenceFace;
+use crate::render::{Camera, RenderOptions, Renderer, Rgba};
+use crate::rng::Rng;
+use crate::sampling::{CompiledRules, Rules, Sampler};
+use crate::tracker::FaceTracker;
+
+pub const FORMAT_VERSION: u32 = 1;
+
+/// Per-sample variation of the renders, so the adapter does not learn one exact view.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Augment {
+    /// Head rotation jitter, degrees (uniform in ±).
+    pub yaw: f32,
+    pub pitch: f32,
+    pub roll: f32,
+    /// Light direction jitter (± in x and y of the direction) and ambient (±).
+    pub light: f32,
+    pub ambient: f32,
+    /// Background brightness varies in [0, background].
+    pub background: f32,
+}
+
+impl Default for Augment {
+    fn default() -> Self {
+        Augment { yaw: 12.0, pitch: 8.0, roll: 8.0, light: 0.4, ambient: 0.08, background: 120.0 }
+    }
+}
+
+impl Augment {
+    pub fn none() -> Augment {
+        Augment { yaw: 0.0, pitch: 0.0, roll: 0.0, light: 0.0, ambient: 0.0, background: 0.0 }
+    }
+
+    pub fn options(&self, base: &RenderOptions, rng: &mut Rng) -> RenderOptions {
+        let mut o = base.clone();
+        let j = |rng: &mut Rng, a: f32| rng.range(-a, a);
+        o.head_rotation = Quat::from_euler(EulerRot::YXZ, j(rng, self.yaw).to_radians(), j(rng, self.pitch).to_radians(), j(rng, self.roll).to_radians());
+        o.light_dir = (base.light_dir + Vec3::new(j(rng, self.light), j(rng, self.light), 0.0)).normalize();
+        o.ambient = (base.ambient + j(rng, self.ambient)).clamp(0.3, 1.0);
+        let b = rng.range(0.0, self.background);
+        let tint = [rng.range(0.6, 1.0), rng.range(0.6, 1.0), rng.range(0.6, 1.0)];
+        if self.background > 0.0 {
+            o.background = [(b * tint[0]) as u8, (b * tint[1]) as u8, (b * tint[2]) as u8];
+        }
+        o
+    }
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Spec {
+    pub n: usize,
+    /// Train, validation, test sizes (sum = n), in that order in the arrays.
+    pub split: [usize; 3],
+    pub seed: u64,
+    pub sampler: Sampler,
+    pub rules: Rules,
+    pub augment: Augment,
+    pub size: u32,
+}
+
+impl Spec {
+    pub fn new(n: usize, seed: u64) -> Spec {
+        let test = n / 10;
+        let val = n / 10;
+        Spec { n, split: [n - val - test, val, test], seed, sampler: Sampler::default(), rules: Rules::default(), augment: Augment::default(), size: 256 }
+    }
+
+    fn validate(&self) -> Result<()> {
+        if self.n == 0 || self.split.iter().sum::<usize>() != self.n {
+            return Err(Error::invalid(format!("split {:?} must add up to n = {} (> 0)", self.split, self.n)));
+        }
+        if self.size < 64 || self.size > 2048 {
+            return Err(Error::invalid("render size must be 64..=2048"));
+        }
+        Ok(())
+    }
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Manifest {
+    pub format_version: u32,
+    pub character: String,
+    pub topology: Vec<String>,
+    pub feature_version: u32,
+    pub feature_len: usize,
+    pub reference: String,
+    pub spec: Spec,
+    pub n: usize,
+    pub detection_rate: f64,
+    pub seconds: f64,
+    pub renders_per_s: f64,
+}
+
+#[derive(Clone, Debug)]
+pub struct Dataset {
+    pub manifest: Manifest,
+    pub features: Vec<f32>,
+    pub coefficients: Vec<f32>,
+    pub pose: Vec<f32>,
+    pub found: Vec<bool>,
+}
+
+/// The rows of one split.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Split {
+    Train,
+    Val,
+    Test,
+}
+
+impl Dataset {
+    pub fn n_outputs(&self) -> usize {
+        self.manifest.topology.len()
+    }
+
+    pub fn range(&self, split: Split) -> std::ops::Range<usize> {
+        let [a, b, c] = self.manifest.spec.split;
+        match split {
+            Split::Train => 0..a,
+            Split::Val => a..a + b,
+            Split::Test => a + b..a + b + c,
+        }
+    }
+
+    /// Indices of a split's samples where the base model found the face.
+    pub fn rows(&self, split: Split) -> Vec<usize> {
+        self.range(split).filter(|&i| self.found[i]).collect()
+    }
+
+    pub fn feature_row(&self, i: usize) -> &[f32] {
+        &self.features[i * FEATURE_LEN..(i + 1) * FEATURE_LEN]
+    }
+
+    pub fn label_row(&self, i: usize) -> &[f32] {
+        let n = self.n_outputs();
+        &self.coefficients[i * n..(i + 1) * n]
+    }
+
+    pub fn save(&self, dir: &Path) -> Result<()> {
+        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+        let f32s = |v: &[f32]| v.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>();
+        crate::fsutil::write_atomic(&dir.join("features.f32"), &f32s(&self.features))?;
+        crate::fsutil::write_atomic(&dir.join("coefficients.f32"), &f32s(&self.coefficients))?;
+        crate::fsutil::write_atomic(&dir.join("pose.f32"), &f32s(&self.pose))?;
+        crate::fsutil::write_atomic(&dir.join("found.u8"), &self.found.iter().map(|&b| b as u8).collect::<Vec<_>>())?;
+        let json = serde_json::to_vec_pretty(&self.manifest).expect("manifest serialises");
+        crate::fsutil::write_atomic(&dir.join("manifest.json"), &json)
+    }
+
+    pub fn load(dir: &Path) -> Result<Dataset> {
+        let mpath = dir.join("manifest.json");
+        let text = std::fs::read_to_string(&mpath).map_err(|e| Error::io(&mpath, e))?;
+        let manifest: Manifest = serde_json::from_str(&text).map_err(|e| Error::format(mpath.display().to_string(), e.to_string()))?;
+        if manifest.format_version != FORMAT_VERSION {
+            return Err(Error::format(mpath.display().to_string(), format!("dataset format_version {} (expected {FORMAT_VERSION})", manifest.format_version)));
+        }
+        if manifest.feature_version != FEATURE_VERSION || manifest.feature_len != FEATURE_LEN {
+            return Err(Error::format(mpath.display().to_string(), format!("features of layout v{} (this build uses v{FEATURE_VERSION})", manifest.feature_version)));
+        }
+        let n = manifest.n;
+        let read_f32 = |name: &str, len: usize| -> Result<Vec<f32>> {
+            let p = dir.join(name);
+            let b = std::fs::read(&p).map_err(|e| Error::io(&p, e))?;
+            if b.len() != len * 4 {
+                return Err(Error::format(p.display().to_string(), format!("{} bytes, expected {} (truncated?)", b.len(), len * 4)));
+            }
+            let v: Vec<f32> = b.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
+            if v.iter().any(|x| !x.is_finite()) {
+                return Err(Error::format(p.display().to_string(), "non-finite values"));
+            }
+            Ok(v)
+        };
+        let features = read_f32("features.f32", n * FEATURE_LEN)?;
+        let coefficients = read_f32("coefficients.f32", n * manifest.topology.len())?;
+        let pose = read_f32("pose.f32", n * 3)?;
+        let fp = dir.join("found.u8");
+        let found_b = std::fs::read(&fp).map_err(|e| Error::io(&fp, e))?;
+        if found_b.len() != n {
+            return Err(Error::format(fp.display().to_string(), "wrong length (truncated?)"));
+        }
+        Ok(Dataset { manifest, features, coefficients, pose, found: found_b.into_iter().map(|b| b != 0).collect() })
+    }
+}
+
+/// Coefficients and render options of sample `i`: a pure function of the spec, so any
+/// sample can be re-rendered exactly.
+pub fn sample_inputs(spec: &Spec, rules: &CompiledRules, n_outputs: usize, base: &RenderOptions, i: usize) -> (Vec<f32>, RenderOptions) {
+    let mut rng = Rng::for_item(spec.seed, i as u64);
+    let mut coefs = spec.sampler.sample(n_outputs, i, spec.n, &mut rng);
+    rules.apply(&mut coefs, &mut rng);
+    let o = spec.augment.options(base, &mut rng);
+    (coefs, o)
+}
+
+/// Generates a dataset. `progress(done, total)` is called after each sample. Rendering
+/// runs on a second thread while this one runs the base model.
+pub fn generate(c: &Character, tracker: &mut FaceTracker, spec: &Spec, mut progress: impl FnMut(usize, usize)) -> Result<Dataset> {
+    spec.validate()?;
+    c.validate()?;
+    let names = c.topology();
+    let rules = spec.rules.compile(&names)?;
+    let camera = Camera::front_of_face(c, 1.35);
+    let base = RenderOptions { width: spec.size, height: spec.size, ..Default::default() };
+    let start = Instant::now();
+
+    // the neutral: the character at rest, straight on
+    tracker.reset();
+    let rest = Renderer::new().render(c, &vec![0.0; names.len()], &camera, &base)?;
+    let rest_face = tracker.process(&rest.frame())?.into_iter().next().ok_or_else(|| {
+        Error::invalid(format!("the base model finds no face in {}'s rest pose: not a usable face character", c.name))
+    })?;
+    let neutral = Neutral::calibrated(&rest_face.head_shape)?;
+
+    let n = spec.n;
+    let mut features = vec![0.0f32; n * FEATURE_LEN];
+    let mut coefficients = vec![0.0f32; n * names.len()];
+    let mut pose = vec![0.0f32; n * 3];
+    let mut found = vec![false; n];
+    let (tx, rx) = std::sync::mpsc::sync_channel::<Result<(usize, Vec<f32>, Rgba)>>(8);
+    std::thread::scope(|s| -> Result<()> {
+        let (rules, camera, base, names) = (&rules, &camera, &base, &names);
+        s.spawn(move || {
+            let mut r = Renderer::new();
+            for i in 0..n {
+                let (coefs, o) = sample_inputs(spec, rules, names.len(), base, i);
+                let img = r.render(c, &coefs, camera, &o).map(|img| (i, coefs, img));
+                let failed = img.is_err();
+                if tx.send(img).is_err() || failed {
+                    break;
+                }
+            }
+        });
+        for _ in 0..n {
+            let (i, coefs, img) = rx.recv().map_err(|_| Error::invalid("renderer stopped"))??;
+            coefficients[i * names.len()..(i + 1) * names.len()].copy_from_slice(&coefs);
+            if let Some(f) = tracker.process(&img.frame())?.into_iter().next() {
+                features[i * FEATURE_LEN..(i + 1) * FEATURE_LEN].copy_from_slice(&neutral.features(&f.head_shape)?);
+                pose[i * 3..i * 3 + 3].copy_from_slice(&[f.pose.yaw, f.pose.pitch, f.pose.roll]);
+                found[i] = true;
+            }
+            progress(i + 1, n);
+        }
+        Ok(())
+    })?;
+    let seconds = start.elapsed().as_secs_f64();
+    let detection_rate = found.iter().filter(|&&f| f).count() as f64 / n as f64;
+    Ok(Dataset {
+        manifest: Manifest {
+            format_version: FORMAT_VERSION,
+            character: c.name.clone(),
+            topology: names,
+            feature_version: FEATURE_VERSION,
+            feature_len: FEATURE_LEN,
+            reference: ReferenceFace::builtin().fingerprint(),
+            spec: spec.clone(),
+            n,
+            detection_rate,
+            seconds,
+            renders_per_s: n as f64 / seconds,
+        },
+        features,
+        coefficients,
+        pose,
+        found,
+    })
+}
+
+/// Renders per second of the renderer alone, single-threaded, over `n` random samples.
+pub fn render_throughput(c: &Character, spec: &Spec, n: usize) -> Result<f64> {
+    let rules = spec.rules.compile(&c.topology())?;
+    let camera = Camera::front_of_face(c, 1.35);
+    let base = RenderOptions { width: spec.size, height: spec.size, ..Default::default() };
+    let mut r = Renderer::new();
+    let t = Instant::now();
+    for i in 0..n {
+        let (coefs, o) = sample_inputs(spec, &rules, c.blendshapes.len(), &base, i);
+        r.render(c, &coefs, &camera, &o)?;
+    }
+    Ok(n as f64 / t.elapsed().as_secs_f64())
+}
