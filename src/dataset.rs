@@ -211,6 +211,17 @@ pub fn sample_inputs(spec: &Spec, rules: &CompiledRules, n_outputs: usize, base:
     (coefs, o)
 }
 
+/// Tracks a picture twice, the second time from the ROI of its own landmarks: the
+/// steady state of video tracking on a held expression. Samples are unrelated, so a
+/// single pass would crop each from the previous sample's face and add that to the
+/// features as noise.
+fn settled(tracker: &mut FaceTracker, img: &Rgba) -> Result<Option<crate::tracker::TrackedFace>> {
+    if tracker.process(&img.frame())?.is_empty() {
+        return Ok(None);
+    }
+    Ok(tracker.process(&img.frame())?.into_iter().next())
+}
+
 /// Generates a dataset. `progress(done, total)` is called after each sample. Rendering
 /// runs on a second thread while this one runs the base model.
 pub fn generate(c: &Character, tracker: &mut FaceTracker, spec: &Spec, mut progress: impl FnMut(usize, usize)) -> Result<Dataset> {
@@ -225,7 +236,7 @@ pub fn generate(c: &Character, tracker: &mut FaceTracker, spec: &Spec, mut progr
     // the neutral: the character at rest, straight on
     tracker.reset();
     let rest = Renderer::new().render(c, &vec![0.0; names.len()], &camera, &base)?;
-    let rest_face = tracker.process(&rest.frame())?.into_iter().next().ok_or_else(|| {
+    let rest_face = settled(tracker, &rest)?.ok_or_else(|| {
         Error::invalid(format!("the base model finds no face in {}'s rest pose: not a usable face character", c.name))
     })?;
     let neutral = Neutral::calibrated(&rest_face.head_shape)?;
@@ -252,7 +263,7 @@ pub fn generate(c: &Character, tracker: &mut FaceTracker, spec: &Spec, mut progr
         for _ in 0..n {
             let (i, coefs, img) = rx.recv().map_err(|_| Error::invalid("renderer stopped"))??;
             coefficients[i * names.len()..(i + 1) * names.len()].copy_from_slice(&coefs);
-            if let Some(f) = tracker.process(&img.frame())?.into_iter().next() {
+            if let Some(f) = settled(tracker, &img)? {
                 features[i * FEATURE_LEN..(i + 1) * FEATURE_LEN].copy_from_slice(&neutral.features(&f.head_shape)?);
                 pose[i * 3..i * 3 + 3].copy_from_slice(&[f.pose.yaw, f.pose.pitch, f.pose.roll]);
                 found[i] = true;

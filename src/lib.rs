@@ -4,6 +4,7 @@
 //! Pipeline: [`frame`] -> [`tracker`] ([`detector`], [`roi`], [`landmarker`], [`pose`])
 //! -> [`features`] -> adapters (per character) -> clips and exports.
 
+pub mod adapter;
 pub mod character;
 pub mod dataset;
 pub mod detector;
@@ -14,6 +15,7 @@ pub mod fsutil;
 pub mod indices;
 pub mod input;
 pub mod landmarker;
+pub mod linalg;
 pub mod model;
 pub mod overlay;
 pub mod pose;

@@ -33,27 +33,29 @@ pub enum Sampler {
     /// then one-hot, two-hot and three-hot with values in [0.3, 1].
     PaperMix,
     /// Ours: mostly sparse samples (each coefficient active with probability
-    /// `p_active`, value uniform in [0, 1]), mixed with k-hot samples (1 to 3 active,
-    /// [0.2, 1]) that show each blendshape clearly on its own, and rest poses.
-    Sparse { p_active: f32 },
+    /// `mean_active / N`, value uniform in [0, 1]: a handful of blendshapes at once, as
+    /// in real expressions, whatever the topology's size), mixed with k-hot samples
+    /// (1 to 3 active, [0.2, 1]) that show each blendshape clearly on its own, and rest
+    /// poses.
+    Sparse { mean_active: f32 },
 }
 
 impl Default for Sampler {
     fn default() -> Self {
-        Sampler::Sparse { p_active: 0.25 }
+        Sampler::Sparse { mean_active: 5.0 }
     }
 }
 
 impl Sampler {
     pub fn parse(s: &str) -> Result<Sampler> {
-        let err = || Error::invalid(format!("sampler `{s}`: use default, paper, uniform:MAX, khot:K:LO:HI or sparse:P"));
+        let err = || Error::invalid(format!("sampler `{s}`: use default, paper, uniform:MAX, khot:K:LO:HI or sparse:MEAN_ACTIVE"));
         let parts: Vec<&str> = s.split(':').collect();
         let f = |i: usize| parts.get(i).and_then(|v| v.parse::<f32>().ok()).ok_or_else(err);
         let s = match parts[0] {
             "default" => Sampler::default(),
             "paper" => Sampler::PaperMix,
             "uniform" => Sampler::Uniform { max: f(1)? },
-            "sparse" => Sampler::Sparse { p_active: f(1)? },
+            "sparse" => Sampler::Sparse { mean_active: f(1)? },
             "khot" => Sampler::KHot { k: f(1)? as usize, lo: f(2)?, hi: f(3)? },
             _ => return Err(err()),
         };
@@ -66,7 +68,7 @@ impl Sampler {
             Sampler::Uniform { max } => (0.0..=1.0).contains(&max),
             Sampler::KHot { k, lo, hi } => k >= 1 && (0.0..=1.0).contains(&lo) && (lo..=1.0).contains(&hi),
             Sampler::PaperMix => true,
-            Sampler::Sparse { p_active } => p_active > 0.0 && p_active <= 1.0,
+            Sampler::Sparse { mean_active } => mean_active > 0.0 && mean_active.is_finite(),
         };
         if ok { Ok(()) } else { Err(Error::invalid(format!("sampler settings out of range: {self:?}"))) }
     }
@@ -94,7 +96,8 @@ impl Sampler {
                     _ => khot(&mut v, 3, 0.3, 1.0, rng),
                 }
             }
-            Sampler::Sparse { p_active } => {
+            Sampler::Sparse { mean_active } => {
+                let p_active = (mean_active / n.max(1) as f32).min(1.0);
                 let r = rng.f32();
                 if r < 0.03 {
                     // rest pose
@@ -312,7 +315,7 @@ mod tests {
         // ours: sparse on average
         let active: usize = (0..1000).map(|i| Sampler::default().sample(40, i, 1000, &mut rng).iter().filter(|x| **x > 0.0).count()).sum();
         let mean = active as f32 / 1000.0;
-        assert!(mean > 4.0 && mean < 10.0, "mean active {mean}");
+        assert!(mean > 3.0 && mean < 5.5, "mean active {mean}");
         assert!(Sampler::parse("uniform:1.5").is_err());
         assert_eq!(Sampler::parse("khot:2:0.3:1").unwrap(), Sampler::KHot { k: 2, lo: 0.3, hi: 1.0 });
     }

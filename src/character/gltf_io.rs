@@ -46,7 +46,11 @@ fn target_names(mesh: &gltf::Mesh, count: usize) -> Vec<String> {
 pub fn load(path: &Path) -> Result<Character> {
     let what = path.display().to_string();
     let (doc, buffers, images) = gltf::import(path).map_err(|e| match e {
-        gltf::Error::Io(io) => Error::io(path, io),
+        gltf::Error::Io(io) if !path.is_file() => Error::io(path, io),
+        // the file itself opened: a .bin or image it points to is missing
+        gltf::Error::Io(io) if io.kind() == std::io::ErrorKind::NotFound => {
+            Error::format(what.clone(), format!("a buffer or image file it refers to is missing ({io})"))
+        }
         other => Error::format(what.clone(), format!("not a readable glTF/GLB/VRM file: {other}")),
     })?;
     let textures_by_image: Vec<Option<Texture>> = images.iter().map(to_rgba).collect();
@@ -117,17 +121,22 @@ pub fn load(path: &Path) -> Result<Character> {
                 Some(c) => c.into_rgba_f32().collect(),
                 None => vec![[1.0; 4]; n],
             };
-            let targets: Vec<MorphTarget> = reader
-                .read_morph_targets()
-                .map(|(p, nrm, _tangent)| {
-                    let dp: Vec<Vec3> = match p {
-                        Some(p) => p.map(|d| world.transform_vector3(Vec3::from_array(d))).collect(),
-                        None => vec![Vec3::ZERO; n],
-                    };
-                    let dn: Option<Vec<Vec3>> = nrm.map(|it| it.map(|d| normal_m.transform_vector3(Vec3::from_array(d))).collect());
-                    MorphTarget::from_dense(&dp, dn.as_deref())
-                })
-                .collect();
+            let mut targets: Vec<MorphTarget> = Vec::new();
+            for (ti, (p, nrm, _tangent)) in reader.read_morph_targets().enumerate() {
+                let dp: Vec<Vec3> = match p {
+                    Some(p) => p.map(|d| world.transform_vector3(Vec3::from_array(d))).collect(),
+                    None => vec![Vec3::ZERO; n],
+                };
+                let dn: Option<Vec<Vec3>> = nrm.map(|it| it.map(|d| normal_m.transform_vector3(Vec3::from_array(d))).collect());
+                // glTF requires every morph target accessor to match the vertex count
+                if dp.len() != n || dn.as_ref().is_some_and(|d| d.len() != n) {
+                    return Err(Error::format(
+                        what,
+                        format!("mesh {} morph target {ti} has {} position / {} normal offsets for {n} vertices", mesh.index(), dp.len(), dn.as_ref().map_or(n, |d| d.len())),
+                    ));
+                }
+                targets.push(MorphTarget::from_dense(&dp, dn.as_deref()));
+            }
             if names[mesh.index()].is_empty() && !targets.is_empty() {
                 names[mesh.index()] = target_names(&mesh, targets.len());
             }

@@ -175,6 +175,12 @@ impl Character {
             if p.positions.iter().any(|v| !v.is_finite()) {
                 return Err(err("non-finite vertex".into()));
             }
+            let bad_target = |t: &MorphTarget| {
+                t.dpos.len() != t.vertices.len() || t.dnorm.len() != t.vertices.len() || t.vertices.iter().any(|&i| i as usize >= n)
+            };
+            if p.targets.iter().any(bad_target) {
+                return Err(err("morph target offsets out of range of the vertices".into()));
+            }
         }
         Ok(())
     }

@@ -88,6 +88,13 @@ pub fn make(photo: &RgbImage, face: &TrackedFace, indices: &FaceIndices, topolog
     let img_pts: Vec<Vec2> = face.landmarks.points.iter().map(|p| p.truncate()).collect();
     let head: &[Vec3] = &face.head_shape;
     let oval = ordered_loop(&indices.set("face_oval")?.edges)?;
+    // Pressed lips: the landmark model then puts the lower inner lip above the upper
+    // one, and no mouth opening can be cut between them.
+    if head[14].y > head[13].y + 0.005 {
+        return Err(Error::invalid(format!(
+            "{name}: the lips in this photo are pressed together (inner lip landmarks cross); use a portrait with relaxed lips"
+        )));
+    }
 
     // texture: a square crop around the face, resampled
     let c_img = oval.iter().map(|&i| img_pts[i]).sum::<Vec2>() / oval.len() as f32;
@@ -161,17 +168,24 @@ pub fn make(photo: &RgbImage, face: &TrackedFace, indices: &FaceIndices, topolog
     let mut mcol = Vec::new();
     let centre = inner.iter().map(|&i| head[i]).sum::<Vec3>() / inner.len() as f32;
     let centre_img = inner.iter().map(|&i| img_pts[i]).sum::<Vec2>() / inner.len() as f32;
-    for (depth, shrink, shade) in [(0.04f32, 1.0f32, 1.0f32), (0.14, 0.6, 0.55)] {
-        for &i in &inner {
+    // A closed mouth in the photo has nothing to show inside: paint teeth and a throat.
+    let photo_mouth_open = head[13].distance(head[14]) > 0.04;
+    for (loop_index, (depth, shrink, shade)) in [(0.04f32, 1.0f32, 1.0f32), (0.14, 0.6, 0.55)].into_iter().enumerate() {
+        for (k, &i) in inner.iter().enumerate() {
             let p = centre + (head[i] - centre) * shrink;
             mpos.push(Vec3::new(p.x, p.y, head[i].z - depth));
             muv.push(uv_of(centre_img + (img_pts[i] - centre_img) * shrink));
-            mcol.push([shade, shade * 0.85, shade * 0.85, 1.0]);
+            mcol.push(match (photo_mouth_open, loop_index, k < INNER_UPPER.len()) {
+                (true, _, _) => [shade, shade * 0.85, shade * 0.85, 1.0],
+                (false, 0, true) => [0.86, 0.84, 0.78, 1.0],
+                (false, 0, false) => [0.55, 0.22, 0.22, 1.0],
+                (false, _, _) => [0.28, 0.07, 0.07, 1.0],
+            });
         }
     }
     mpos.push(Vec3::new(centre.x, centre.y, centre.z - 0.22));
     muv.push(uv_of(centre_img));
-    mcol.push([0.3, 0.18, 0.18, 1.0]);
+    mcol.push(if photo_mouth_open { [0.3, 0.18, 0.18, 1.0] } else { [0.12, 0.03, 0.03, 1.0] });
     let m = inner.len();
     let mut mtris = Vec::new();
     for k in 0..m {
@@ -182,8 +196,11 @@ pub fn make(photo: &RgbImage, face: &TrackedFace, indices: &FaceIndices, topolog
     }
     orient_towards_viewer(&mpos, &mut mtris);
 
-    // blendshapes: every vertex of both parts follows the motion fields
+    // blendshapes: every vertex of both parts follows the motion fields; vertices made
+    // from a landmark (the mesh's first 468, the mouth interior's loops) carry it
     let rest: Vec<Vec3> = head.to_vec();
+    let face_hints: Vec<Option<usize>> = (0..pos.len()).map(|i| (i < NUM_LANDMARKS).then_some(i)).collect();
+    let mouth_hints: Vec<Option<usize>> = (0..mpos.len()).map(|i| inner.get(i % inner.len()).copied().filter(|_| i < 2 * inner.len())).collect();
     let mut face_targets = Vec::new();
     let mut mouth_targets = Vec::new();
     let face_idx: Vec<u32> = tris.iter().flatten().map(|&i| i as u32).collect();
@@ -194,20 +211,20 @@ pub fn make(photo: &RgbImage, face: &TrackedFace, indices: &FaceIndices, topolog
     let n_face = smooth_normals(&pos_m, &face_idx);
     let n_mouth = smooth_normals(&mpos_m, &mouth_idx);
     for d in &defs {
-        let motions: Vec<(super::shapes::Motion, f32)> = d
+        let fields: Vec<(super::shapes::Field, f32)> = d
             .parts
             .iter()
-            .map(|(p, w)| part_motion(p, &rest).map(|m| (m, *w)).ok_or_else(|| Error::invalid(format!("unknown motion {p}"))))
+            .map(|(p, w)| part_motion(p, &rest).map(|m| (m.field(&rest), *w)).ok_or_else(|| Error::invalid(format!("unknown motion {p}"))))
             .collect::<Result<_>>()?;
-        let field = |v: Vec3| motions.iter().map(|(m, w)| m.displacement(&rest, v) * *w).sum::<Vec3>();
-        let target = |verts: &[Vec3], verts_m: &[Vec3], idx: &[u32], normals: &[Vec3]| {
-            let dpos: Vec<Vec3> = verts.iter().map(|&v| to_m(field(v))).collect();
+        let field = |v: Vec3, hint: Option<usize>| fields.iter().map(|(f, w)| f.at(v, hint) * *w).sum::<Vec3>();
+        let target = |verts: &[Vec3], hints: &[Option<usize>], verts_m: &[Vec3], idx: &[u32], normals: &[Vec3]| {
+            let dpos: Vec<Vec3> = verts.iter().zip(hints).map(|(&v, &h)| to_m(field(v, h))).collect();
             let moved: Vec<Vec3> = verts_m.iter().zip(&dpos).map(|(a, b)| *a + *b).collect();
             let dnorm: Vec<Vec3> = smooth_normals(&moved, idx).iter().zip(normals).map(|(a, b)| *a - *b).collect();
             MorphTarget::from_dense(&dpos, Some(&dnorm))
         };
-        face_targets.push(target(&pos, &pos_m, &face_idx, &n_face));
-        mouth_targets.push(target(&mpos, &mpos_m, &mouth_idx, &n_mouth));
+        face_targets.push(target(&pos, &face_hints, &pos_m, &face_idx, &n_face));
+        mouth_targets.push(target(&mpos, &mouth_hints, &mpos_m, &mouth_idx, &n_mouth));
     }
 
     let face_prim = Primitive {
@@ -236,7 +253,7 @@ pub fn make(photo: &RgbImage, face: &TrackedFace, indices: &FaceIndices, topolog
         primitives: vec![face_prim, mouth_prim],
         materials: vec![
             Material { name: "skin".into(), base_color: [1.0; 4], texture: Some(0) },
-            Material { name: "mouth".into(), base_color: [1.0; 4], texture: Some(0) },
+            Material { name: "mouth".into(), base_color: [1.0; 4], texture: photo_mouth_open.then_some(0) },
         ],
         textures: vec![texture],
         blendshapes: names.iter().enumerate().map(|(i, n)| Blendshape { name: n.clone(), binds: vec![Bind { mesh: 0, target: i, weight: 1.0 }] }).collect(),

@@ -48,19 +48,51 @@ impl Motion {
         Motion { anchors: self.anchors.iter().map(|&(i, d)| (i, d * k)).collect(), radius: self.radius }
     }
 
-    /// Displacement at rest position `v`, given the rest landmarks.
-    pub fn displacement(&self, rest: &[Vec3], v: Vec3) -> Vec3 {
-        let inv = 1.0 / (self.radius * self.radius);
-        let (mut sum_k, mut sum_kd) = (0.0f32, Vec3::ZERO);
-        for &(i, d) in &self.anchors {
-            let k = (-(rest[i].distance_squared(v)) * inv).exp();
-            sum_k += k;
-            sum_kd += d * k;
+    /// The displacement field: Gaussian radial basis functions on the anchors, weighted
+    /// so that every anchor moves exactly by its displacement (pins stay exactly still)
+    /// and the motion fades out with distance from all of them.
+    pub fn field(&self, rest: &[Vec3]) -> Field {
+        // one anchor per landmark: the first mention wins
+        let mut seen = std::collections::HashSet::new();
+        let anchors: Vec<(usize, Vec3)> = self.anchors.iter().copied().filter(|(i, _)| seen.insert(*i)).collect();
+        let n = anchors.len();
+        let inv = 1.0 / (self.radius as f64 * self.radius as f64);
+        let k = ndarray::Array2::from_shape_fn((n, n), |(a, b)| (-(rest[anchors[a].0].distance_squared(rest[anchors[b].0]) as f64) * inv).exp());
+        let d = ndarray::Array2::from_shape_fn((n, 3), |(a, c)| anchors[a].1[c] as f64);
+        // a ridge keeps near-coincident anchors with different motions (the lips of a
+        // closed mouth) from blowing the weights up; it trades exactness for smoothness
+        let w = crate::linalg::cholesky_solve(&k, 2e-2, &d).unwrap_or_else(|| ndarray::Array2::zeros((n, 3)));
+        Field {
+            centres: anchors.iter().map(|(i, _)| rest[*i]).collect(),
+            weights: (0..n).map(|a| Vec3::new(w[[a, 0]] as f32, w[[a, 1]] as f32, w[[a, 2]] as f32)).collect(),
+            inv_r2: inv as f32,
+            max_len: anchors.iter().map(|(_, d)| d.length()).fold(0.0, f32::max),
+            exact: anchors.iter().copied().collect(),
         }
-        if sum_k < 1e-9 {
-            return Vec3::ZERO;
+    }
+}
+
+/// A motion's displacement field, ready to evaluate.
+pub struct Field {
+    centres: Vec<Vec3>,
+    weights: Vec<Vec3>,
+    inv_r2: f32,
+    /// No vertex moves further than the furthest-moving anchor (RBF overshoot guard).
+    max_len: f32,
+    /// Anchor landmark -> its displacement, applied exactly to vertices of that landmark.
+    exact: std::collections::HashMap<usize, Vec3>,
+}
+
+impl Field {
+    /// Displacement of a vertex at rest position `v`. `landmark` names the landmark the
+    /// vertex stands for, if any: an anchor's own vertices move exactly as the anchor
+    /// does, which keeps the two lips of a closed mouth apart when only one moves.
+    pub fn at(&self, v: Vec3, landmark: Option<usize>) -> Vec3 {
+        if let Some(d) = landmark.and_then(|i| self.exact.get(&i)) {
+            return *d;
         }
-        sum_kd / sum_k * sum_k.min(1.0)
+        let d: Vec3 = self.centres.iter().zip(&self.weights).map(|(c, w)| *w * (-(c.distance_squared(v)) * self.inv_r2).exp()).sum();
+        d.clamp_length_max(self.max_len)
     }
 }
 
@@ -419,7 +451,8 @@ mod tests {
             for d in &defs {
                 for (p, _) in &d.parts {
                     let m = part_motion(p, &rest).unwrap_or_else(|| panic!("{t}: unknown motion {p}"));
-                    let moved = (0..NUM_LANDMARKS).map(|i| m.displacement(&rest, rest[i]).length()).fold(0.0, f32::max);
+                    let f = m.field(&rest);
+                    let moved = (0..NUM_LANDMARKS).map(|i| f.at(rest[i], Some(i)).length()).fold(0.0, f32::max);
                     assert!(moved > 0.02, "{t}: {} moves at most {moved}", d.name);
                 }
             }
@@ -433,11 +466,16 @@ mod tests {
         let r = primitive("smile_r", &rest).unwrap();
         let flip = Vec3::new(-1.0, 1.0, 1.0);
         let (a, b) = (291, 61); // left and right mouth corners
-        let dl = l.displacement(&rest, rest[a]);
-        let dr = r.displacement(&rest, rest[b]);
+        let (fl, fr) = (l.field(&rest), r.field(&rest));
+        let dl = fl.at(rest[a], Some(a));
+        let dr = fr.at(rest[b], Some(b));
         assert!((dl * flip - dr).length() < 1e-4, "{dl} vs {dr}");
         assert!(dl.x > 0.0 && dl.y > 0.0, "left smile moves the left corner out and up");
         // pins hold: the lip centre barely moves
-        assert!(l.displacement(&rest, rest[0]).length() < 0.02);
+        assert!(fl.at(rest[0], Some(0)).length() < 1e-6);
+        // anchors move exactly by their displacement; positions between follow smoothly
+        assert!((dl - Vec3::new(0.1, 0.11, -0.03)).length() < 1e-6, "{dl}");
+        let between = fl.at((rest[291] + rest[0]) * 0.5, None);
+        assert!(between.length() > 0.0 && between.length() < dl.length());
     }
 }

@@ -61,3 +61,19 @@ pub fn copy_dir(from: &Path, to: &Path) {
         }
     }
 }
+
+/// The sample characters (`byoc character samples`): `Samples~/Characters`, or the folder
+/// in `$BYOC_SAMPLE_CHARACTERS` to run the character tests on another build of them.
+pub fn sample_characters_dir() -> PathBuf {
+    std::env::var_os("BYOC_SAMPLE_CHARACTERS")
+        .filter(|v| !v.is_empty())
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("Samples~/Characters"))
+}
+
+/// One sample character by file stem, e.g. `astronaut_arkit52`.
+pub fn sample_character(stem: &str) -> PathBuf {
+    let p = sample_characters_dir().join(format!("{stem}.glb"));
+    assert!(p.is_file(), "{} missing (build it with `byoc character samples`)", p.display());
+    p
+}

@@ -77,7 +77,7 @@ const SAMPLES: &[Spec] = &[
     Spec { file: "astronaut_unity66", photo: "astronaut.png", topology: "unity66" },
     Spec { file: "astronaut_vroid113", photo: "astronaut.png", topology: "vroid113" },
     Spec { file: "obama_arkit52", photo: "obama.jpg", topology: "arkit52" },
-    Spec { file: "biden_arkit52", photo: "biden.jpg", topology: "arkit52" },
+    Spec { file: "obama2_arkit52", photo: "obama2.jpg", topology: "arkit52" },
 ];
 
 fn build(common: &crate::Common, photo: &std::path::Path, topology: &str, name: &str) -> byoc::Result<(character::Character, Vec<u8>)> {

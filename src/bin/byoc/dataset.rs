@@ -34,6 +34,9 @@ pub struct Args {
     /// Render without head, light and background variation
     #[arg(long)]
     no_augment: bool,
+    /// Scale the head-rotation jitter (default ±12° yaw, ±8° pitch, ±8° roll)
+    #[arg(long, default_value_t = 1.0)]
+    augment_scale: f32,
     #[arg(long)]
     out: PathBuf,
     /// Print one JSON object with the figures as the last line
@@ -63,7 +66,10 @@ pub fn spec_from(n: usize, split: Option<&str>, seed: u64, sampler: &str, rules:
 
 pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
     let c = character::load(&a.character, a.topology.as_deref())?;
-    let spec = spec_from(a.n, a.split.as_deref(), a.seed, &a.sampler, a.rules.as_deref(), a.size, a.no_augment)?;
+    let mut spec = spec_from(a.n, a.split.as_deref(), a.seed, &a.sampler, a.rules.as_deref(), a.size, a.no_augment)?;
+    spec.augment.yaw *= a.augment_scale;
+    spec.augment.pitch *= a.augment_scale;
+    spec.augment.roll *= a.augment_scale;
     let render_only = dataset::render_throughput(&c, &spec, 300.min(a.n))?;
     let mut tracker = FaceTracker::open(common.home.as_deref(), common.tracker_options(Mode::Video, 1))?;
     let pb = crate::progress::bar(a.n, "dataset");

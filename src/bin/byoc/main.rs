@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod adapt;
 mod bench;
 mod character;
 mod dataset;
@@ -42,8 +43,18 @@ enum Command {
     /// Sampling rules
     #[command(subcommand)]
     Rules(dataset::RulesCommand),
+    /// Make an adapter for a character: dataset, training, test
+    Adapt(adapt::AdaptArgs),
+    /// Train an adapter on an existing dataset
+    Train(adapt::TrainArgs),
+    /// Test an adapter on a dataset
+    Eval(adapt::EvalArgs),
+    /// Blendshape coefficients by name for images, folders or videos
+    Predict(adapt::PredictArgs),
     /// Time our tracker against MediaPipe's face mesh; landmark parity; peak memory
     Bench(bench::Args),
+    /// Time adapter inference per frame
+    BenchAdapter(adapt::BenchAdapterArgs),
     /// Build the reference face (assets/reference_face.json) from frontal neutral photos
     Reference(reference::Args),
 }
@@ -73,9 +84,14 @@ fn main() -> ExitCode {
         Command::Track(a) => track::run(&common, a),
         Command::Reference(a) => reference::run(&common, a),
         Command::Bench(a) => bench::run(&common, a),
+        Command::BenchAdapter(a) => adapt::bench_adapter(a),
         Command::Character(c) => character::run(&common, c),
         Command::Render(a) => character::render(a),
         Command::Dataset(a) => dataset::run(&common, a),
+        Command::Adapt(a) => adapt::adapt(&common, a),
+        Command::Eval(a) => adapt::eval(a),
+        Command::Train(a) => adapt::train_cmd(a),
+        Command::Predict(a) => adapt::predict(&common, a),
         Command::Rules(c) => dataset::rules(c),
     };
     match result {

@@ -1,0 +1,322 @@
+//! The per-character adapter: expression features -> that character's blendshape
+//! coefficients. A small MLP (Linear -> activation -> Linear -> optional clamp to [0, 1])
+//! behind an input normalisation fitted on the training split (standardisation, or PCA
+//! with whitening), both stored with the model.
+
+pub mod file;
+pub mod train;
+
+use ndarray::{Array1, Array2, ArrayView2, Axis};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::features::{FEATURE_LEN, FEATURE_VERSION};
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Activation {
+    Relu,
+    LeakyRelu { slope: f32 },
+}
+
+impl Activation {
+    #[inline]
+    fn apply(self, x: f32) -> f32 {
+        match self {
+            Activation::Relu => x.max(0.0),
+            Activation::LeakyRelu { slope } => if x > 0.0 { x } else { x * slope },
+        }
+    }
+    #[inline]
+    fn derivative(self, x: f32) -> f32 {
+        match self {
+            Activation::Relu => if x > 0.0 { 1.0 } else { 0.0 },
+            Activation::LeakyRelu { slope } => if x > 0.0 { 1.0 } else { slope },
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum NormalizationKind {
+    /// Per-feature zero mean, unit variance.
+    Standardize,
+    /// Projection on the top principal components of the training features; with
+    /// `whiten` each component is scaled to unit variance, without it all share one
+    /// scale (so low-variance, noisy directions are not amplified).
+    Pca {
+        components: usize,
+        #[serde(default = "yes")]
+        whiten: bool,
+    },
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// Input normalisation: features x -> (x - mean) · projection (d x k); standardisation
+/// is the diagonal case (no projection, a scale per feature). The head pose (yaw,
+/// pitch, roll in degrees) follows as three more inputs times `pose_scale` when that is
+/// not zero: the landmark model's response leaks a little head rotation into the
+/// features, and with the pose as input the adapter can take it back out.
+#[derive(Clone, Debug)]
+pub struct Normalizer {
+    pub kind: NormalizationKind,
+    pub mean: Array1<f32>,
+    /// d x k (PCA), or None with `scale` per feature (standardisation).
+    pub projection: Option<Array2<f32>>,
+    pub scale: Array1<f32>,
+    pub pose_scale: f32,
+}
+
+pub const POSE_INPUTS: usize = 3;
+/// Head angles are divided by this many degrees before entering the model.
+pub const POSE_DEGREES: f32 = 20.0;
+
+impl Normalizer {
+    pub fn fit(x: ArrayView2<f32>, kind: NormalizationKind, pose_inputs: bool, seed: u64) -> Result<Normalizer> {
+        let pose_scale = if pose_inputs { 1.0 / POSE_DEGREES } else { 0.0 };
+        if x.nrows() < 2 {
+            return Err(Error::invalid("normalisation needs at least 2 training samples"));
+        }
+        let mean = crate::linalg::column_means(x);
+        let xc = &x - &mean;
+        match kind {
+            NormalizationKind::Standardize => {
+                let std = xc.mapv(|v| v * v).mean_axis(Axis(0)).expect("rows").mapv(|v| v.sqrt());
+                let scale = std.mapv(|s| if s > 1e-8 { 1.0 / s } else { 0.0 });
+                Ok(Normalizer { kind, mean, projection: None, scale, pose_scale })
+            }
+            NormalizationKind::Pca { components, whiten } => {
+                if components == 0 {
+                    return Err(Error::invalid("PCA needs at least one component"));
+                }
+                let (comps, std) = crate::linalg::pca(xc.view(), components, seed);
+                let k = comps.ncols();
+                let mut proj = comps;
+                let shared = if std[0] > 1e-8 { 1.0 / std[0] } else { 0.0 };
+                for j in 0..k {
+                    let s = if !whiten { shared } else if std[j] > 1e-8 { 1.0 / std[j] } else { 0.0 };
+                    proj.column_mut(j).mapv_inplace(|v| v * s);
+                }
+                Ok(Normalizer { kind, mean, projection: Some(proj), scale: Array1::ones(k), pose_scale })
+            }
+        }
+    }
+
+    fn feature_outputs(&self) -> usize {
+        match &self.projection {
+            Some(p) => p.ncols(),
+            None => self.mean.len(),
+        }
+    }
+
+    pub fn uses_pose(&self) -> bool {
+        self.pose_scale != 0.0
+    }
+
+    pub fn output_len(&self) -> usize {
+        self.feature_outputs() + if self.uses_pose() { POSE_INPUTS } else { 0 }
+    }
+
+    /// Rows of features (n x d) and poses (n x 3) -> model inputs.
+    pub fn apply(&self, x: ArrayView2<f32>, pose: ArrayView2<f32>) -> Array2<f32> {
+        let xc = &x - &self.mean;
+        let z = match &self.projection {
+            Some(p) => xc.dot(p),
+            None => xc * &self.scale,
+        };
+        if !self.uses_pose() {
+            return z;
+        }
+        ndarray::concatenate(Axis(1), &[z.view(), pose.mapv(|v| v * self.pose_scale).view()]).expect("same rows")
+    }
+
+    /// One row, without allocating matrices (the per-frame path).
+    pub fn apply_row(&self, x: &[f32], pose: [f32; 3], out: &mut [f32]) {
+        let k = self.feature_outputs();
+        if self.uses_pose() {
+            for (o, p) in out[k..].iter_mut().zip(pose) {
+                *o = p * self.pose_scale;
+            }
+        }
+        let out = &mut out[..k];
+        match &self.projection {
+            Some(p) => {
+                out.fill(0.0);
+                let mean = self.mean.as_slice().expect("contiguous");
+                for (i, (&xi, &mi)) in x.iter().zip(mean).enumerate() {
+                    let v = xi - mi;
+                    let row = p.row(i);
+                    let row = row.as_slice().expect("contiguous");
+                    for (o, &w) in out.iter_mut().zip(row) {
+                        *o += v * w;
+                    }
+                }
+            }
+            None => {
+                for (i, o) in out.iter_mut().enumerate() {
+                    *o = (x[i] - self.mean[i]) * self.scale[i];
+                }
+            }
+        }
+    }
+}
+
+/// Two-layer perceptron.
+#[derive(Clone, Debug)]
+pub struct Mlp {
+    pub w1: Array2<f32>,
+    pub b1: Array1<f32>,
+    pub w2: Array2<f32>,
+    pub b2: Array1<f32>,
+    pub activation: Activation,
+    pub clamp: bool,
+}
+
+pub struct Forward {
+    pub pre: Array2<f32>,
+    pub hidden: Array2<f32>,
+    pub out: Array2<f32>,
+}
+
+impl Mlp {
+    /// He-style initialisation, deterministic for a seed.
+    pub fn new(inputs: usize, hidden: usize, outputs: usize, activation: Activation, clamp: bool, seed: u64) -> Mlp {
+        let mut rng = crate::rng::Rng::new(seed);
+        let s1 = (2.0 / inputs as f32).sqrt();
+        let s2 = (1.0 / hidden as f32).sqrt();
+        Mlp {
+            w1: Array2::from_shape_fn((inputs, hidden), |_| rng.normal() * s1),
+            b1: Array1::zeros(hidden),
+            w2: Array2::from_shape_fn((hidden, outputs), |_| rng.normal() * s2 * 0.5),
+            b2: Array1::from_elem(outputs, 0.1),
+            activation,
+            clamp,
+        }
+    }
+
+    pub fn forward(&self, x: ArrayView2<f32>) -> Forward {
+        let pre = x.dot(&self.w1) + &self.b1;
+        let act = self.activation;
+        let hidden = pre.mapv(|v| act.apply(v));
+        let out = hidden.dot(&self.w2) + &self.b2;
+        Forward { pre, hidden, out }
+    }
+
+    /// Final coefficients: clamped to [0, 1] when the model clamps. (Without the clamp
+    /// layer the raw output is returned, as the paper's ablation does.)
+    pub fn predict(&self, x: ArrayView2<f32>) -> Array2<f32> {
+        let mut y = self.forward(x).out;
+        if self.clamp {
+            y.mapv_inplace(|v| v.clamp(0.0, 1.0));
+        }
+        y
+    }
+
+    pub fn is_finite(&self) -> bool {
+        self.w1.iter().chain(&self.b1).chain(&self.w2).chain(&self.b2).all(|v| v.is_finite())
+    }
+}
+
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct Metrics {
+    /// Mean absolute error over the test split, all blendshapes.
+    pub test_mae: f64,
+    /// The same for a predictor that always outputs the training mean.
+    pub baseline_mae: f64,
+    pub per_blendshape: Vec<f64>,
+    pub val_mae: f64,
+    pub epochs: usize,
+    pub train_seconds: f64,
+    pub test_samples: usize,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct AdapterMeta {
+    pub character: String,
+    pub topology: Vec<String>,
+    pub feature_version: u32,
+    pub feature_len: usize,
+    /// Fingerprint of the reference face the features were computed with.
+    pub reference: String,
+    /// What produced the landmarks (the pinned MediaPipe release).
+    pub base_model: String,
+    pub training: train::TrainConfig,
+    pub metrics: Metrics,
+    /// Fine-tuning rounds applied after training.
+    #[serde(default)]
+    pub finetunes: Vec<train::FinetuneReport>,
+}
+
+#[derive(Clone, Debug)]
+pub struct Adapter {
+    pub meta: AdapterMeta,
+    pub normalizer: Normalizer,
+    pub mlp: Mlp,
+}
+
+pub const BASE_MODEL: &str = "mediapipe-0.10.14 face_detection_short_range + face_landmark (468)";
+
+impl Adapter {
+    pub fn outputs(&self) -> usize {
+        self.meta.topology.len()
+    }
+
+    /// Coefficients for one frame's features and head pose (yaw, pitch, roll, degrees),
+    /// in topology order. About 0.2 M multiply-adds.
+    pub fn predict(&self, features: &[f32], pose: [f32; 3]) -> Result<Vec<f32>> {
+        if features.len() != self.meta.feature_len {
+            return Err(Error::invalid(format!("{} features, the adapter expects {}", features.len(), self.meta.feature_len)));
+        }
+        if features.iter().chain(&pose).any(|v| !v.is_finite()) {
+            return Err(Error::invalid("features or pose contain NaN or infinity"));
+        }
+        let mut z = vec![0.0f32; self.normalizer.output_len()];
+        self.normalizer.apply_row(features, pose, &mut z);
+        let h = self.mlp.b1.len();
+        let mut hidden = self.mlp.b1.to_vec();
+        for (i, &zi) in z.iter().enumerate() {
+            let row = self.mlp.w1.row(i);
+            for (o, &w) in hidden.iter_mut().zip(row.as_slice().expect("contiguous")) {
+                *o += zi * w;
+            }
+        }
+        let act = self.mlp.activation;
+        let mut out = self.mlp.b2.to_vec();
+        for (j, hj) in hidden.iter().enumerate().take(h) {
+            let a = act.apply(*hj);
+            let row = self.mlp.w2.row(j);
+            for (o, &w) in out.iter_mut().zip(row.as_slice().expect("contiguous")) {
+                *o += a * w;
+            }
+        }
+        if self.mlp.clamp {
+            out.iter_mut().for_each(|v| *v = v.clamp(0.0, 1.0));
+        }
+        Ok(out)
+    }
+
+    pub fn predict_batch(&self, x: ArrayView2<f32>, pose: ArrayView2<f32>) -> Array2<f32> {
+        self.mlp.predict(self.normalizer.apply(x, pose).view())
+    }
+
+    /// Refuses features of another layout or reference face.
+    pub fn check_features(&self, feature_version: u32, reference: &str) -> Result<()> {
+        if feature_version != self.meta.feature_version || reference != self.meta.reference {
+            return Err(Error::format(
+                "adapter",
+                format!(
+                    "trained on features v{} / reference {}, given v{feature_version} / {reference}: retrain the adapter",
+                    self.meta.feature_version, self.meta.reference
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    pub fn current_feature_layout() -> (u32, usize) {
+        (FEATURE_VERSION, FEATURE_LEN)
+    }
+}

@@ -1,0 +1,508 @@
+//! Training, evaluation and fine-tuning of adapters.
+//!
+//! Training is a stepping API: [`Trainer::step`] runs a few epochs and returns progress,
+//! so an editor can drive it from its own loop and nothing ever calls back into it.
+//! MSE loss, Adam with decoupled weight decay, minibatches, cosine learning-rate decay,
+//! early stopping on validation MAE (the best epoch's weights are kept).
+
+use std::time::Instant;
+
+use ndarray::{Array1, Array2, ArrayView2, Axis};
+use serde::{Deserialize, Serialize};
+
+use super::{Activation, Adapter, AdapterMeta, Metrics, Mlp, NormalizationKind, Normalizer, BASE_MODEL};
+use crate::dataset::{Dataset, Split};
+use crate::error::{Error, Result};
+use crate::features::FEATURE_LEN;
+use crate::rng::Rng;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Loss {
+    /// Mean squared error (the paper's).
+    Mse,
+    /// Mean absolute error: the evaluation metric itself; on sparse labels it learns
+    /// to output exact zeros where MSE hedges. Measured here: test MAE 0.038 against
+    /// 0.051 with MSE on the same 10,000-sample ARKit-52 dataset (`byoc experiments`).
+    #[default]
+    L1,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrainConfig {
+    #[serde(default)]
+    pub loss: Loss,
+    pub hidden: usize,
+    pub activation: Activation,
+    pub clamp: bool,
+    pub normalization: NormalizationKind,
+    /// Head pose as three more inputs (see `Normalizer`).
+    #[serde(default)]
+    pub pose_inputs: bool,
+    pub learning_rate: f32,
+    pub weight_decay: f32,
+    pub batch: usize,
+    pub max_epochs: usize,
+    /// Stop after this many epochs without a better validation MAE.
+    pub patience: usize,
+    pub seed: u64,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        TrainConfig {
+            loss: Loss::L1,
+            hidden: 256,
+            activation: Activation::LeakyRelu { slope: 0.01 },
+            clamp: true,
+            normalization: NormalizationKind::Pca { components: 160, whiten: false },
+            pose_inputs: true,
+            learning_rate: 2e-3,
+            weight_decay: 1e-4,
+            batch: 128,
+            max_epochs: 120,
+            patience: 15,
+            seed: 1,
+        }
+    }
+}
+
+impl TrainConfig {
+    fn validate(&self) -> Result<()> {
+        let ok = self.hidden > 0
+            && self.batch > 0
+            && self.max_epochs > 0
+            && self.learning_rate > 0.0
+            && self.learning_rate.is_finite()
+            && self.weight_decay >= 0.0
+            && match self.activation {
+                Activation::LeakyRelu { slope } => (0.0..1.0).contains(&slope),
+                Activation::Relu => true,
+            };
+        if ok { Ok(()) } else { Err(Error::invalid(format!("training settings out of range: {self:?}"))) }
+    }
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Progress {
+    pub epoch: usize,
+    pub max_epochs: usize,
+    pub train_loss: f64,
+    pub val_mae: f64,
+    pub best_val_mae: f64,
+    pub done: bool,
+}
+
+/// Adam state for one parameter tensor.
+struct AdamSlot {
+    m: Array2<f32>,
+    v: Array2<f32>,
+}
+
+impl AdamSlot {
+    fn new(shape: (usize, usize)) -> AdamSlot {
+        AdamSlot { m: Array2::zeros(shape), v: Array2::zeros(shape) }
+    }
+    #[allow(clippy::too_many_arguments)]
+    fn update(&mut self, p: &mut [f32], g: &[f32], lr: f32, wd: f32, t: i32) {
+        let (b1, b2, eps) = (0.9f32, 0.999f32, 1e-8f32);
+        let (c1, c2) = (1.0 - b1.powi(t), 1.0 - b2.powi(t));
+        let m = self.m.as_slice_mut().expect("contiguous");
+        let v = self.v.as_slice_mut().expect("contiguous");
+        for i in 0..p.len() {
+            m[i] = b1 * m[i] + (1.0 - b1) * g[i];
+            v[i] = b2 * v[i] + (1.0 - b2) * g[i] * g[i];
+            p[i] -= lr * ((m[i] / c1) / ((v[i] / c2).sqrt() + eps) + wd * p[i]);
+        }
+    }
+}
+
+struct Optimizer {
+    w1: AdamSlot,
+    b1: AdamSlot,
+    w2: AdamSlot,
+    b2: AdamSlot,
+    t: i32,
+}
+
+impl Optimizer {
+    fn new(m: &Mlp) -> Optimizer {
+        Optimizer {
+            w1: AdamSlot::new(m.w1.dim()),
+            b1: AdamSlot::new((1, m.b1.len())),
+            w2: AdamSlot::new(m.w2.dim()),
+            b2: AdamSlot::new((1, m.b2.len())),
+            t: 0,
+        }
+    }
+}
+
+/// One minibatch step: forward, MSE gradient (straight through the clamp, so a clamped
+/// output that is wrong still learns), backward, Adam. `mask` (per output) weights the
+/// loss; returns the batch loss.
+#[allow(clippy::too_many_arguments)]
+fn sgd_step(m: &mut Mlp, opt: &mut Optimizer, x: ArrayView2<f32>, y: ArrayView2<f32>, mask: Option<ArrayView2<f32>>, loss_kind: Loss, lr: f32, wd: f32) -> f64 {
+    let f = m.forward(x);
+    let b = x.nrows() as f32;
+    let n_out = y.ncols() as f32;
+    let mut d = if m.clamp { f.out.mapv(|v| v.clamp(0.0, 1.0)) } else { f.out.clone() };
+    d -= &y;
+    if let Some(mk) = mask {
+        d *= &mk;
+    }
+    let loss = match loss_kind {
+        Loss::Mse => {
+            let l = d.iter().map(|v| (*v as f64) * (*v as f64)).sum::<f64>() / (b * n_out) as f64;
+            d.mapv_inplace(|v| 2.0 * v / (b * n_out));
+            l
+        }
+        Loss::L1 => {
+            let l = d.iter().map(|v| v.abs() as f64).sum::<f64>() / (b * n_out) as f64;
+            d.mapv_inplace(|v| if v > 0.0 { 1.0 } else if v < 0.0 { -1.0 } else { 0.0 } / (b * n_out));
+            l
+        }
+    };
+    let gw2 = f.hidden.t().dot(&d);
+    let gb2 = d.sum_axis(Axis(0));
+    let mut dh = d.dot(&m.w2.t());
+    let act = m.activation;
+    ndarray::Zip::from(&mut dh).and(&f.pre).for_each(|g, &p| *g *= act.derivative(p));
+    let gw1 = x.t().dot(&dh);
+    let gb1 = dh.sum_axis(Axis(0));
+    opt.t += 1;
+    let t = opt.t;
+    opt.w1.update(m.w1.as_slice_mut().expect("contiguous"), gw1.as_slice().expect("contiguous"), lr, wd, t);
+    opt.b1.update(m.b1.as_slice_mut().expect("contiguous"), gb1.as_slice().expect("contiguous"), lr, 0.0, t);
+    opt.w2.update(m.w2.as_slice_mut().expect("contiguous"), gw2.as_slice().expect("contiguous"), lr, wd, t);
+    opt.b2.update(m.b2.as_slice_mut().expect("contiguous"), gb2.as_slice().expect("contiguous"), lr, 0.0, t);
+    loss
+}
+
+/// Rows of one split as matrices.
+pub struct SplitArrays {
+    pub x: Array2<f32>,
+    pub pose: Array2<f32>,
+    pub y: Array2<f32>,
+}
+
+pub fn split_arrays(d: &Dataset, split: Split) -> SplitArrays {
+    let rows = d.rows(split);
+    let n_out = d.n_outputs();
+    let mut x = Array2::<f32>::zeros((rows.len(), FEATURE_LEN));
+    let mut pose = Array2::<f32>::zeros((rows.len(), 3));
+    let mut y = Array2::<f32>::zeros((rows.len(), n_out));
+    for (k, &i) in rows.iter().enumerate() {
+        x.row_mut(k).assign(&ndarray::ArrayView1::from(d.feature_row(i)));
+        pose.row_mut(k).assign(&ndarray::ArrayView1::from(&d.pose[i * 3..i * 3 + 3]));
+        y.row_mut(k).assign(&ndarray::ArrayView1::from(d.label_row(i)));
+    }
+    SplitArrays { x, pose, y }
+}
+
+fn mae(pred: &Array2<f32>, y: &Array2<f32>) -> (f64, Vec<f64>) {
+    if y.nrows() == 0 {
+        return (f64::NAN, vec![f64::NAN; y.ncols()]);
+    }
+    let per: Vec<f64> = (0..y.ncols())
+        .map(|j| pred.column(j).iter().zip(y.column(j)).map(|(a, b)| (a - b).abs() as f64).sum::<f64>() / y.nrows() as f64)
+        .collect();
+    (per.iter().sum::<f64>() / per.len() as f64, per)
+}
+
+/// MAE of always predicting `mean` (the training labels' mean).
+pub fn constant_mae(mean: &Array1<f32>, y: &Array2<f32>) -> f64 {
+    let pred = Array2::from_shape_fn(y.dim(), |(_, j)| mean[j]);
+    mae(&pred, y).0
+}
+
+pub struct Trainer {
+    config: TrainConfig,
+    meta: AdapterMeta,
+    normalizer: Normalizer,
+    mlp: Mlp,
+    best: Mlp,
+    opt: Optimizer,
+    x_train: Array2<f32>,
+    y_train: Array2<f32>,
+    x_val: Array2<f32>,
+    y_val: Array2<f32>,
+    epoch: usize,
+    best_val: f64,
+    since_best: usize,
+    rng: Rng,
+    started: Instant,
+    last: Progress,
+}
+
+impl Trainer {
+    /// Fits the normalisation on the training split and sets up the model.
+    pub fn new(d: &Dataset, config: TrainConfig) -> Result<Trainer> {
+        config.validate()?;
+        let (tr, va) = (split_arrays(d, Split::Train), split_arrays(d, Split::Val));
+        if tr.x.nrows() < 10 || va.x.nrows() == 0 {
+            return Err(Error::invalid(format!("too little data: {} training and {} validation samples with a face", tr.x.nrows(), va.x.nrows())));
+        }
+        let started = Instant::now();
+        let normalizer = Normalizer::fit(tr.x.view(), config.normalization, config.pose_inputs, config.seed)?;
+        let x_train = normalizer.apply(tr.x.view(), tr.pose.view());
+        let x_val = normalizer.apply(va.x.view(), va.pose.view());
+        let (y_train, y_val) = (tr.y, va.y);
+        let mlp = Mlp::new(normalizer.output_len(), config.hidden, d.n_outputs(), config.activation, config.clamp, config.seed);
+        let meta = AdapterMeta {
+            character: d.manifest.character.clone(),
+            topology: d.manifest.topology.clone(),
+            feature_version: d.manifest.feature_version,
+            feature_len: d.manifest.feature_len,
+            reference: d.manifest.reference.clone(),
+            base_model: BASE_MODEL.to_string(),
+            training: config.clone(),
+            metrics: Metrics::default(),
+            finetunes: Vec::new(),
+        };
+        let opt = Optimizer::new(&mlp);
+        Ok(Trainer {
+            rng: Rng::new(config.seed ^ 0xada),
+            last: Progress { epoch: 0, max_epochs: config.max_epochs, train_loss: f64::NAN, val_mae: f64::NAN, best_val_mae: f64::INFINITY, done: false },
+            best: mlp.clone(),
+            config,
+            meta,
+            normalizer,
+            mlp,
+            opt,
+            x_train,
+            y_train,
+            x_val,
+            y_val,
+            epoch: 0,
+            best_val: f64::INFINITY,
+            since_best: 0,
+            started,
+        })
+    }
+
+    /// Runs up to `epochs` more epochs (fewer when training ends) and reports.
+    pub fn step(&mut self, epochs: usize) -> Progress {
+        for _ in 0..epochs {
+            if self.last.done {
+                break;
+            }
+            let n = self.x_train.nrows();
+            let mut order: Vec<usize> = (0..n).collect();
+            self.rng.shuffle(&mut order);
+            // cosine decay to 5% of the initial rate over max_epochs
+            let t = self.epoch as f32 / self.config.max_epochs as f32;
+            let lr = self.config.learning_rate * (0.05 + 0.95 * 0.5 * (1.0 + (std::f32::consts::PI * t).cos()));
+            let mut total = 0.0;
+            let mut batches = 0;
+            for chunk in order.chunks(self.config.batch) {
+                let xb = self.x_train.select(Axis(0), chunk);
+                let yb = self.y_train.select(Axis(0), chunk);
+                total += sgd_step(&mut self.mlp, &mut self.opt, xb.view(), yb.view(), None, self.config.loss, lr, self.config.weight_decay * lr / self.config.learning_rate);
+                batches += 1;
+            }
+            self.epoch += 1;
+            let val = mae(&self.mlp.predict(self.x_val.view()), &self.y_val).0;
+            if !self.mlp.is_finite() || !val.is_finite() {
+                // diverged: keep the best weights and stop
+                self.last.done = true;
+                break;
+            }
+            if val < self.best_val - 1e-6 {
+                self.best_val = val;
+                self.best = self.mlp.clone();
+                self.since_best = 0;
+            } else {
+                self.since_best += 1;
+            }
+            self.last = Progress {
+                epoch: self.epoch,
+                max_epochs: self.config.max_epochs,
+                train_loss: total / batches.max(1) as f64,
+                val_mae: val,
+                best_val_mae: self.best_val,
+                done: self.epoch >= self.config.max_epochs || self.since_best >= self.config.patience,
+            };
+        }
+        self.last.clone()
+    }
+
+    /// The adapter with the best validation epoch's weights, evaluated on the test split.
+    pub fn finish(self, d: &Dataset) -> Result<Adapter> {
+        let seconds = self.started.elapsed().as_secs_f64();
+        let mut a = Adapter { meta: self.meta, normalizer: self.normalizer, mlp: self.best };
+        let mut m = evaluate(&a, d)?;
+        m.val_mae = self.best_val;
+        m.epochs = self.epoch;
+        m.train_seconds = seconds;
+        a.meta.metrics = m;
+        Ok(a)
+    }
+}
+
+/// Test-split figures of an adapter on a dataset of the same topology.
+pub fn evaluate(a: &Adapter, d: &Dataset) -> Result<Metrics> {
+    if d.manifest.topology != a.meta.topology {
+        return Err(Error::invalid(format!("dataset topology ({} blendshapes of {}) differs from the adapter's ({} of {})", d.n_outputs(), d.manifest.character, a.outputs(), a.meta.character)));
+    }
+    a.check_features(d.manifest.feature_version, &d.manifest.reference)?;
+    let te = split_arrays(d, Split::Test);
+    let y_train = split_arrays(d, Split::Train).y;
+    let y = te.y;
+    let mean = y_train.mean_axis(Axis(0)).unwrap_or_else(|| Array1::zeros(y.ncols()));
+    let pred = a.predict_batch(te.x.view(), te.pose.view());
+    let (test_mae, per) = mae(&pred, &y);
+    Ok(Metrics { test_mae, baseline_mae: constant_mae(&mean, &y), per_blendshape: per, test_samples: y.nrows(), ..Default::default() })
+}
+
+/// Ridge regression on the same normalised inputs, with λ picked on the validation
+/// split: the linear baseline reported beside the MLP.
+pub fn ridge_test_mae(d: &Dataset, normalization: NormalizationKind, pose_inputs: bool, seed: u64) -> Result<f64> {
+    let (tr, va, te) = (split_arrays(d, Split::Train), split_arrays(d, Split::Val), split_arrays(d, Split::Test));
+    let norm = Normalizer::fit(tr.x.view(), normalization, pose_inputs, seed)?;
+    let (z, zv, zt) = (norm.apply(tr.x.view(), tr.pose.view()), norm.apply(va.x.view(), va.pose.view()), norm.apply(te.x.view(), te.pose.view()));
+    let (y, yv, yt) = (tr.y, va.y, te.y);
+    let ym = y.mean_axis(Axis(0)).expect("rows");
+    let yc = (&y - &ym).mapv(|v| v as f64);
+    let zd = z.mapv(|v| v as f64);
+    let gram = zd.t().dot(&zd);
+    let rhs = zd.t().dot(&yc);
+    let predict = |w: &Array2<f64>, zz: &Array2<f32>| -> Array2<f32> { (zz.mapv(|v| v as f64).dot(w).mapv(|v| v as f32) + &ym).mapv(|v| v.clamp(0.0, 1.0)) };
+    let mut best = (f64::INFINITY, None);
+    for lambda in [1e-1, 1.0, 10.0, 100.0, 1000.0] {
+        let w = crate::linalg::cholesky_solve(&gram, lambda * z.nrows() as f64 / 1000.0, &rhs).ok_or_else(|| Error::invalid("ridge: singular system"))?;
+        let v = mae(&predict(&w, &zv), &yv).0;
+        if v < best.0 {
+            best = (v, Some(w));
+        }
+    }
+    Ok(mae(&predict(&best.1.expect("one lambda"), &zt), &yt).0)
+}
+
+/// One user correction: a frame's features and head pose, and the coefficients the user
+/// wants there. `adjusted` marks the blendshapes the user actually changed (empty: all).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct FeedbackSample {
+    pub features: Vec<f32>,
+    #[serde(default)]
+    pub pose: [f32; 3],
+    pub coefficients: Vec<f32>,
+    #[serde(default)]
+    pub adjusted: Vec<usize>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FinetuneConfig {
+    pub epochs: usize,
+    pub learning_rate: f32,
+    pub batch: usize,
+    /// Rehearsal samples from the original training data per feedback sample.
+    pub rehearsal_ratio: usize,
+    pub seed: u64,
+}
+
+impl Default for FinetuneConfig {
+    fn default() -> Self {
+        FinetuneConfig { epochs: 40, learning_rate: 3e-4, batch: 32, rehearsal_ratio: 10, seed: 7 }
+    }
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct FinetuneReport {
+    pub feedback_samples: usize,
+    pub adjusted_blendshapes: Vec<String>,
+    pub rehearsal_samples: usize,
+    pub epochs: usize,
+    pub final_loss: f64,
+}
+
+/// Fine-tunes in place from user feedback, rehearsing on the original data so the
+/// adapter does not forget: rehearsal rows keep their labels on every blendshape the
+/// user never adjusted, and count for nothing on the adjusted ones (there the user's
+/// preference wins). The normalisation stays as trained.
+pub fn finetune(a: &mut Adapter, feedback: &[FeedbackSample], rehearsal: Option<&Dataset>, cfg: &FinetuneConfig) -> Result<FinetuneReport> {
+    if feedback.is_empty() {
+        return Err(Error::invalid("fine-tuning needs at least one feedback sample"));
+    }
+    if cfg.epochs == 0 || cfg.batch == 0 || !(cfg.learning_rate > 0.0) {
+        return Err(Error::invalid("fine-tuning settings out of range"));
+    }
+    let n_out = a.outputs();
+    for (i, f) in feedback.iter().enumerate() {
+        if f.features.len() != a.meta.feature_len || f.coefficients.len() != n_out {
+            return Err(Error::invalid(format!("feedback sample {i}: {} features / {} coefficients, expected {} / {n_out}", f.features.len(), f.coefficients.len(), a.meta.feature_len)));
+        }
+        if f.features.iter().chain(&f.coefficients).chain(&f.pose).any(|v| !v.is_finite()) || f.adjusted.iter().any(|&j| j >= n_out) {
+            return Err(Error::invalid(format!("feedback sample {i}: non-finite value or adjusted index out of range")));
+        }
+    }
+    let mut adjusted = vec![false; n_out];
+    for f in feedback {
+        if f.adjusted.is_empty() {
+            adjusted.iter_mut().for_each(|x| *x = true);
+        }
+        for &j in &f.adjusted {
+            adjusted[j] = true;
+        }
+    }
+    let k = a.normalizer.output_len();
+    let mut rows_x: Vec<Array1<f32>> = Vec::new();
+    let mut rows_y: Vec<Array1<f32>> = Vec::new();
+    let mut rows_m: Vec<Array1<f32>> = Vec::new();
+    let fx = Array2::from_shape_fn((feedback.len(), a.meta.feature_len), |(i, j)| feedback[i].features[j]);
+    let fp = Array2::from_shape_fn((feedback.len(), 3), |(i, j)| feedback[i].pose[j]);
+    let fz = a.normalizer.apply(fx.view(), fp.view());
+    for (i, f) in feedback.iter().enumerate() {
+        rows_x.push(fz.row(i).to_owned());
+        rows_y.push(Array1::from(f.coefficients.clone()));
+        rows_m.push(Array1::ones(n_out));
+    }
+    let mut rehearsal_n = 0;
+    if let Some(d) = rehearsal {
+        if d.manifest.topology != a.meta.topology {
+            return Err(Error::invalid("rehearsal dataset has another topology"));
+        }
+        let tr = split_arrays(d, Split::Train);
+        let y = tr.y;
+        let want = (feedback.len() * cfg.rehearsal_ratio).min(tr.x.nrows());
+        let mut rng = Rng::new(cfg.seed);
+        let mut idx: Vec<usize> = (0..tr.x.nrows()).collect();
+        rng.shuffle(&mut idx);
+        let z = a.normalizer.apply(tr.x.select(Axis(0), &idx[..want]).view(), tr.pose.select(Axis(0), &idx[..want]).view());
+        let mask = Array1::from_iter(adjusted.iter().map(|&adj| if adj { 0.0 } else { 1.0 }));
+        for (r, &i) in idx[..want].iter().enumerate() {
+            rows_x.push(z.row(r).to_owned());
+            rows_y.push(y.row(i).to_owned());
+            rows_m.push(mask.clone());
+        }
+        rehearsal_n = want;
+    }
+    let n = rows_x.len();
+    let stack = |rows: &[Array1<f32>], w: usize| Array2::from_shape_fn((n, w), |(i, j)| rows[i][j]);
+    let (x, y, m) = (stack(&rows_x, k), stack(&rows_y, n_out), stack(&rows_m, n_out));
+    let mut opt = Optimizer::new(&a.mlp);
+    let mut rng = Rng::new(cfg.seed ^ 0xf1);
+    let mut last = 0.0;
+    for _ in 0..cfg.epochs {
+        let mut order: Vec<usize> = (0..n).collect();
+        rng.shuffle(&mut order);
+        let (mut total, mut batches) = (0.0, 0);
+        for chunk in order.chunks(cfg.batch) {
+            let (xb, yb, mb) = (x.select(Axis(0), chunk), y.select(Axis(0), chunk), m.select(Axis(0), chunk));
+            total += sgd_step(&mut a.mlp, &mut opt, xb.view(), yb.view(), Some(mb.view()), a.meta.training.loss, cfg.learning_rate, 0.0);
+            batches += 1;
+        }
+        last = total / batches.max(1) as f64;
+    }
+    if !a.mlp.is_finite() {
+        return Err(Error::invalid("fine-tuning diverged"));
+    }
+    let report = FinetuneReport {
+        feedback_samples: feedback.len(),
+        adjusted_blendshapes: adjusted.iter().enumerate().filter(|(_, &x)| x).map(|(j, _)| a.meta.topology[j].clone()).collect(),
+        rehearsal_samples: rehearsal_n,
+        epochs: cfg.epochs,
+        final_loss: last,
+    };
+    a.meta.finetunes.push(report.clone());
+    Ok(report)
+}

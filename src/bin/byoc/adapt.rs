@@ -1,0 +1,313 @@
+//! `byoc adapt`, `byoc eval`, `byoc predict`: train, test and use adapters.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use byoc::adapter::{file, train, Activation, Adapter, NormalizationKind};
+use byoc::character;
+use byoc::dataset::{self, Dataset};
+use byoc::features::Neutral;
+use byoc::input::FrameSource;
+use byoc::tracker::{FaceTracker, Mode};
+use serde_json::json;
+
+#[derive(clap::Args, Clone)]
+pub struct ModelArgs {
+    /// Hidden units
+    #[arg(long, default_value_t = 256)]
+    pub hidden: usize,
+    /// relu | leaky | leaky:SLOPE
+    #[arg(long, default_value = "leaky")]
+    pub activation: String,
+    /// No clamp to [0, 1] after the last layer
+    #[arg(long)]
+    pub no_clamp: bool,
+    /// pca:K (whitened) | pcaraw:K (one shared scale) | standardize
+    #[arg(long, default_value = "pcaraw:160")]
+    pub normalization: String,
+    #[arg(long, default_value_t = 120)]
+    pub max_epochs: usize,
+    #[arg(long, default_value_t = 1)]
+    pub train_seed: u64,
+    /// l1 | mse
+    #[arg(long, default_value = "l1")]
+    pub loss: String,
+    /// Learning rate
+    #[arg(long, default_value_t = 2e-3)]
+    pub lr: f32,
+    /// Decoupled weight decay
+    #[arg(long, default_value_t = 1e-4)]
+    pub weight_decay: f32,
+    /// Do not give the head pose to the model as inputs
+    #[arg(long)]
+    pub no_pose_inputs: bool,
+}
+
+impl ModelArgs {
+    pub fn config(&self) -> byoc::Result<train::TrainConfig> {
+        let activation = match self.activation.as_str() {
+            "relu" => Activation::Relu,
+            "leaky" => Activation::LeakyRelu { slope: 0.01 },
+            s => match s.strip_prefix("leaky:").and_then(|v| v.parse::<f32>().ok()) {
+                Some(slope) => Activation::LeakyRelu { slope },
+                None => return Err(byoc::Error::invalid("--activation takes relu, leaky or leaky:SLOPE")),
+            },
+        };
+        let normalization = match self.normalization.as_str() {
+            "standardize" => NormalizationKind::Standardize,
+            s => match (s.strip_prefix("pca:"), s.strip_prefix("pcaraw:")) {
+                (Some(k), _) | (_, Some(k)) if k.parse::<usize>().is_ok() => {
+                    NormalizationKind::Pca { components: k.parse().expect("checked"), whiten: s.starts_with("pca:") }
+                }
+                _ => return Err(byoc::Error::invalid("--normalization takes pca:K, pcaraw:K or standardize")),
+            },
+        };
+        let loss = match self.loss.as_str() {
+            "mse" => train::Loss::Mse,
+            "l1" => train::Loss::L1,
+            _ => return Err(byoc::Error::invalid("--loss takes mse or l1")),
+        };
+        Ok(train::TrainConfig {
+            loss,
+            learning_rate: self.lr,
+            weight_decay: self.weight_decay,
+            hidden: self.hidden,
+            activation,
+            clamp: !self.no_clamp,
+            normalization,
+            pose_inputs: !self.no_pose_inputs,
+            max_epochs: self.max_epochs,
+            seed: self.train_seed,
+            ..Default::default()
+        })
+    }
+}
+
+#[derive(clap::Args)]
+pub struct AdaptArgs {
+    #[arg(long)]
+    character: PathBuf,
+    #[arg(long)]
+    topology: Option<PathBuf>,
+    #[arg(long, default_value_t = 10000)]
+    n: usize,
+    #[arg(long)]
+    split: Option<String>,
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    #[arg(long, default_value = "default")]
+    sampler: String,
+    #[arg(long)]
+    rules: Option<PathBuf>,
+    #[arg(long, default_value_t = 256)]
+    size: u32,
+    #[command(flatten)]
+    model: ModelArgs,
+    /// Also keep the generated dataset here
+    #[arg(long)]
+    dataset_out: Option<PathBuf>,
+    #[arg(long)]
+    out: PathBuf,
+    #[arg(long)]
+    json: bool,
+}
+
+/// Trains with a progress bar; returns the adapter.
+pub fn train_with_progress(d: &Dataset, cfg: train::TrainConfig) -> byoc::Result<Adapter> {
+    let mut t = train::Trainer::new(d, cfg.clone())?;
+    let pb = crate::progress::bar(cfg.max_epochs, "training");
+    loop {
+        let p = t.step(1);
+        pb.set_position(p.epoch as u64);
+        pb.set_message(format!("val {:.4}", p.val_mae));
+        if p.done {
+            break;
+        }
+    }
+    pb.finish_and_clear();
+    t.finish(d)
+}
+
+fn print_metrics(m: &byoc::adapter::Metrics, topology: &[String]) {
+    println!("  test MAE         {:.4}  ({} test samples)", m.test_mae, m.test_samples);
+    println!("  baseline MAE     {:.4}  (constant training mean; ratio {:.3})", m.baseline_mae, m.test_mae / m.baseline_mae);
+    let mut worst: Vec<(usize, f64)> = m.per_blendshape.iter().copied().enumerate().collect();
+    worst.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let list: Vec<String> = worst.iter().take(5).map(|(i, v)| format!("{} {:.3}", topology[*i], v)).collect();
+    println!("  weakest          {}", list.join(", "));
+}
+
+pub fn adapt(common: &crate::Common, a: AdaptArgs) -> byoc::Result<()> {
+    let t0 = Instant::now();
+    let c = character::load(&a.character, a.topology.as_deref())?;
+    let spec = crate::dataset::spec_from(a.n, a.split.as_deref(), a.seed, &a.sampler, a.rules.as_deref(), a.size, false)?;
+    let cfg = a.model.config()?;
+    let mut tracker = FaceTracker::open(common.home.as_deref(), common.tracker_options(Mode::Video, 1))?;
+    let t_load = t0.elapsed().as_secs_f64();
+    let pb = crate::progress::bar(a.n, "dataset");
+    let d = dataset::generate(&c, &mut tracker, &spec, |done, _| pb.set_position(done as u64))?;
+    pb.finish_and_clear();
+    if let Some(dir) = &a.dataset_out {
+        d.save(dir)?;
+    }
+    let t_data = t0.elapsed().as_secs_f64() - t_load;
+    let adapter = train_with_progress(&d, cfg)?;
+    let t_train = t0.elapsed().as_secs_f64() - t_load - t_data;
+    file::save(&adapter, &a.out)?;
+    let total = t0.elapsed().as_secs_f64();
+    let m = &adapter.meta.metrics;
+    println!("adapter for {} ({} blendshapes) -> {}", c.name, c.blendshapes.len(), a.out.display());
+    println!("  dataset          {} samples, detection {:.2}%", d.manifest.n, d.manifest.detection_rate * 100.0);
+    print_metrics(m, &adapter.meta.topology);
+    println!("  epochs           {} (best validation MAE {:.4})", m.epochs, m.val_mae);
+    println!("  time             load {:.1} s, dataset {:.1} s, training + test {:.1} s, total {:.1} s", t_load, t_data, t_train, total);
+    if a.json {
+        println!(
+            "{}",
+            json!({
+                "test_mae": m.test_mae, "baseline_mae": m.baseline_mae, "per_blendshape": m.per_blendshape.iter().zip(&adapter.meta.topology).map(|(v, n)| (n.clone(), json!(*v))).collect::<serde_json::Map<_, _>>(),
+                "detection_rate": d.manifest.detection_rate, "epochs": m.epochs,
+                "seconds": {"load": t_load, "dataset": t_data, "train": t_train, "total": total}
+            })
+        );
+    }
+    Ok(())
+}
+
+#[derive(clap::Args)]
+pub struct EvalArgs {
+    #[arg(long)]
+    adapter: PathBuf,
+    #[arg(long)]
+    dataset: PathBuf,
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn eval(a: EvalArgs) -> byoc::Result<()> {
+    let t0 = Instant::now();
+    let adapter = file::load(&a.adapter)?;
+    let d = Dataset::load(&a.dataset)?;
+    let m = train::evaluate(&adapter, &d)?;
+    println!("{} on {}:", a.adapter.display(), a.dataset.display());
+    print_metrics(&m, &adapter.meta.topology);
+    if a.json {
+        println!("{}", json!({"test_mae": m.test_mae, "baseline_mae": m.baseline_mae, "per_blendshape": m.per_blendshape, "test_samples": m.test_samples, "seconds": {"total": t0.elapsed().as_secs_f64()}}));
+    }
+    Ok(())
+}
+
+#[derive(clap::Args)]
+pub struct PredictArgs {
+    #[arg(long)]
+    adapter: PathBuf,
+    #[arg(required = true)]
+    inputs: Vec<PathBuf>,
+    /// auto (clip median), none (generic) or a frame number
+    #[arg(long, default_value = "auto")]
+    neutral: String,
+    #[arg(long)]
+    still: bool,
+    #[arg(long, default_value_t = 30.0)]
+    fps: f64,
+}
+
+pub fn predict(common: &crate::Common, a: PredictArgs) -> byoc::Result<()> {
+    let adapter = file::load(&a.adapter)?;
+    adapter.check_features(byoc::features::FEATURE_VERSION, &byoc::reference::ReferenceFace::builtin().fingerprint())?;
+    let mode = if a.still { Mode::Still } else { Mode::Video };
+    let mut tracker = FaceTracker::open(common.home.as_deref(), common.tracker_options(mode, 1))?;
+    let mut shapes = Vec::new();
+    for f in FrameSource::open(&a.inputs, a.fps)? {
+        let f = f?;
+        let face = tracker.process(&f.image.frame())?.into_iter().next();
+        shapes.push((f.name, f.time, face.map(|x| (x.head_shape, x.pose))));
+    }
+    let neutral = match a.neutral.as_str() {
+        "none" => Neutral::generic(),
+        "auto" => {
+            let s: Vec<_> = shapes.iter().filter_map(|(_, _, f)| f.as_ref().map(|x| x.0.clone())).collect();
+            if s.is_empty() { Neutral::generic() } else { Neutral::auto(&s)? }
+        }
+        n => {
+            let i: usize = n.parse().map_err(|_| byoc::Error::invalid("--neutral takes auto, none or a frame number"))?;
+            let s = shapes.get(i).and_then(|x| x.2.as_ref()).ok_or_else(|| byoc::Error::invalid(format!("--neutral {i}: no face in that frame")))?;
+            Neutral::calibrated(&s.0)?
+        }
+    };
+    for (i, (name, time, face)) in shapes.iter().enumerate() {
+        let coefs = match face {
+            Some((shape, pose)) => {
+                let c = adapter.predict(&neutral.features(shape)?, [pose.yaw, pose.pitch, pose.roll])?;
+                let by_name: serde_json::Map<String, serde_json::Value> = adapter.meta.topology.iter().zip(&c).map(|(n, v)| (n.clone(), json!((*v as f64 * 1e4).round() / 1e4))).collect();
+                json!({"coefficients": by_name, "pose": {"yaw": pose.yaw, "pitch": pose.pitch, "roll": pose.roll}})
+            }
+            None => serde_json::Value::Null,
+        };
+        println!("{}", json!({"frame": i, "time": time, "source": name, "face": coefs}));
+    }
+    Ok(())
+}
+
+#[derive(clap::Args)]
+pub struct TrainArgs {
+    /// A dataset folder made by `byoc dataset`
+    #[arg(long)]
+    dataset: PathBuf,
+    #[command(flatten)]
+    model: ModelArgs,
+    #[arg(long)]
+    out: PathBuf,
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn train_cmd(a: TrainArgs) -> byoc::Result<()> {
+    let d = Dataset::load(&a.dataset)?;
+    let t0 = Instant::now();
+    let adapter = train_with_progress(&d, a.model.config()?)?;
+    let secs = t0.elapsed().as_secs_f64();
+    file::save(&adapter, &a.out)?;
+    let m = &adapter.meta.metrics;
+    println!("adapter -> {} ({} epochs, {:.1} s)", a.out.display(), m.epochs, secs);
+    print_metrics(m, &adapter.meta.topology);
+    if a.json {
+        println!("{}", json!({"test_mae": m.test_mae, "baseline_mae": m.baseline_mae, "per_blendshape": m.per_blendshape, "epochs": m.epochs, "seconds": {"train": secs}}));
+    }
+    Ok(())
+}
+
+#[derive(clap::Args)]
+pub struct BenchAdapterArgs {
+    #[arg(long)]
+    adapter: PathBuf,
+    /// Timed calls
+    #[arg(long, default_value_t = 20000)]
+    calls: usize,
+    #[arg(long)]
+    json: bool,
+}
+
+/// Per-frame adapter inference time: one `predict` call per frame, as the plugin does.
+pub fn bench_adapter(a: BenchAdapterArgs) -> byoc::Result<()> {
+    let adapter = file::load(&a.adapter)?;
+    let mut rng = byoc::rng::Rng::new(3);
+    let inputs: Vec<Vec<f32>> = (0..64).map(|_| (0..adapter.meta.feature_len).map(|_| rng.normal() * 0.02).collect()).collect();
+    for x in inputs.iter().take(200) {
+        adapter.predict(x, [0.0; 3])?;
+    }
+    let mut us = Vec::with_capacity(a.calls);
+    let mut sink = 0.0f32;
+    for i in 0..a.calls {
+        let t = Instant::now();
+        let y = adapter.predict(&inputs[i % inputs.len()], [2.0, -1.0, 0.5])?;
+        us.push(t.elapsed().as_secs_f64() * 1e6);
+        sink += y[0];
+    }
+    let (p50, p95, mean) = (byoc::stats::median(&us), byoc::stats::quantile(&us, 0.95), byoc::stats::mean(&us));
+    println!("adapter inference ({} inputs -> {} outputs, {} hidden): p50 {:.1} µs, p95 {:.1} µs, mean {:.1} µs over {} calls", adapter.normalizer.output_len(), adapter.outputs(), adapter.mlp.b1.len(), p50, p95, mean, a.calls);
+    if a.json {
+        println!("{}", json!({"p50_us": p50, "p95_us": p95, "mean_us": mean, "calls": a.calls, "check": sink.is_finite()}));
+    }
+    Ok(())
+}

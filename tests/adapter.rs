@@ -1,0 +1,185 @@
+//! Adapters end to end on a small real dataset: learning, the file, fine-tuning.
+
+mod common;
+
+use std::sync::OnceLock;
+
+use byoc::adapter::train::{self, FeedbackSample, FinetuneConfig, TrainConfig, Trainer};
+use byoc::adapter::{file, Adapter};
+use byoc::dataset::{self, Dataset, Spec, Split};
+use byoc::tracker::{FaceTracker, Mode, TrackerOptions};
+
+fn sample_character(name: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("Samples~/Characters").join(format!("{name}.glb"))
+}
+
+/// One dataset shared by the tests of this file (generating it takes a few seconds).
+fn data() -> &'static Dataset {
+    static D: OnceLock<Dataset> = OnceLock::new();
+    D.get_or_init(|| {
+        let c = byoc::character::load(&sample_character("astronaut_arkit52"), None).unwrap();
+        let mut t = FaceTracker::open(Some(&common::home()), TrackerOptions { mode: Mode::Video, ..Default::default() }).unwrap();
+        let mut spec = Spec::new(2500, 11);
+        spec.split = [2000, 250, 250];
+        dataset::generate(&c, &mut t, &spec, |_, _| {}).unwrap()
+    })
+}
+
+fn quick() -> TrainConfig {
+    TrainConfig { max_epochs: 40, ..Default::default() }
+}
+
+fn trained() -> &'static Adapter {
+    static A: OnceLock<Adapter> = OnceLock::new();
+    A.get_or_init(|| {
+        let mut t = Trainer::new(data(), quick()).unwrap();
+        while !t.step(5).done {}
+        t.finish(data()).unwrap()
+    })
+}
+
+#[test]
+fn learns_far_better_than_the_constant_predictor() {
+    let m = &trained().meta.metrics;
+    assert!(m.test_mae.is_finite() && m.baseline_mae > 0.0);
+    assert!(m.test_mae < 0.75 * m.baseline_mae, "test {} vs baseline {}", m.test_mae, m.baseline_mae);
+    assert_eq!(m.per_blendshape.len(), 52);
+    // the strongest motion is learned well
+    let jaw = trained().meta.topology.iter().position(|n| n == "jawOpen").unwrap();
+    assert!(m.per_blendshape[jaw] < 0.5 * m.baseline_mae, "jawOpen MAE {}", m.per_blendshape[jaw]);
+}
+
+#[test]
+fn stepping_reports_progress_until_done() {
+    let mut t = Trainer::new(data(), TrainConfig { max_epochs: 6, patience: 100, ..Default::default() }).unwrap();
+    let p1 = t.step(2);
+    assert_eq!((p1.epoch, p1.done), (2, false));
+    assert!(p1.train_loss.is_finite() && p1.val_mae.is_finite() && p1.best_val_mae <= p1.val_mae + 1e-12);
+    let p2 = t.step(10);
+    assert_eq!((p2.epoch, p2.done), (6, true));
+    assert_eq!(t.step(3).epoch, 6, "a finished trainer does not train on");
+}
+
+#[test]
+fn training_is_deterministic_for_a_seed() {
+    let run = |seed: u64| {
+        let mut t = Trainer::new(data(), TrainConfig { max_epochs: 3, patience: 100, seed, ..Default::default() }).unwrap();
+        t.step(3);
+        file::to_bytes(&t.finish(data()).unwrap())
+    };
+    let (a, b, c) = (run(5), run(5), run(6));
+    // bytes differ only in the recorded training time: compare the weights
+    let w = |bytes: &[u8]| file::from_bytes(bytes, "x").unwrap().mlp.w2;
+    assert_eq!(w(&a), w(&b));
+    assert_ne!(w(&a), w(&c));
+}
+
+#[test]
+fn predict_one_frame_matches_the_batch_path_and_checks_input() {
+    let a = trained();
+    let d = data();
+    let i = d.rows(Split::Test)[0];
+    let one = a.predict(d.feature_row(i), [d.pose[i * 3], d.pose[i * 3 + 1], d.pose[i * 3 + 2]]).unwrap();
+    let te = train::split_arrays(d, Split::Test);
+    let batch = a.predict_batch(te.x.view(), te.pose.view());
+    for (p, q) in one.iter().zip(batch.row(0)) {
+        assert!((p - q).abs() < 1e-4);
+    }
+    assert!(one.iter().all(|v| (0.0..=1.0).contains(v)));
+    assert!(a.predict(&[0.0; 10], [0.0; 3]).is_err());
+    let mut nan = d.feature_row(i).to_vec();
+    nan[7] = f32::NAN;
+    assert!(a.predict(&nan, [0.0; 3]).is_err());
+    assert!(a.predict(d.feature_row(i), [f32::INFINITY, 0.0, 0.0]).is_err());
+}
+
+#[test]
+fn the_adapter_file_round_trips_and_refuses_damage() {
+    let a = trained();
+    let dir = common::tmp_dir("adapterfile");
+    let p = dir.join("a.byoc");
+    file::save(a, &p).unwrap();
+    let b = file::load(&p).unwrap();
+    assert_eq!(b.meta.topology, a.meta.topology);
+    assert_eq!(b.mlp.w1, a.mlp.w1);
+    assert_eq!(train::evaluate(&b, data()).unwrap().test_mae, a.meta.metrics.test_mae);
+
+    let bytes = std::fs::read(&p).unwrap();
+    let e = file::from_bytes(&bytes[..bytes.len() - 100], "t").unwrap_err().to_string();
+    assert!(e.contains("truncated or corrupt"), "{e}");
+    let mut flipped = bytes.clone();
+    flipped[bytes.len() / 2] ^= 1;
+    assert!(file::from_bytes(&flipped, "t").unwrap_err().to_string().contains("checksum"));
+    assert!(file::from_bytes(b"hello", "t").unwrap_err().to_string().contains("not a BYOC adapter"));
+
+    // NaN weights and another feature layout are refused even with a valid checksum
+    let mut bad = a.clone();
+    bad.mlp.w2[[0, 0]] = f32::NAN;
+    assert!(file::from_bytes(&file::to_bytes(&bad), "t").unwrap_err().to_string().contains("NaN"));
+    let mut other = a.clone();
+    other.meta.feature_version = 99;
+    assert!(file::from_bytes(&file::to_bytes(&other), "t").unwrap_err().to_string().contains("retrain"));
+    // a dataset of another reference face is refused by evaluation
+    let mut d2 = data().clone();
+    d2.manifest.reference = "0000".into();
+    assert!(train::evaluate(a, &d2).is_err());
+}
+
+/// The paper's offline human in the loop: a user who consistently wants more smile.
+/// After fine-tuning on 30 adjusted frames, unseen frames get the preferred smile while
+/// the other blendshapes stay as good as they were.
+#[test]
+fn finetuning_learns_a_consistent_preference_without_forgetting() {
+    let base = trained();
+    let d = data();
+    let smile: Vec<usize> = base.meta.topology.iter().enumerate().filter(|(_, n)| n.starts_with("mouthSmile")).map(|(i, _)| i).collect();
+    assert_eq!(smile.len(), 2);
+    let prefer = |y: &[f32]| -> Vec<f32> {
+        let mut v = y.to_vec();
+        for &j in &smile {
+            v[j] = (v[j] + 0.2).min(1.0);
+        }
+        v
+    };
+    let pose = |i: usize| [d.pose[i * 3], d.pose[i * 3 + 1], d.pose[i * 3 + 2]];
+    let test = d.rows(Split::Test);
+    let (feedback_rows, unseen) = test.split_at(30);
+    let feedback: Vec<FeedbackSample> = feedback_rows
+        .iter()
+        .map(|&i| FeedbackSample { features: d.feature_row(i).to_vec(), pose: pose(i), coefficients: prefer(d.label_row(i)), adjusted: smile.clone() })
+        .collect();
+    let score = |a: &Adapter| {
+        let (mut pref, mut other, mut np, mut no) = (0.0, 0.0, 0, 0);
+        for &i in unseen {
+            let p = a.predict(d.feature_row(i), pose(i)).unwrap();
+            let want = prefer(d.label_row(i));
+            for j in 0..p.len() {
+                let e = (p[j] - want[j]).abs() as f64;
+                if smile.contains(&j) {
+                    pref += e;
+                    np += 1;
+                } else {
+                    other += e;
+                    no += 1;
+                }
+            }
+        }
+        (pref / np as f64, other / no as f64)
+    };
+    let (pref0, other0) = score(base);
+    let mut tuned = base.clone();
+    let report = train::finetune(&mut tuned, &feedback, Some(d), &FinetuneConfig::default()).unwrap();
+    assert_eq!(report.adjusted_blendshapes, vec!["mouthSmileLeft", "mouthSmileRight"]);
+    let (pref1, other1) = score(&tuned);
+    eprintln!("preferred-target MAE {pref0:.4} -> {pref1:.4}, other blendshapes {other0:.4} -> {other1:.4}");
+    assert!(pref1 <= 0.5 * pref0, "preferred-target MAE {pref0:.4} -> {pref1:.4}");
+    assert!(other1 <= 1.1 * other0, "other blendshapes {other0:.4} -> {other1:.4}");
+    assert_eq!(tuned.meta.finetunes.len(), 1);
+
+    // bad feedback changes nothing
+    let mut untouched = base.clone();
+    let bad = FeedbackSample { features: vec![0.0; 5], pose: [0.0; 3], coefficients: vec![0.0; 52], adjusted: vec![] };
+    assert!(train::finetune(&mut untouched, &[bad], None, &FinetuneConfig::default()).is_err());
+    assert!(train::finetune(&mut untouched, &[], None, &FinetuneConfig::default()).is_err());
+    assert_eq!(untouched.mlp.w2, base.mlp.w2);
+}

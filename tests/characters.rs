@@ -1,0 +1,558 @@
+//! Characters through the library and the CLI: the bundled samples, a glTF file from
+//! another project, VRM 0.x / 1.0 topologies, topology files, and bad files.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use byoc::character::{self, gltf_io, Character, TopologyFile};
+use byoc::render::{Camera, RenderOptions, Renderer, Rgba};
+use serde_json::{json, Value};
+
+fn samples() -> Vec<PathBuf> {
+    let dir = common::sample_characters_dir();
+    let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("{}: {e} (build them with `byoc character samples`)", dir.display()))
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "glb"))
+        .collect();
+    v.sort();
+    assert_eq!(v.len(), 6, "expected the six sample characters in {}", dir.display());
+    v
+}
+
+fn sample(stem: &str) -> PathBuf {
+    common::sample_character(stem)
+}
+
+/// The blendshape count a sample's file name advertises (`astronaut_vroid113` -> 113).
+fn advertised_count(path: &Path) -> usize {
+    let stem = path.file_stem().unwrap().to_string_lossy();
+    let digits: String = stem.chars().rev().take_while(|c| c.is_ascii_digit()).collect::<Vec<_>>().into_iter().rev().collect();
+    digits.parse().unwrap_or_else(|_| panic!("{stem}: no blendshape count in the name"))
+}
+
+fn foreign_characters() -> Vec<(PathBuf, usize)> {
+    let m = common::samples_manifest();
+    let list = m["characters"].as_array().expect("samples manifest has no \"characters\": re-run `make models`");
+    list.iter()
+        .map(|c| (common::home().join("samples").join(c["file"].as_str().unwrap()), c["morph_targets"].as_u64().unwrap() as usize))
+        .collect()
+}
+
+fn png(t: &character::Texture) -> Vec<u8> {
+    let mut out = Vec::new();
+    image::ImageEncoder::write_image(image::codecs::png::PngEncoder::new(&mut out), &t.rgba, t.width, t.height, image::ExtendedColorType::Rgba8).unwrap();
+    out
+}
+
+/// Re-encodes a loaded character as GLB (textures as lossless PNG).
+fn glb_of(c: &Character, extensions: Option<Value>) -> Vec<u8> {
+    let images: Vec<Vec<u8>> = c.textures.iter().map(png).collect();
+    gltf_io::to_glb(c, &images, extensions, None).unwrap()
+}
+
+fn write(dir: &Path, name: &str, bytes: &[u8]) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, bytes).unwrap();
+    p
+}
+
+fn render_with(c: &Character, coefs: &[f32], camera: &Camera) -> Rgba {
+    Renderer::new().render(c, coefs, camera, &RenderOptions::default()).unwrap()
+}
+
+fn render(c: &Character, coefs: &[f32]) -> Rgba {
+    render_with(c, coefs, &Camera::front_of_face(c, 1.35))
+}
+
+fn one_hot(c: &Character, name: &str, w: f32) -> Vec<f32> {
+    let mut v = vec![0.0; c.blendshapes.len()];
+    v[c.blendshape_index(name).unwrap_or_else(|| panic!("{}: no blendshape {name}", c.name))] = w;
+    v
+}
+
+/// Pixels where some channel differs by more than `level`.
+fn changed(a: &Rgba, b: &Rgba, level: u8) -> usize {
+    assert_eq!((a.width, a.height), (b.width, b.height));
+    a.data.chunks_exact(4).zip(b.data.chunks_exact(4)).filter(|(p, q)| (0..3).any(|k| p[k].abs_diff(q[k]) > level)).count()
+}
+
+fn not_background(img: &Rgba, bg: [u8; 3]) -> usize {
+    img.data.chunks_exact(4).filter(|p| p[..3] != bg).count()
+}
+
+/// Coefficients for `plain` (blendshapes = morph targets by name) that give the same
+/// per-target weights as `coefs` on `grouped`, summed in the library's order.
+fn plain_equivalent(plain: &Character, grouped: &Character, coefs: &[f32]) -> Vec<f32> {
+    let mut v = vec![0.0f32; plain.blendshapes.len()];
+    for (b, c) in grouped.blendshapes.iter().zip(coefs) {
+        for bind in &b.binds {
+            let name = &grouped.target_names[bind.mesh][bind.target];
+            let i = plain.blendshape_index(name).unwrap();
+            v[i] += c * bind.weight;
+        }
+    }
+    v
+}
+
+fn load_err(path: &Path) -> String {
+    let r = std::panic::catch_unwind(|| character::load(path, None).map(|_| ()));
+    match r {
+        Ok(Ok(())) => panic!("{} loaded, expected an error", path.display()),
+        Ok(Err(e)) => {
+            eprintln!("{}: {e}", path.display());
+            e.to_string()
+        }
+        Err(_) => panic!("loading {} panicked", path.display()),
+    }
+}
+
+#[test]
+fn samples_load_validate_and_round_trip_through_glb() {
+    let dir = common::tmp_dir("chars-roundtrip");
+    for path in samples() {
+        let c = character::load(&path, None).unwrap();
+        c.validate().unwrap();
+        assert_eq!(c.blendshapes.len(), advertised_count(&path), "{}", c.name);
+        let names = c.topology();
+        let unique: std::collections::BTreeSet<&String> = names.iter().collect();
+        assert_eq!(unique.len(), names.len(), "{}: duplicate blendshape names", c.name);
+        assert!(!c.textures.is_empty(), "{}: the samples are textured", c.name);
+
+        let copy_path = write(&dir, &format!("{}.glb", c.name), &glb_of(&c, None));
+        let d = character::load(&copy_path, None).unwrap();
+        assert_eq!(d.topology(), names, "{}", c.name);
+        assert_eq!(d.blendshapes, c.blendshapes, "{}: binds changed", c.name);
+        assert_eq!(d.target_names, c.target_names, "{}", c.name);
+        assert_eq!(d.primitives.len(), c.primitives.len());
+        for (p, q) in c.primitives.iter().zip(&d.primitives) {
+            assert_eq!(p.positions, q.positions, "{}: positions", c.name);
+            assert_eq!(p.indices, q.indices, "{}: triangles", c.name);
+            assert_eq!(p.uvs, q.uvs, "{}: uvs", c.name);
+            assert_eq!(p.targets.len(), q.targets.len());
+            for (s, t) in p.targets.iter().zip(&q.targets) {
+                assert_eq!(s.vertices, t.vertices, "{}: morph target support", c.name);
+                assert_eq!(s.dpos, t.dpos, "{}: morph target offsets", c.name);
+            }
+        }
+        assert_eq!(d.textures.len(), c.textures.len());
+        assert_eq!(d.textures[0].rgba, c.textures[0].rgba, "{}: texture", c.name);
+
+        // same pictures at rest and with a few blendshapes on (camera of each file)
+        let n = names.len();
+        let mut mix = vec![0.0; n];
+        for i in (0..n).step_by(7) {
+            mix[i] = 0.35 + 0.6 * ((i % 3) as f32 / 2.0);
+        }
+        for coefs in [vec![0.0; n], one_hot(&c, &names[n / 2], 1.0), mix] {
+            let (a, b) = (render(&c, &coefs), render(&d, &coefs));
+            assert!(a.data == b.data, "{}: round trip renders {} different pixels", c.name, changed(&a, &b, 0));
+        }
+    }
+}
+
+/// Every blendshape of every sample must visibly move the face: at 1.0, compared with the
+/// same pose without it, at least `MIN_FRACTION` of the pixels of a 256x256 render change
+/// by more than 8 levels in the front view or with the head turned 30 degrees either way
+/// (motions straight towards the camera, like VRoid's `CHK_Spot_Out_*`, only show from
+/// the side). The pose is the rest pose, or for a blendshape that shows nothing there
+/// the mouth half open (ARKit's `mouthClose` closes an open mouth; on a closed one it can
+/// have nothing to do).
+///
+/// Measured when this was written (0.02% = 13 pixels): weakest over the three views
+/// astronaut_vroid113 `EYE_LowerLid_Down_2`, 26 pixels (0.040%); in the front view alone
+/// `CHK_Spot_Out_1/4/5` change no pixel by more than 8 levels, and 61 of the 360
+/// blendshapes (the local segments of vroid113, dimples, eye looks) stay under 0.3%.
+/// Run with --nocapture for the figures.
+#[test]
+fn every_blendshape_visibly_moves_the_face() {
+    const MIN_FRACTION: f64 = 0.0002;
+    let views: Vec<RenderOptions> =
+        [0.0f32, 30.0, -30.0].iter().map(|&y| RenderOptions { head_rotation: glam::Quat::from_rotation_y(y.to_radians()), ..Default::default() }).collect();
+    let mut weakest: Option<(f64, String)> = None;
+    let mut weakest_front: Option<(f64, String)> = None;
+    let (mut under_03_front, mut total_shapes) = (0, 0);
+    let mut failures = Vec::new();
+    let mut needed_open_mouth = Vec::new();
+    let mut r = Renderer::new();
+    for path in samples() {
+        let c = character::load(&path, None).unwrap();
+        let camera = Camera::front_of_face(&c, 1.35);
+        let n = c.blendshapes.len();
+        let jaw = c.blendshapes.iter().position(|b| {
+            let l = b.name.to_ascii_lowercase();
+            l.ends_with("jawopen") || l.ends_with("mouth.open")
+        });
+        // fraction of pixels that `name` at 1.0 changes on top of `base`, per view
+        let mut effect = |base: &[f32], i: usize| -> Vec<f64> {
+            let mut with = base.to_vec();
+            with[i] = 1.0;
+            views
+                .iter()
+                .map(|o| {
+                    let (a, b) = (r.render(&c, base, &camera, o).unwrap(), r.render(&c, &with, &camera, o).unwrap());
+                    changed(&a, &b, 8) as f64 / (a.width * a.height) as f64
+                })
+                .collect()
+        };
+        for (i, b) in c.blendshapes.iter().enumerate() {
+            let label = format!("{} {}", c.name, b.name);
+            let per_view = effect(&vec![0.0; n], i);
+            let mut best = per_view.iter().copied().fold(0.0, f64::max);
+            if best < MIN_FRACTION {
+                if let Some(j) = jaw.filter(|&j| j != i) {
+                    let mut open = vec![0.0; n];
+                    open[j] = 0.5;
+                    best = effect(&open, i).into_iter().fold(0.0, f64::max);
+                    needed_open_mouth.push(format!("{label}: {:.3}% from rest, {:.3}% with the mouth open", per_view[0] * 100.0, best * 100.0));
+                }
+            }
+            if best < MIN_FRACTION {
+                failures.push(format!("{label}: {:.3}% (front {:.3}%)", best * 100.0, per_view[0] * 100.0));
+            }
+            if weakest.as_ref().is_none_or(|w| best < w.0) {
+                weakest = Some((best, label.clone()));
+            }
+            if weakest_front.as_ref().is_none_or(|w| per_view[0] < w.0) {
+                weakest_front = Some((per_view[0], label));
+            }
+            under_03_front += (per_view[0] < 0.003) as usize;
+            total_shapes += 1;
+        }
+    }
+    let (f, which) = weakest.unwrap();
+    let (ff, which_f) = weakest_front.unwrap();
+    eprintln!("weakest blendshape over front and +-30 deg: {which}: {:.3}% of pixels change by > 8 levels", f * 100.0);
+    eprintln!("weakest in the front view from rest: {which_f}: {:.3}%; {under_03_front} of {total_shapes} under 0.3% in the front view", ff * 100.0);
+    eprintln!("shown only with the mouth open: {needed_open_mouth:?}");
+    assert!(failures.is_empty(), "blendshapes that barely move the face: {failures:?}");
+}
+
+/// No blendshape throws geometry out of the face: at 1.0 no vertex of any primitive moves
+/// by more than `MAX_FRACTION` of the face's size (the box of the vertices blendshapes
+/// move). This caught a sample whose mouth interior spiked up through the forehead
+/// (pressed lips in the photo; `character make` now refuses such photos).
+#[test]
+fn no_blendshape_throws_vertices_out_of_the_face() {
+    const MAX_FRACTION: f32 = 0.6;
+    let mut failures = Vec::new();
+    let mut largest = (0.0f32, String::new());
+    for path in samples() {
+        let c = character::load(&path, None).unwrap();
+        let (lo, hi) = c.face_bounds();
+        let size = (hi - lo).truncate().max_element();
+        for b in &c.blendshapes {
+            let posed = c.pose(&one_hot(&c, &b.name, 1.0)).unwrap();
+            for (k, (moved, p)) in posed.iter().zip(&c.primitives).enumerate() {
+                let m = moved.positions.iter().zip(&p.positions).map(|(a, b)| a.distance(*b)).fold(0.0f32, f32::max) / size;
+                if m > largest.0 {
+                    largest = (m, format!("{} {} (primitive {k})", c.name, b.name));
+                }
+                if m > MAX_FRACTION {
+                    failures.push(format!("{} {} moves a vertex of primitive {k} by {m:.2} x the face size", c.name, b.name));
+                }
+            }
+        }
+    }
+    eprintln!("largest displacement: {} at {:.3} x the face size", largest.1, largest.0);
+    assert!(failures.is_empty(), "{failures:?}");
+}
+
+#[test]
+fn a_gltf_made_elsewhere_loads_renders_and_morphs() {
+    let foreign = foreign_characters();
+    assert!(!foreign.is_empty(), "no foreign characters in the samples manifest");
+    for (path, targets) in foreign {
+        let c = character::load(&path, None).unwrap();
+        // no extras.targetNames in these files: the targets get index names
+        let expected: Vec<String> = (0..targets).map(|i| format!("morph_{i}")).collect();
+        assert_eq!(c.topology(), expected, "{}", path.display());
+        let o = RenderOptions::default();
+        let rest = render(&c, &vec![0.0; targets]);
+        let covered = not_background(&rest, o.background);
+        assert!(covered > rest.data.len() / 4 / 10, "{}: only {covered} pixels are not background", c.name);
+        for name in &expected {
+            let img = render(&c, &one_hot(&c, name, 1.0));
+            let n = changed(&rest, &img, 8);
+            eprintln!("{} {name}: {n} pixels change", c.name);
+            assert!(n > 200, "{} {name}: the morph target changes only {n} pixels", c.name);
+        }
+    }
+}
+
+#[test]
+fn the_morph_cube_moves_where_its_file_says() {
+    // AnimatedMorphCube: node scale 100 and a rotation; target 0 ("thin") moves four
+    // vertices by up to 0.0189 in mesh space, i.e. ~1.89 world units after the node.
+    let (path, _) = foreign_characters().into_iter().find(|(p, _)| p.ends_with("AnimatedMorphCube.gltf")).expect("AnimatedMorphCube");
+    let c = character::load(&path, None).unwrap();
+    let (lo, hi) = c.bounds();
+    assert!((hi - lo).abs_diff_eq(glam::Vec3::splat(2.0), 1e-3), "cube of side 2 in world units, got {lo} {hi}");
+    let posed = c.pose(&[1.0, 0.0]).unwrap();
+    let moved = posed[0].positions.iter().zip(&c.primitives[0].positions).map(|(a, b)| a.distance(*b)).fold(0.0f32, f32::max);
+    assert!((moved - 1.893).abs() < 0.01, "largest displacement {moved}");
+}
+
+fn vrm_source() -> (Character, usize, usize, usize, usize, usize, usize) {
+    let c = character::load(&sample("astronaut_arkit52"), None).unwrap();
+    let k = |n: &str| c.target_names[0].iter().position(|x| x == n).unwrap();
+    let ks = (k("mouthSmileLeft"), k("mouthSmileRight"), k("jawOpen"), k("eyeBlinkLeft"), k("eyeBlinkRight"), k("noseSneerLeft"));
+    (c, ks.0, ks.1, ks.2, ks.3, ks.4, ks.5)
+}
+
+#[test]
+fn vrm0_blend_shape_groups_become_the_topology() {
+    let (plain, sl, sr, jaw, bl, _br, _ns) = vrm_source();
+    let ext = json!({"VRM": {"blendShapeMaster": {"blendShapeGroups": [
+        {"name": "Joy", "presetName": "joy", "binds": [{"mesh": 0, "index": sl, "weight": 100}, {"mesh": 0, "index": sr, "weight": 100}, {"mesh": 0, "index": jaw, "weight": 30}]},
+        {"name": "", "presetName": "a", "binds": [{"mesh": 0, "index": jaw, "weight": 60}]},
+        {"name": "Blink_L", "presetName": "blink_l", "binds": [{"mesh": 0, "index": bl}]},
+        {"name": "Neutral", "presetName": "neutral", "binds": []}
+    ]}}});
+    let dir = common::tmp_dir("chars-vrm0");
+    let path = write(&dir, "vrm0.vrm", &glb_of(&plain, Some(ext)));
+    let c = character::load(&path, None).unwrap();
+    // groups without binds have nothing to animate; an empty name falls back to the preset
+    assert_eq!(c.topology(), ["Joy", "a", "Blink_L"]);
+    let weights: Vec<Vec<(usize, f32)>> = c.blendshapes.iter().map(|b| b.binds.iter().map(|x| (x.target, x.weight)).collect()).collect();
+    assert_eq!(weights, vec![vec![(sl, 1.0), (sr, 1.0), (jaw, 0.3)], vec![(jaw, 0.6)], vec![(bl, 1.0)]]);
+    assert!(c.blendshapes.iter().all(|b| b.binds.iter().all(|x| x.mesh == 0)));
+
+    let camera = Camera::front_of_face(&plain, 1.35);
+    for coefs in [vec![1.0, 0.0, 0.0], vec![0.0, 1.0, 0.0], vec![0.0, 0.0, 1.0], vec![0.5, 1.0, 0.25]] {
+        let a = render_with(&c, &coefs, &camera);
+        let b = render_with(&plain, &plain_equivalent(&plain, &c, &coefs), &camera);
+        assert!(a.data == b.data, "VRM0 {coefs:?}: {} pixels differ from the bound morph targets", changed(&a, &b, 0));
+    }
+    assert!(changed(&render_with(&c, &[1.0, 0.0, 0.0], &camera), &render_with(&c, &[0.0; 3], &camera), 8) > 200);
+}
+
+#[test]
+fn vrm1_expressions_become_the_topology() {
+    let (plain, sl, sr, jaw, bl, br, ns) = vrm_source();
+    let bind = |i: usize, w: f64| json!({"node": 0, "index": i, "weight": w});
+    let ext = json!({"VRMC_vrm": {"specVersion": "1.0", "expressions": {
+        "preset": {
+            "happy": {"morphTargetBinds": [bind(sl, 1.0), bind(sr, 1.0)]},
+            "blink": {"morphTargetBinds": [bind(bl, 1.0), bind(br, 1.0)]},
+            "aa": {"morphTargetBinds": [bind(jaw, 0.7)]},
+            "neutral": {}
+        },
+        "custom": {"sneer": {"morphTargetBinds": [bind(ns, 0.5), bind(jaw, 0.1)]}}
+    }}});
+    let dir = common::tmp_dir("chars-vrm1");
+    let path = write(&dir, "vrm1.vrm", &glb_of(&plain, Some(ext)));
+    let c = character::load(&path, None).unwrap();
+    let mut names = c.topology();
+    // presets first, then custom expressions
+    assert_eq!(names.last().map(String::as_str), Some("sneer"), "{names:?}");
+    names.sort();
+    assert_eq!(names, ["aa", "blink", "happy", "sneer"]);
+    let binds = |n: &str| c.blendshapes[c.blendshape_index(n).unwrap()].binds.iter().map(|x| (x.mesh, x.target, x.weight)).collect::<Vec<_>>();
+    assert_eq!(binds("happy"), [(0, sl, 1.0), (0, sr, 1.0)]);
+    assert_eq!(binds("blink"), [(0, bl, 1.0), (0, br, 1.0)]);
+    assert_eq!(binds("aa"), [(0, jaw, 0.7)]);
+    assert_eq!(binds("sneer"), [(0, ns, 0.5), (0, jaw, 0.1)]);
+
+    let camera = Camera::front_of_face(&plain, 1.35);
+    let n = c.blendshapes.len();
+    let mut cases: Vec<Vec<f32>> = (0..n).map(|i| (0..n).map(|j| if i == j { 1.0 } else { 0.0 }).collect()).collect();
+    cases.push(vec![0.4; n]);
+    for coefs in cases {
+        let a = render_with(&c, &coefs, &camera);
+        let b = render_with(&plain, &plain_equivalent(&plain, &c, &coefs), &camera);
+        assert!(a.data == b.data, "VRM1 {coefs:?}: {} pixels differ from the bound morph targets", changed(&a, &b, 0));
+    }
+}
+
+#[test]
+fn vrm_binds_to_missing_morph_targets_are_errors() {
+    let (plain, ..) = vrm_source();
+    let dir = common::tmp_dir("chars-vrm-bad");
+    let ext0 = json!({"VRM": {"blendShapeMaster": {"blendShapeGroups": [{"name": "Joy", "binds": [{"mesh": 0, "index": 999, "weight": 100}]}]}}});
+    let e = load_err(&write(&dir, "bad0.vrm", &glb_of(&plain, Some(ext0))));
+    assert!(e.contains("Joy") && e.contains("does not exist"), "{e}");
+    let ext1 = json!({"VRMC_vrm": {"specVersion": "1.0", "expressions": {"preset": {"happy": {"morphTargetBinds": [{"node": 0, "index": 999, "weight": 1.0}]}}}}});
+    let e = load_err(&write(&dir, "bad1.vrm", &glb_of(&plain, Some(ext1))));
+    assert!(e.contains("happy") && e.contains("does not exist"), "{e}");
+}
+
+#[test]
+fn a_topology_file_renames_and_groups_morph_targets() {
+    let path = sample("astronaut_arkit52");
+    let plain = character::load(&path, None).unwrap();
+    let dir = common::tmp_dir("chars-topology");
+    let topo = json!({"format_version": 1, "blendshapes": [
+        {"name": "smile", "targets": [["mouthSmileLeft", 1.0], ["mouthSmileRight", 1.0]]},
+        {"name": "open", "targets": [["jawOpen", 0.5]]},
+        {"name": "wink", "targets": [["eyeBlinkLeft", 1.0], ["mouthSmileLeft", 0.25]]}
+    ]});
+    let tp = write(&dir, "topology.json", topo.to_string().as_bytes());
+    assert_eq!(TopologyFile::load(&tp).unwrap().blendshapes.len(), 3);
+    let c = character::load(&path, Some(&tp)).unwrap();
+    assert_eq!(c.topology(), ["smile", "open", "wink"]);
+    let k = |n: &str| plain.target_names[0].iter().position(|x| x == n).unwrap();
+    assert_eq!(c.blendshapes[1].binds, vec![character::Bind { mesh: 0, target: k("jawOpen"), weight: 0.5 }]);
+    let camera = Camera::front_of_face(&plain, 1.35);
+    for coefs in [vec![1.0, 0.0, 0.0], vec![0.0, 1.0, 0.0], vec![0.3, 0.9, 1.0]] {
+        let a = render_with(&c, &coefs, &camera);
+        let b = render_with(&plain, &plain_equivalent(&plain, &c, &coefs), &camera);
+        assert!(a.data == b.data, "topology {coefs:?}: {} pixels differ", changed(&a, &b, 0));
+    }
+
+    let missing = json!({"format_version": 1, "blendshapes": [
+        {"name": "smile", "targets": [["mouthSmileLeft", 1.0]]},
+        {"name": "grin", "targets": [["mouthGrinWide", 1.0]]}
+    ]});
+    let mp = write(&dir, "missing.json", missing.to_string().as_bytes());
+    let e = character::load(&path, Some(&mp)).unwrap_err().to_string();
+    assert!(e.contains("mouthGrinWide") && e.contains("grin"), "error should name the group and the target: {e}");
+    let v2 = write(&dir, "v2.json", json!({"format_version": 2, "blendshapes": []}).to_string().as_bytes());
+    let e = character::load(&path, Some(&v2)).unwrap_err().to_string();
+    assert!(e.contains("format_version 2"), "{e}");
+    let broken = write(&dir, "broken.json", b"{\"format_version\": 1, \"blendshapes\": [");
+    let e = character::load(&path, Some(&broken)).unwrap_err().to_string();
+    assert!(e.contains("broken.json"), "{e}");
+}
+
+/// A minimal glTF (one triangle, one morph target) with an external .bin, where the
+/// target's accessors can have other lengths than the mesh: files other tools write
+/// can be wrong in ways the `gltf` crate does not check.
+fn triangle_gltf(dir: &Path, name: &str, target_pos_count: usize, target_normal_count: Option<usize>) -> PathBuf {
+    let mut bin: Vec<u8> = Vec::new();
+    let mut views = Vec::new();
+    let mut accessors = Vec::new();
+    let mut add = |values: &[f32], bin: &mut Vec<u8>, minmax: bool| {
+        let off = bin.len();
+        bin.extend(values.iter().flat_map(|f| f.to_le_bytes()));
+        views.push(json!({"buffer": 0, "byteOffset": off, "byteLength": values.len() * 4}));
+        let mut a = json!({"bufferView": views.len() - 1, "componentType": 5126, "count": values.len() / 3, "type": "VEC3"});
+        if minmax {
+            a["min"] = json!([0.0, 0.0, 0.0]);
+            a["max"] = json!([1.0, 1.0, 0.0]);
+        }
+        accessors.push(a);
+        accessors.len() - 1
+    };
+    let pos = add(&[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0], &mut bin, true);
+    let tp: Vec<f32> = (0..target_pos_count).flat_map(|i| [0.0, 0.0, 0.1 * (i + 1) as f32]).collect();
+    let tpa = add(&tp, &mut bin, false);
+    let mut target = json!({"POSITION": tpa});
+    if let Some(nc) = target_normal_count {
+        let tn: Vec<f32> = (0..nc).flat_map(|_| [0.0, 0.1, 0.0]).collect();
+        target["NORMAL"] = json!(add(&tn, &mut bin, false));
+    }
+    let doc = json!({
+        "asset": {"version": "2.0", "generator": "byoc tests"},
+        "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": pos}, "targets": [target]}]}],
+        "accessors": accessors, "bufferViews": views,
+        "buffers": [{"uri": format!("{name}.bin"), "byteLength": bin.len()}]
+    });
+    std::fs::write(dir.join(format!("{name}.bin")), &bin).unwrap();
+    write(dir, &format!("{name}.gltf"), doc.to_string().as_bytes())
+}
+
+#[test]
+fn bad_files_are_clear_errors_never_panics() {
+    let dir = common::tmp_dir("chars-bad");
+    let good = std::fs::read(sample("astronaut_simple25")).unwrap();
+
+    let e = load_err(&write(&dir, "notes.glb", b"these are my notes, not a model\n"));
+    assert!(e.contains("notes.glb") && e.contains("not a readable glTF"), "{e}");
+    let e = load_err(&dir.join("missing.glb"));
+    assert!(e.contains("missing.glb"), "{e}");
+    let e = load_err(&write(&dir, "empty.glb", b""));
+    assert!(e.contains("empty.glb") && e.contains("not a readable glTF"), "{e}");
+    for cut in [4, 12, 20, 100, good.len() / 3, good.len() / 2, good.len() - 1] {
+        let name = format!("truncated_{cut}.glb");
+        let e = load_err(&write(&dir, &name, &good[..cut]));
+        assert!(e.contains(&name), "truncated at {cut}: {e}");
+    }
+
+    // a mesh without morph targets: nothing to animate
+    let mut c = character::load(&sample("astronaut_simple25"), None).unwrap();
+    for p in &mut c.primitives {
+        p.targets.clear();
+    }
+    c.target_names = vec![Vec::new(); c.target_names.len()];
+    c.blendshapes.clear();
+    let e = load_err(&write(&dir, "static.glb", &glb_of(&c, None)));
+    assert!(e.contains("no blendshapes"), "{e}");
+
+    // triangles pointing past the vertices
+    let mut c = character::load(&sample("astronaut_simple25"), None).unwrap();
+    let n = c.primitives[0].positions.len() as u32;
+    c.primitives[0].indices[5] = n + 10;
+    let e = load_err(&write(&dir, "bad_index.glb", &glb_of(&c, None)));
+    assert!(e.contains("index out of range"), "{e}");
+
+    // a JSON glTF whose .bin is missing or short
+    let ok = triangle_gltf(&dir, "triangle", 3, Some(3));
+    let t = character::load(&ok, None).unwrap();
+    assert_eq!(t.topology(), ["morph_0"]);
+    std::fs::write(dir.join("triangle.bin"), [0u8; 10]).unwrap();
+    let e = load_err(&ok);
+    assert!(e.contains("triangle.gltf"), "{e}");
+    std::fs::remove_file(dir.join("triangle.bin")).unwrap();
+    let e = load_err(&ok);
+    // the .gltf is there: the message must not claim it is missing
+    assert!(e.contains("triangle.gltf") && e.contains("refers to is missing"), "{e}");
+
+    // morph targets with more (or fewer) offsets than the mesh has vertices
+    for (name, pc, nc) in [("short_normals", 3, Some(2)), ("long_target", 4, Some(4)), ("short_target", 2, None)] {
+        let p = triangle_gltf(&dir, name, pc, nc);
+        let e = load_err(&p);
+        assert!(e.contains(&format!("{name}.gltf")) && e.contains("morph target"), "{name}: {e}");
+    }
+}
+
+fn cli() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_byoc"));
+    c.env("BYOC_HOME", common::home());
+    c
+}
+
+#[test]
+fn render_cli_writes_the_library_picture() {
+    let dir = common::tmp_dir("chars-cli");
+    let character = sample("astronaut_arkit52");
+    let run = |out: &Path, weights: &str| {
+        cli().args(["render", "--size", "160", "--weights", weights, "--pose", "10,-5,3", "--character"]).arg(&character).arg("--out").arg(out).output().unwrap()
+    };
+    let (a, b) = (dir.join("a.png"), dir.join("b.png"));
+    let weights = r#"{"jawOpen": 0.8, "eyeBlinkLeft": 1.0}"#;
+    for p in [&a, &b] {
+        let out = run(p, weights);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    }
+    let (ba, bb) = (std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    assert!(ba == bb, "two renders of the same input differ");
+
+    // the PNG is the library's render of the same weights and pose
+    let img = image::open(&a).unwrap().to_rgba8();
+    let c = character::load(&character, None).unwrap();
+    let mut coefs = one_hot(&c, "jawOpen", 0.8);
+    coefs[c.blendshape_index("eyeBlinkLeft").unwrap()] = 1.0;
+    let o = RenderOptions {
+        width: 160,
+        height: 160,
+        head_rotation: glam::Quat::from_euler(glam::EulerRot::YXZ, 10f32.to_radians(), (-5f32).to_radians(), 3f32.to_radians()),
+        ..Default::default()
+    };
+    let lib = Renderer::new().render(&c, &coefs, &Camera::front_of_face(&c, 1.35), &o).unwrap();
+    assert_eq!((img.width(), img.height()), (160, 160));
+    assert!(img.as_raw() == &lib.data, "CLI picture differs from the library's");
+    let rest = Renderer::new().render(&c, &vec![0.0; c.blendshapes.len()], &Camera::front_of_face(&c, 1.35), &o).unwrap();
+    assert!(changed(&lib, &rest, 8) > 100, "the weights did nothing");
+
+    let out = run(&dir.join("c.png"), r#"{"jawOpen": 0.5, "mouthGrinWide": 1.0}"#);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("mouthGrinWide"), "error should name the unknown blendshape: {err}");
+    assert!(!dir.join("c.png").exists(), "no picture on error");
+    let out = run(&dir.join("d.png"), "{jawOpen: 1}");
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("--weights"));
+}

@@ -1,0 +1,272 @@
+//! Training data through the real base model: generation on every sample character,
+//! determinism, rules, the files on disk, and the `dataset` / `rules` commands.
+
+mod common;
+
+use std::path::PathBuf;
+use std::process::Command;
+
+use byoc::character::{self, Character};
+use byoc::dataset::{self, Dataset, Spec, Split};
+use byoc::features::FEATURE_LEN;
+use byoc::render::RenderOptions;
+use byoc::sampling::{self, Rules, Sampler};
+use byoc::tracker::{FaceTracker, TrackerOptions};
+
+fn sample(stem: &str) -> PathBuf {
+    common::sample_character(stem)
+}
+
+fn tracker() -> FaceTracker {
+    FaceTracker::open(Some(&common::home()), TrackerOptions::default()).unwrap()
+}
+
+fn generate(c: &Character, t: &mut FaceTracker, spec: &Spec) -> Dataset {
+    dataset::generate(c, t, spec, |_, _| {}).unwrap()
+}
+
+fn base_options(spec: &Spec) -> RenderOptions {
+    RenderOptions { width: spec.size, height: spec.size, ..Default::default() }
+}
+
+/// A dataset of one sample character with the rules `byoc rules suggest` proposes, checked
+/// from the labels to the files.
+fn check_character(stem: &str) {
+    const N: usize = 150;
+    let c = character::load(&sample(stem), None).unwrap();
+    let names = c.topology();
+    let mut spec = Spec::new(N, 11);
+    spec.rules = sampling::suggest(&names);
+    let d = generate(&c, &mut tracker(), &spec);
+    let m = &d.manifest;
+    eprintln!("{stem}: detection rate {:.3} ({} of {N}), {} conflicts, {} symmetric pairs", m.detection_rate, d.found.iter().filter(|f| **f).count(), spec.rules.conflicts.len(), spec.rules.symmetry.len());
+    assert!(m.detection_rate >= 0.98, "{stem}: the base model found the face in only {:.1}% of the renders", m.detection_rate * 100.0);
+    assert_eq!((m.n, m.topology.clone(), m.feature_len, m.character.as_str()), (N, names.clone(), FEATURE_LEN, stem));
+    assert_eq!((d.features.len(), d.coefficients.len(), d.pose.len(), d.found.len()), (N * FEATURE_LEN, N * names.len(), N * 3, N));
+
+    // labels: exactly what the spec reproduces, sample by sample, within [0, 1]
+    let rules = spec.rules.compile(&names).unwrap();
+    let base = base_options(&spec);
+    for i in 0..N {
+        let (coefs, _) = dataset::sample_inputs(&spec, &rules, names.len(), &base, i);
+        assert_eq!(d.label_row(i), &coefs[..], "{stem}: sample {i} has labels the spec does not give");
+        assert!(coefs.iter().all(|x| (0.0..=1.0).contains(x)), "{stem}: sample {i} {coefs:?}");
+    }
+    // the rules hold in every label row
+    let idx = |n: &str| names.iter().position(|x| x == n).unwrap();
+    for (a, b) in &spec.rules.conflicts {
+        let (ia, ib) = (idx(a), idx(b));
+        let both = (0..N).filter(|&i| d.label_row(i)[ia] > 0.0 && d.label_row(i)[ib] > 0.0).count();
+        assert_eq!(both, 0, "{stem}: {a} and {b} conflict but are both active in {both} samples");
+    }
+    if let Some(s) = spec.rules.symmetry.first() {
+        let (l, r) = (idx(&s.left), idx(&s.right));
+        let tied = (0..N).filter(|&i| d.label_row(i)[l] > 0.0 && d.label_row(i)[l] == d.label_row(i)[r]).count();
+        assert!(tied > 0, "{stem}: {} / {} never tied", s.left, s.right);
+    }
+    // features: finite, zero exactly where no face was found
+    for i in 0..N {
+        let f = d.feature_row(i);
+        assert!(f.iter().all(|x| x.is_finite()));
+        assert_eq!(d.found[i], f.iter().any(|x| *x != 0.0), "{stem}: sample {i}");
+    }
+
+    // splits: 80/10/10 in order
+    assert_eq!((d.range(Split::Train), d.range(Split::Val), d.range(Split::Test)), (0..120, 120..135, 135..150));
+    for s in [Split::Train, Split::Val, Split::Test] {
+        let rows = d.rows(s);
+        assert!(rows.iter().all(|&i| d.range(s).contains(&i) && d.found[i]));
+        assert_eq!(rows.len(), d.range(s).filter(|&i| d.found[i]).count());
+    }
+
+    // on disk and back
+    let dir = common::tmp_dir(&format!("dataset-{stem}"));
+    let ds = dir.join("data");
+    d.save(&ds).unwrap();
+    let e = Dataset::load(&ds).unwrap();
+    assert!(e.features == d.features && e.coefficients == d.coefficients && e.pose == d.pose && e.found == d.found, "{stem}: arrays changed on disk");
+    // the manifest comes back equal; its f64 figures to the last bit or two (serde_json
+    // without `float_roundtrip` can read a printed f64 back one ulp off)
+    let (mut me, mut md) = (serde_json::to_value(&e.manifest).unwrap(), serde_json::to_value(&d.manifest).unwrap());
+    for k in ["detection_rate", "seconds", "renders_per_s"] {
+        let (a, b) = (me[k].as_f64().unwrap(), md[k].as_f64().unwrap());
+        assert!((a - b).abs() <= 1e-12 * b.abs().max(1.0), "{stem}: manifest {k} {a} != {b}");
+        me[k] = serde_json::Value::Null;
+        md[k] = serde_json::Value::Null;
+    }
+    assert_eq!(me, md, "{stem}: manifest changed on disk");
+
+    // a truncated array is refused, naming the file
+    let bad = dir.join("truncated");
+    common::copy_dir(&ds, &bad);
+    let f = bad.join("features.f32");
+    let bytes = std::fs::read(&f).unwrap();
+    std::fs::write(&f, &bytes[..bytes.len() - FEATURE_LEN * 4 - 2]).unwrap();
+    let err = Dataset::load(&bad).unwrap_err().to_string();
+    assert!(err.contains("features.f32") && err.contains("truncated"), "{err}");
+
+    // features of another layout are refused
+    let other = dir.join("other_layout");
+    common::copy_dir(&ds, &other);
+    let mp = other.join("manifest.json");
+    let mut mj: serde_json::Value = serde_json::from_slice(&std::fs::read(&mp).unwrap()).unwrap();
+    mj["feature_version"] = serde_json::json!(byoc::features::FEATURE_VERSION + 1);
+    std::fs::write(&mp, serde_json::to_vec(&mj).unwrap()).unwrap();
+    let err = Dataset::load(&other).unwrap_err().to_string();
+    assert!(err.contains(&format!("v{}", byoc::features::FEATURE_VERSION + 1)) && err.contains("manifest.json"), "{err}");
+}
+
+#[test]
+fn dataset_astronaut_simple25() {
+    check_character("astronaut_simple25");
+}
+
+#[test]
+fn dataset_astronaut_arkit52() {
+    check_character("astronaut_arkit52");
+}
+
+#[test]
+fn dataset_astronaut_unity66() {
+    check_character("astronaut_unity66");
+}
+
+#[test]
+fn dataset_astronaut_vroid113() {
+    check_character("astronaut_vroid113");
+}
+
+#[test]
+fn dataset_obama_arkit52() {
+    check_character("obama_arkit52");
+}
+
+#[test]
+fn dataset_obama2_arkit52() {
+    check_character("obama2_arkit52");
+}
+
+#[test]
+fn the_same_seed_gives_the_same_dataset_and_another_seed_another() {
+    let c = character::load(&sample("astronaut_simple25"), None).unwrap();
+    let mut t = tracker();
+    let a = generate(&c, &mut t, &Spec::new(40, 3));
+    // the same tracker again (generate resets it) and a fresh one
+    let b = generate(&c, &mut t, &Spec::new(40, 3));
+    let b2 = generate(&c, &mut tracker(), &Spec::new(40, 3));
+    for x in [&b, &b2] {
+        assert!(x.features == a.features, "same seed, different features");
+        assert!(x.coefficients == a.coefficients && x.pose == a.pose && x.found == a.found);
+    }
+    let other = generate(&c, &mut t, &Spec::new(40, 4));
+    assert!(other.coefficients != a.coefficients, "another seed gave the same labels");
+    let differing = (0..40).filter(|&i| other.feature_row(i) != a.feature_row(i)).count();
+    assert!(differing >= 38, "another seed: only {differing} of 40 feature rows differ");
+}
+
+/// The suggested rules for ARKit names include mouthLeft/mouthRight as a conflict; without
+/// rules the samplers do activate both at once, with them no sample does, whatever the
+/// sampler.
+#[test]
+fn rules_shape_the_labels() {
+    let c = character::load(&sample("astronaut_arkit52"), None).unwrap();
+    let names = c.topology();
+    let suggested = sampling::suggest(&names);
+    assert!(suggested.conflicts.iter().any(|(a, b)| a == "mouthLeft" && b == "mouthRight"), "{:?}", suggested.conflicts);
+    let (l, r) = (c.blendshape_index("mouthLeft").unwrap(), c.blendshape_index("mouthRight").unwrap());
+    let n = 2000;
+    let none = Rules::default().compile(&names).unwrap();
+    let rules = suggested.compile(&names).unwrap();
+    let mut both_without_rules = 0;
+    for sampler in [Sampler::default(), Sampler::PaperMix, Sampler::Uniform { max: 1.0 }, Sampler::KHot { k: 3, lo: 0.3, hi: 1.0 }] {
+        let mut spec = Spec::new(n, 5);
+        spec.sampler = sampler.clone();
+        let base = base_options(&spec);
+        both_without_rules += (0..n)
+            .filter(|&i| {
+                let (v, _) = dataset::sample_inputs(&spec, &none, names.len(), &base, i);
+                v[l] > 0.0 && v[r] > 0.0
+            })
+            .count();
+        spec.rules = suggested.clone();
+        let (mut left, mut right) = (0, 0);
+        for i in 0..n {
+            let (v, _) = dataset::sample_inputs(&spec, &rules, names.len(), &base, i);
+            assert!(!(v[l] > 0.0 && v[r] > 0.0), "{sampler:?} sample {i}: mouthLeft {} and mouthRight {}", v[l], v[r]);
+            left += (v[l] > 0.0) as usize;
+            right += (v[r] > 0.0) as usize;
+        }
+        assert!(left > 10 && right > 10, "{sampler:?}: each side still occurs ({left}, {right})");
+    }
+    assert!(both_without_rules > 100, "without rules both sides should occur together ({both_without_rules})");
+
+    // ranges squeeze active values into [lo, hi]
+    let mut spec = Spec::new(n, 5);
+    let base = base_options(&spec);
+    spec.rules = Rules { ranges: [("jawOpen".to_string(), (0.2, 0.5))].into_iter().collect(), ..Rules::default() };
+    let ranged = spec.rules.compile(&names).unwrap();
+    let jaw = c.blendshape_index("jawOpen").unwrap();
+    let active: Vec<f32> = (0..n).map(|i| dataset::sample_inputs(&spec, &ranged, names.len(), &base, i).0[jaw]).filter(|v| *v > 0.0).collect();
+    assert!(active.len() > 20 && active.iter().all(|v| (0.2..=0.5).contains(v)), "{active:?}");
+    // a rule naming a blendshape the character does not have is refused
+    let bad = Rules { conflicts: vec![("mouthLeft".into(), "mouthGrin".into())], ..Rules::default() };
+    let e = bad.compile(&names).unwrap_err().to_string();
+    assert!(e.contains("mouthGrin"), "{e}");
+}
+
+fn cli() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_byoc"));
+    c.env("BYOC_HOME", common::home());
+    c
+}
+
+#[test]
+fn rules_suggest_cli_prints_the_suggested_rules() {
+    let path = sample("astronaut_arkit52");
+    let out = cli().args(["rules", "suggest"]).arg(&path).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is one JSON document");
+    let sym = v["symmetry"].as_array().unwrap();
+    assert!(sym.iter().any(|s| s["left"] == "eyeBlinkLeft" && s["right"] == "eyeBlinkRight"), "{v}");
+    let conflicts = v["conflicts"].as_array().unwrap();
+    assert!(conflicts.iter().any(|c| c[0] == "mouthLeft" && c[1] == "mouthRight"), "{v}");
+    assert!(!sym.iter().any(|s| s["left"] == "mouthLeft"), "mouthLeft/Right is a direction, not a side: {v}");
+    // what it prints is a rules file the dataset command accepts, equal to the library's
+    let dir = common::tmp_dir("rules-cli");
+    let file = dir.join("rules.json");
+    std::fs::write(&file, &out.stdout).unwrap();
+    let names = character::load(&path, None).unwrap().topology();
+    assert_eq!(Rules::load(&file).unwrap(), sampling::suggest(&names));
+}
+
+#[test]
+fn dataset_cli_reports_json_figures_and_writes_a_loadable_dataset() {
+    let dir = common::tmp_dir("dataset-cli");
+    let out_dir = dir.join("d");
+    let out = cli()
+        .args(["dataset", "--n", "30", "--split", "20,5,5", "--seed", "9", "--json", "--character"])
+        .arg(sample("obama_arkit52"))
+        .arg("--out")
+        .arg(&out_dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    let last = stdout.lines().last().expect("some output");
+    let v: serde_json::Value = serde_json::from_str(last).unwrap_or_else(|e| panic!("last line is not JSON ({e}): {last}"));
+    assert!(v.is_object());
+    let rate = v["detection_rate"].as_f64().expect("detection_rate");
+    assert!((0.0..=1.0).contains(&rate));
+    assert!(v["renders_per_s"].as_f64().expect("renders_per_s") > 0.0);
+    assert!(v["seconds"].as_f64().expect("seconds") > 0.0);
+    assert_eq!(v["n"], 30);
+    let d = Dataset::load(&out_dir).unwrap();
+    assert_eq!((d.manifest.n, d.manifest.spec.split, d.manifest.spec.seed), (30, [20, 5, 5], 9));
+    assert!((d.manifest.detection_rate - rate).abs() < 1e-12);
+
+    // a split that does not add up is an error and writes nothing
+    let out = cli().args(["dataset", "--n", "30", "--split", "20,5,4", "--character"]).arg(sample("obama_arkit52")).arg("--out").arg(dir.join("e")).output().unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("split"));
+    assert!(!dir.join("e").join("manifest.json").exists());
+}
