@@ -19,14 +19,14 @@ fn data() -> &'static Dataset {
     D.get_or_init(|| {
         let c = byoc::character::load(&sample_character("astronaut_arkit52"), None).unwrap();
         let mut t = FaceTracker::open(Some(&common::home()), TrackerOptions { mode: Mode::Video, ..Default::default() }).unwrap();
-        let mut spec = Spec::new(2500, 11);
-        spec.split = [2000, 250, 250];
+        let mut spec = Spec::new(4000, 11);
+        spec.split = [3200, 400, 400];
         dataset::generate(&c, &mut t, &spec, |_, _| {}).unwrap()
     })
 }
 
 fn quick() -> TrainConfig {
-    TrainConfig { max_epochs: 40, ..Default::default() }
+    TrainConfig { max_epochs: 60, ..Default::default() }
 }
 
 fn trained() -> &'static Adapter {
@@ -182,4 +182,25 @@ fn finetuning_learns_a_consistent_preference_without_forgetting() {
     assert!(train::finetune(&mut untouched, &[bad], None, &FinetuneConfig::default()).is_err());
     assert!(train::finetune(&mut untouched, &[], None, &FinetuneConfig::default()).is_err());
     assert_eq!(untouched.mlp.w2, base.mlp.w2);
+}
+
+/// Real photos: the adapter trained on renders alone reads a real open mouth as jawOpen.
+/// Two photos of one person, calibrated on the smiling portrait (as a user calibrates on
+/// a frame): the speaking photo must open the jaw, the calibration frame must not.
+#[test]
+fn a_real_open_mouth_drives_jaw_open() {
+    let a = trained();
+    let jaw_index = a.meta.topology.iter().position(|n| n == "jawOpen").unwrap();
+    let mut t = FaceTracker::open(Some(&common::home()), TrackerOptions { mode: Mode::Still, ..Default::default() }).unwrap();
+    let mut track = |name: &str| {
+        let img = byoc::frame::RgbImage::load(&common::photo(name)).unwrap();
+        t.process(&img.frame()).unwrap().remove(0)
+    };
+    let (smiling, speaking) = (track("obama.jpg"), track("obama2.jpg"));
+    let neutral = byoc::features::Neutral::calibrated(&smiling.head_shape).unwrap();
+    let jaw = |f: &byoc::tracker::TrackedFace| {
+        a.predict(&neutral.features(&f.head_shape).unwrap(), [f.pose.yaw, f.pose.pitch, f.pose.roll]).unwrap()[jaw_index]
+    };
+    let (open, calm) = (jaw(&speaking), jaw(&smiling));
+    assert!(open > calm + 0.1, "jawOpen speaking {open} vs calibration frame {calm}");
 }

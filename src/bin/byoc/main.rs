@@ -6,9 +6,11 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod adapt;
+mod animate;
 mod bench;
 mod character;
 mod dataset;
+mod experiments;
 mod progress;
 mod reference;
 mod track;
@@ -43,6 +45,8 @@ enum Command {
     /// Sampling rules
     #[command(subcommand)]
     Rules(dataset::RulesCommand),
+    /// Drive a character from faces in pictures or video: previews and coefficients
+    Animate(animate::Args),
     /// Make an adapter for a character: dataset, training, test
     Adapt(adapt::AdaptArgs),
     /// Train an adapter on an existing dataset
@@ -53,6 +57,8 @@ enum Command {
     Predict(adapt::PredictArgs),
     /// Time our tracker against MediaPipe's face mesh; landmark parity; peak memory
     Bench(bench::Args),
+    /// Repeat the paper's adapter experiments on the sample characters (docs/experiments.md)
+    Experiments(experiments::Args),
     /// Time adapter inference per frame
     BenchAdapter(adapt::BenchAdapterArgs),
     /// Build the reference face (assets/reference_face.json) from frontal neutral photos
@@ -85,10 +91,12 @@ fn main() -> ExitCode {
         Command::Reference(a) => reference::run(&common, a),
         Command::Bench(a) => bench::run(&common, a),
         Command::BenchAdapter(a) => adapt::bench_adapter(a),
+        Command::Experiments(a) => experiments::run(&common, a),
         Command::Character(c) => character::run(&common, c),
         Command::Render(a) => character::render(a),
         Command::Dataset(a) => dataset::run(&common, a),
         Command::Adapt(a) => adapt::adapt(&common, a),
+        Command::Animate(a) => animate::run(&common, a),
         Command::Eval(a) => adapt::eval(a),
         Command::Train(a) => adapt::train_cmd(a),
         Command::Predict(a) => adapt::predict(&common, a),
