@@ -1,12 +1,14 @@
 # The two commands of the README: `make demo` and `make test`. Both provision what they
 # need first (idempotent: seconds once done).
-CARGO    ?= cargo
+CARGO     ?= cargo
 BYOC_HOME ?= $(CURDIR)/.cache/byoc
 export BYOC_HOME
-BIN      := target/release/byoc
-OUT      := out/demo
+BIN       := target/release/byoc
+OUT       := out/demo
+CHARS     := Samples~/Characters
+ADAPTER   := .cache/adapters/astronaut_arkit52.byoc
 
-.PHONY: demo test models build bench clean
+.PHONY: demo test models build bench experiments clean
 
 models:
 	@bash tools/provision.sh
@@ -15,19 +17,38 @@ build:
 	@command -v $(CARGO) >/dev/null || { echo "make: FAILED: cargo (Rust) is not installed"; exit 1; }
 	$(CARGO) build --release --locked
 
-demo: models build
+# The sample character's adapter: trained when absent or older than the character.
+$(ADAPTER): $(CHARS)/astronaut_arkit52.glb | models build
+	@mkdir -p $(dir $@)
+	$(BIN) adapt --character $< --out $@
+
+demo: models build $(ADAPTER)
 	@rm -rf $(OUT) && mkdir -p $(OUT)
 	$(BIN) track $(BYOC_HOME)/samples/sequence --out $(OUT)/track.jsonl --overlay $(OUT)/overlay
+	$(BIN) clip --character $(CHARS)/obama_arkit52.glb --out $(OUT)/input_clip
+	$(BIN) animate --adapter $(ADAPTER) --character $(CHARS)/astronaut_arkit52.glb --neutral 0 --every 5 \
+	  $(OUT)/input_clip --out $(OUT)/animated
+	$(BIN) animate --adapter $(ADAPTER) --character $(CHARS)/astronaut_arkit52.glb --still --neutral none \
+	  $(BYOC_HOME)/samples/photos/obama.jpg $(BYOC_HOME)/samples/photos/obama2.jpg $(BYOC_HOME)/samples/photos/biden.jpg \
+	  --out $(OUT)/real_faces
 	@echo
-	@echo "demo: tracked the sample sequence ($(BYOC_HOME)/samples/sequence)"
-	@echo "  per-frame JSON (pose, 468 landmarks, expression features): $(OUT)/track.jsonl"
-	@echo "  overlays (landmarks, contours, head axes):                 $(OUT)/overlay/"
+	@echo "demo outputs:"
+	@echo "  $(OUT)/track.jsonl    the base model on the sample sequence: pose, 468 landmarks, expression features per frame"
+	@echo "  $(OUT)/overlay/       the same, drawn on the frames"
+	@echo "  $(OUT)/input_clip/    a sample character performing scripted expressions (the input)"
+	@echo "  $(OUT)/animated/      another character driven by it: side-by-side previews + coefficients.jsonl"
+	@echo "  $(OUT)/real_faces/    the same character driven by real photos (generic neutral)"
+	@echo "  $(ADAPTER)   the adapter used (trained once, then cached)"
 
 test: models
 	$(CARGO) test --release --locked
 
-bench: models build
+bench: models build $(ADAPTER)
 	$(BIN) bench
+	$(BIN) bench-adapter --adapter $(ADAPTER)
+
+experiments: models build
+	$(BIN) experiments
 
 clean:
 	rm -rf target out

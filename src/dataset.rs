@@ -295,16 +295,32 @@ pub fn generate(c: &Character, tracker: &mut FaceTracker, spec: &Spec, mut progr
     })
 }
 
-/// Renders per second of the renderer alone, single-threaded, over `n` random samples.
-pub fn render_throughput(c: &Character, spec: &Spec, n: usize) -> Result<f64> {
+/// Renders per second of the renderer alone over `n` random samples, on `threads`
+/// threads (each with its own buffers; samples are independent).
+pub fn render_throughput(c: &Character, spec: &Spec, n: usize, threads: usize) -> Result<f64> {
     let rules = spec.rules.compile(&c.topology())?;
     let camera = Camera::front_of_face(c, 1.35);
     let base = RenderOptions { width: spec.size, height: spec.size, ..Default::default() };
-    let mut r = Renderer::new();
+    let threads = threads.clamp(1, 64);
     let t = Instant::now();
-    for i in 0..n {
-        let (coefs, o) = sample_inputs(spec, &rules, c.blendshapes.len(), &base, i);
-        r.render(c, &coefs, &camera, &o)?;
-    }
+    std::thread::scope(|s| -> Result<()> {
+        let handles: Vec<_> = (0..threads)
+            .map(|k| {
+                let (rules, camera, base) = (&rules, &camera, &base);
+                s.spawn(move || -> Result<()> {
+                    let mut r = Renderer::new();
+                    for i in (k..n).step_by(threads) {
+                        let (coefs, o) = sample_inputs(spec, rules, c.blendshapes.len(), base, i);
+                        r.render(c, &coefs, camera, &o)?;
+                    }
+                    Ok(())
+                })
+            })
+            .collect();
+        for h in handles {
+            h.join().map_err(|_| Error::invalid("render thread panicked"))??;
+        }
+        Ok(())
+    })?;
     Ok(n as f64 / t.elapsed().as_secs_f64())
 }

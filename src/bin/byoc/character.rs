@@ -166,3 +166,68 @@ pub fn render(a: RenderArgs) -> byoc::Result<()> {
     eprintln!("wrote {}", a.out.display());
     Ok(())
 }
+
+#[derive(clap::Args)]
+pub struct ClipArgs {
+    /// A character with ARKit blendshape names (jawOpen, mouthSmileLeft, ...)
+    #[arg(long)]
+    character: PathBuf,
+    #[arg(long, default_value_t = 150)]
+    frames: usize,
+    #[arg(long, default_value_t = 320)]
+    size: u32,
+    #[arg(long)]
+    out: PathBuf,
+}
+
+/// Keyframes of a short performance: (time 0..1, [(blendshape, weight)]).
+const SCRIPT: &[(f32, &[(&str, f32)])] = &[
+    (0.0, &[]),
+    (0.12, &[("jawOpen", 0.8)]),
+    (0.22, &[]),
+    (0.34, &[("mouthSmileLeft", 0.9), ("mouthSmileRight", 0.9), ("cheekSquintLeft", 0.4), ("cheekSquintRight", 0.4)]),
+    (0.46, &[]),
+    (0.54, &[("eyeBlinkLeft", 1.0), ("eyeBlinkRight", 1.0)]),
+    (0.6, &[]),
+    (0.7, &[("browInnerUp", 0.9), ("browOuterUpLeft", 0.7), ("browOuterUpRight", 0.7), ("eyeWideLeft", 0.6), ("eyeWideRight", 0.6)]),
+    (0.8, &[("mouthPucker", 0.9)]),
+    (0.9, &[("jawOpen", 0.4), ("mouthFunnel", 0.6)]),
+    (1.0, &[]),
+];
+
+/// Renders a scripted performance (expressions and a turning head) to numbered PNGs:
+/// an input clip for the demo and tests when no real video can be shipped.
+pub fn clip(a: ClipArgs) -> byoc::Result<()> {
+    let c = character::load(&a.character, None)?;
+    let weights_at = |t: f32| -> byoc::Result<Vec<f32>> {
+        let k = SCRIPT.windows(2).position(|w| t >= w[0].0 && t <= w[1].0).unwrap_or(SCRIPT.len() - 2);
+        let ((t0, a0), (t1, a1)) = (SCRIPT[k], SCRIPT[k + 1]);
+        let s = ((t - t0) / (t1 - t0)).clamp(0.0, 1.0);
+        let s = s * s * (3.0 - 2.0 * s);
+        let mut w = vec![0.0; c.blendshapes.len()];
+        for (list, f) in [(a0, 1.0 - s), (a1, s)] {
+            for (name, v) in list {
+                let i = c.blendshape_index(name).ok_or_else(|| byoc::Error::invalid(format!("{} has no blendshape {name} (needs ARKit names)", c.name)))?;
+                w[i] += v * f;
+            }
+        }
+        Ok(w)
+    };
+    let camera = Camera::front_of_face(&c, 1.6);
+    let mut r = Renderer::new();
+    std::fs::create_dir_all(&a.out).map_err(|e| byoc::Error::io(&a.out, e))?;
+    for i in 0..a.frames {
+        let t = i as f32 / (a.frames.max(2) - 1) as f32;
+        let yaw = 14.0 * (t * std::f32::consts::TAU).sin();
+        let pitch = 5.0 * (t * std::f32::consts::TAU * 2.0).sin();
+        let o = RenderOptions {
+            width: a.size,
+            height: a.size,
+            head_rotation: glam::Quat::from_euler(glam::EulerRot::YXZ, yaw.to_radians(), pitch.to_radians(), 0.0),
+            ..Default::default()
+        };
+        r.render(&c, &weights_at(t)?, &camera, &o)?.save_png(&a.out.join(format!("frame_{i:04}.png")))?;
+    }
+    eprintln!("wrote {} frames of {} performing to {}", a.frames, c.name, a.out.display());
+    Ok(())
+}

@@ -70,7 +70,9 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
     spec.augment.yaw *= a.augment_scale;
     spec.augment.pitch *= a.augment_scale;
     spec.augment.roll *= a.augment_scale;
-    let render_only = dataset::render_throughput(&c, &spec, 300.min(a.n))?;
+    let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
+    let render_one = dataset::render_throughput(&c, &spec, 300.min(a.n), 1)?;
+    let render_all = dataset::render_throughput(&c, &spec, 600.min(a.n.max(2)), cores)?;
     let mut tracker = FaceTracker::open(common.home.as_deref(), common.tracker_options(Mode::Video, 1))?;
     let pb = crate::progress::bar(a.n, "dataset");
     let d = dataset::generate(&c, &mut tracker, &spec, |done, _| pb.set_position(done as u64))?;
@@ -80,9 +82,12 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
     println!("dataset: {} samples of {} ({} blendshapes) in {}", m.n, c.name, m.topology.len(), a.out.display());
     println!("  detection rate   {:.2}%", m.detection_rate * 100.0);
     println!("  total            {:.1} s ({:.0} samples/s, render + base model)", m.seconds, m.renders_per_s);
-    println!("  renderer alone   {:.0} renders/s at {}x{} (one thread)", render_only, a.size, a.size);
+    println!("  renderer alone   {:.0} renders/s at {}x{} on {cores} threads ({:.0} on one)", render_all, a.size, a.size, render_one);
     if a.json {
-        println!("{}", json!({"n": m.n, "detection_rate": m.detection_rate, "seconds": m.seconds, "samples_per_s": m.renders_per_s, "renders_per_s": render_only, "size": a.size, "blendshapes": m.topology.len()}));
+        println!(
+            "{}",
+            json!({"n": m.n, "detection_rate": m.detection_rate, "seconds": m.seconds, "samples_per_s": m.renders_per_s, "renders_per_s": render_all, "renders_per_s_one_thread": render_one, "threads": cores, "size": a.size, "blendshapes": m.topology.len()})
+        );
     }
     Ok(())
 }

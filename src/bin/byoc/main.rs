@@ -38,6 +38,8 @@ enum Command {
     /// Sample characters, topology, contact sheets
     #[command(subcommand)]
     Character(character::Command),
+    /// Render a scripted performance of an ARKit-named character to PNG frames
+    Clip(character::ClipArgs),
     /// Render a character with blendshape weights and a head pose to PNG
     Render(character::RenderArgs),
     /// Generate an adapter's training data: render, track, store features and labels
@@ -51,6 +53,8 @@ enum Command {
     Adapt(adapt::AdaptArgs),
     /// Train an adapter on an existing dataset
     Train(adapt::TrainArgs),
+    /// Simulate a user's consistent preference, fine-tune, and measure before and after
+    SimulateFeedback(adapt::SimulateArgs),
     /// Test an adapter on a dataset
     Eval(adapt::EvalArgs),
     /// Blendshape coefficients by name for images, folders or videos
@@ -94,10 +98,12 @@ fn main() -> ExitCode {
         Command::Experiments(a) => experiments::run(&common, a),
         Command::Character(c) => character::run(&common, c),
         Command::Render(a) => character::render(a),
+        Command::Clip(a) => character::clip(a),
         Command::Dataset(a) => dataset::run(&common, a),
         Command::Adapt(a) => adapt::adapt(&common, a),
         Command::Animate(a) => animate::run(&common, a),
         Command::Eval(a) => adapt::eval(a),
+        Command::SimulateFeedback(a) => adapt::simulate(a),
         Command::Train(a) => adapt::train_cmd(a),
         Command::Predict(a) => adapt::predict(&common, a),
         Command::Rules(c) => dataset::rules(c),
