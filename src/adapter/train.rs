@@ -22,8 +22,8 @@ pub enum Loss {
     /// Mean squared error (the paper's).
     Mse,
     /// Mean absolute error: the evaluation metric itself; on sparse labels it learns
-    /// to output exact zeros where MSE hedges. Measured here: test MAE 0.038 against
-    /// 0.051 with MSE on the same 10,000-sample ARKit-52 dataset (`byoc experiments`).
+    /// to output exact zeros where MSE hedges (compared in docs/experiments.md, made by
+    /// `byoc experiments`).
     #[default]
     L1,
 }

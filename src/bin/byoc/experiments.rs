@@ -49,7 +49,8 @@ fn row(label: impl Into<String>, a: &Adapter, secs: f64) -> Row {
 }
 
 fn table(rows: &[Row], first: &str) -> String {
-    let mut s = format!("| {first} | test MAE | constant-mean MAE | ratio | epochs | training s |\n|---|---|---|---|---|---|\n");
+    let columns = first.matches('|').count() + 6;
+    let mut s = format!("| {first} | test MAE | constant-mean MAE | ratio | epochs | training s |\n|{}\n", "---|".repeat(columns));
     for r in rows {
         s.push_str(&format!(
             "| {} | {:.4} | {:.4} | {:.3} | {} | {:.1} |\n",
