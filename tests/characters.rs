@@ -345,11 +345,8 @@ fn vrm1_expressions_become_the_topology() {
     let dir = common::tmp_dir("chars-vrm1");
     let path = write(&dir, "vrm1.vrm", &glb_of(&plain, Some(ext)));
     let c = character::load(&path, None).unwrap();
-    let mut names = c.topology();
-    // presets first, then custom expressions
-    assert_eq!(names.last().map(String::as_str), Some("sneer"), "{names:?}");
-    names.sort();
-    assert_eq!(names, ["aa", "blink", "happy", "sneer"]);
+    // presets first, then custom expressions, each in file order; unbound ones dropped
+    assert_eq!(c.topology(), ["happy", "blink", "aa", "sneer"]);
     let binds = |n: &str| c.blendshapes[c.blendshape_index(n).unwrap()].binds.iter().map(|x| (x.mesh, x.target, x.weight)).collect::<Vec<_>>();
     assert_eq!(binds("happy"), [(0, sl, 1.0), (0, sr, 1.0)]);
     assert_eq!(binds("blink"), [(0, bl, 1.0), (0, br, 1.0)]);

@@ -71,8 +71,8 @@ pub fn load(path: &Path) -> Result<Character> {
             Material { name: m.name().unwrap_or("material").to_string(), base_color: pbr.base_color_factor(), texture }
         })
         .collect();
+    // glTF's default material, added below only if a primitive has none
     let default_material = materials.len();
-    materials.push(Material { name: "default".into(), base_color: [0.8, 0.8, 0.8, 1.0], texture: None });
 
     let mut primitives = Vec::new();
     let mut names: Vec<Vec<String>> = vec![Vec::new(); doc.meshes().len()];
@@ -151,6 +151,9 @@ pub fn load(path: &Path) -> Result<Character> {
         return Err(Error::format(what, "has no triangle mesh"));
     }
     let stem = path.file_stem().unwrap_or_default().to_string_lossy().into_owned();
+    if primitives.iter().any(|p| p.material == default_material) {
+        materials.push(Material { name: "default".into(), base_color: [0.8, 0.8, 0.8, 1.0], texture: None });
+    }
     let mut c = Character { name: stem, primitives, materials, textures, blendshapes: Vec::new(), target_names: names, head };
     c.blendshapes = vrm1_expressions(&doc, &node_mesh)
         .or_else(|| vrm0_groups(&doc))
