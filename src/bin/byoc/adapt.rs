@@ -4,7 +4,6 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use byoc::adapter::{file, train, Activation, Adapter, NormalizationKind};
-use byoc::character;
 use byoc::dataset::{self, Dataset};
 use byoc::features::Neutral;
 use byoc::input::FrameSource;
@@ -85,22 +84,8 @@ impl ModelArgs {
 
 #[derive(clap::Args)]
 pub struct AdaptArgs {
-    #[arg(long)]
-    character: PathBuf,
-    #[arg(long)]
-    topology: Option<PathBuf>,
-    #[arg(long, default_value_t = 10000)]
-    n: usize,
-    #[arg(long)]
-    split: Option<String>,
-    #[arg(long, default_value_t = 1)]
-    seed: u64,
-    #[arg(long, default_value = "default")]
-    sampler: String,
-    #[arg(long)]
-    rules: Option<PathBuf>,
-    #[arg(long, default_value_t = 256)]
-    size: u32,
+    #[command(flatten)]
+    data: crate::dataset::DataArgs,
     #[command(flatten)]
     model: ModelArgs,
     /// Also keep the generated dataset here
@@ -139,12 +124,12 @@ fn print_metrics(m: &byoc::adapter::Metrics, topology: &[String]) {
 
 pub fn adapt(common: &crate::Common, a: AdaptArgs) -> byoc::Result<()> {
     let t0 = Instant::now();
-    let c = character::load(&a.character, a.topology.as_deref())?;
-    let spec = crate::dataset::spec_from(a.n, a.split.as_deref(), a.seed, &a.sampler, a.rules.as_deref(), a.size, false)?;
+    let c = a.data.character()?;
+    let spec = a.data.spec()?;
     let cfg = a.model.config()?;
     let mut tracker = FaceTracker::open(common.home.as_deref(), common.tracker_options(Mode::Video, 1))?;
     let t_load = t0.elapsed().as_secs_f64();
-    let pb = crate::progress::bar(a.n, "dataset");
+    let pb = crate::progress::bar(spec.n, "dataset");
     let d = dataset::generate(&c, &mut tracker, &spec, |done, _| pb.set_position(done as u64))?;
     pb.finish_and_clear();
     if let Some(dir) = &a.dataset_out {

@@ -8,35 +8,74 @@ use byoc::sampling::{self, Rules, Sampler};
 use byoc::tracker::{FaceTracker, Mode};
 use serde_json::json;
 
+/// What a dataset is made of; shared by `byoc dataset` and `byoc adapt`.
 #[derive(clap::Args)]
-pub struct Args {
+pub struct DataArgs {
     #[arg(long)]
-    character: PathBuf,
+    pub character: PathBuf,
     /// Topology JSON regrouping the character's morph targets
     #[arg(long)]
-    topology: Option<PathBuf>,
+    pub topology: Option<PathBuf>,
     #[arg(long, default_value_t = 10000)]
-    n: usize,
+    pub n: usize,
     /// Train,validation,test sizes (default 80/10/10)
     #[arg(long)]
-    split: Option<String>,
+    pub split: Option<String>,
     #[arg(long, default_value_t = 1)]
-    seed: u64,
-    /// default | paper | uniform:MAX | khot:K:LO:HI | sparse:P
+    pub seed: u64,
+    /// default | paper | uniform:MAX | khot:K:LO:HI | sparse:MEAN_ACTIVE
     #[arg(long, default_value = "default")]
-    sampler: String,
+    pub sampler: String,
     /// Rules JSON (conflicts, symmetry, groups, ranges)
     #[arg(long)]
-    rules: Option<PathBuf>,
+    pub rules: Option<PathBuf>,
     /// Render size in pixels
     #[arg(long, default_value_t = 256)]
-    size: u32,
+    pub size: u32,
     /// Render without head, light and background variation
     #[arg(long)]
-    no_augment: bool,
+    pub no_augment: bool,
     /// Scale the head-rotation jitter (default ±12° yaw, ±8° pitch, ±8° roll)
     #[arg(long, default_value_t = 1.0)]
-    augment_scale: f32,
+    pub augment_scale: f32,
+}
+
+impl DataArgs {
+    pub fn spec(&self) -> byoc::Result<Spec> {
+        let mut spec = Spec::new(self.n, self.seed);
+        if let Some(s) = &self.split {
+            let v: Vec<usize> = s.split(',').map(|x| x.trim().parse()).collect::<Result<_, _>>().map_err(|_| byoc::Error::invalid("--split takes TRAIN,VAL,TEST"))?;
+            if v.len() != 3 {
+                return Err(byoc::Error::invalid("--split takes TRAIN,VAL,TEST"));
+            }
+            spec.split = [v[0], v[1], v[2]];
+        }
+        spec.sampler = Sampler::parse(&self.sampler)?;
+        if let Some(r) = &self.rules {
+            spec.rules = Rules::load(r)?;
+        }
+        spec.size = self.size;
+        if self.no_augment {
+            spec.augment = dataset::Augment::none();
+        }
+        if !(self.augment_scale >= 0.0 && self.augment_scale.is_finite()) {
+            return Err(byoc::Error::invalid("--augment-scale must be a number >= 0"));
+        }
+        spec.augment.yaw *= self.augment_scale;
+        spec.augment.pitch *= self.augment_scale;
+        spec.augment.roll *= self.augment_scale;
+        Ok(spec)
+    }
+
+    pub fn character(&self) -> byoc::Result<character::Character> {
+        character::load(&self.character, self.topology.as_deref())
+    }
+}
+
+#[derive(clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    data: DataArgs,
     #[arg(long)]
     out: PathBuf,
     /// Print one JSON object with the figures as the last line
@@ -44,37 +83,14 @@ pub struct Args {
     json: bool,
 }
 
-pub fn spec_from(n: usize, split: Option<&str>, seed: u64, sampler: &str, rules: Option<&std::path::Path>, size: u32, no_augment: bool) -> byoc::Result<Spec> {
-    let mut spec = Spec::new(n, seed);
-    if let Some(s) = split {
-        let v: Vec<usize> = s.split(',').map(|x| x.trim().parse()).collect::<Result<_, _>>().map_err(|_| byoc::Error::invalid("--split takes TRAIN,VAL,TEST"))?;
-        if v.len() != 3 {
-            return Err(byoc::Error::invalid("--split takes TRAIN,VAL,TEST"));
-        }
-        spec.split = [v[0], v[1], v[2]];
-    }
-    spec.sampler = Sampler::parse(sampler)?;
-    if let Some(r) = rules {
-        spec.rules = Rules::load(r)?;
-    }
-    spec.size = size;
-    if no_augment {
-        spec.augment = dataset::Augment::none();
-    }
-    Ok(spec)
-}
-
 pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
-    let c = character::load(&a.character, a.topology.as_deref())?;
-    let mut spec = spec_from(a.n, a.split.as_deref(), a.seed, &a.sampler, a.rules.as_deref(), a.size, a.no_augment)?;
-    spec.augment.yaw *= a.augment_scale;
-    spec.augment.pitch *= a.augment_scale;
-    spec.augment.roll *= a.augment_scale;
+    let c = a.data.character()?;
+    let spec = a.data.spec()?;
     let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
-    let render_one = dataset::render_throughput(&c, &spec, 300.min(a.n), 1)?;
-    let render_all = dataset::render_throughput(&c, &spec, 600.min(a.n.max(2)), cores)?;
+    let render_one = dataset::render_throughput(&c, &spec, 300.min(spec.n), 1)?;
+    let render_all = dataset::render_throughput(&c, &spec, 600.min(spec.n.max(2)), cores)?;
     let mut tracker = FaceTracker::open(common.home.as_deref(), common.tracker_options(Mode::Video, 1))?;
-    let pb = crate::progress::bar(a.n, "dataset");
+    let pb = crate::progress::bar(spec.n, "dataset");
     let d = dataset::generate(&c, &mut tracker, &spec, |done, _| pb.set_position(done as u64))?;
     pb.finish_and_clear();
     d.save(&a.out)?;
@@ -82,11 +98,11 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
     println!("dataset: {} samples of {} ({} blendshapes) in {}", m.n, c.name, m.topology.len(), a.out.display());
     println!("  detection rate   {:.2}%", m.detection_rate * 100.0);
     println!("  total            {:.1} s ({:.0} samples/s, render + base model)", m.seconds, m.renders_per_s);
-    println!("  renderer alone   {:.0} renders/s at {}x{} on {cores} threads ({:.0} on one)", render_all, a.size, a.size, render_one);
+    println!("  renderer alone   {:.0} renders/s at {}x{} on {cores} threads ({:.0} on one)", render_all, spec.size, spec.size, render_one);
     if a.json {
         println!(
             "{}",
-            json!({"n": m.n, "detection_rate": m.detection_rate, "seconds": m.seconds, "samples_per_s": m.renders_per_s, "renders_per_s": render_all, "renders_per_s_one_thread": render_one, "threads": cores, "size": a.size, "blendshapes": m.topology.len()})
+            json!({"n": m.n, "detection_rate": m.detection_rate, "seconds": m.seconds, "samples_per_s": m.renders_per_s, "renders_per_s": render_all, "renders_per_s_one_thread": render_one, "threads": cores, "size": spec.size, "blendshapes": m.topology.len()})
         );
     }
     Ok(())
