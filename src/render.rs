@@ -78,10 +78,6 @@ impl Rgba {
                 .map_err(std::io::Error::other)
         })
     }
-
-    pub fn to_rgb(&self) -> crate::frame::RgbImage {
-        crate::frame::RgbImage { width: self.width, height: self.height, data: self.data.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect() }
-    }
 }
 
 /// Reusable buffers; one per thread.

@@ -116,7 +116,7 @@ impl FaceTracker {
         for lm in found {
             let camera: Vec<Vec3> = lm.points.iter().map(|&p| to_camera(p)).collect();
             let fit = reference.fit(&camera)?;
-            let head_shape = camera.iter().map(|&p| fit.invert_point(p)).collect();
+            let head_shape = crate::features::head_shape(&lm.points, &fit);
             faces.push(TrackedFace {
                 score: lm.presence,
                 bbox: lm.bounds(),

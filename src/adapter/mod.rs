@@ -10,7 +10,6 @@ use ndarray::{Array1, Array2, ArrayView2, Axis};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::features::{FEATURE_LEN, FEATURE_VERSION};
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
@@ -314,9 +313,5 @@ impl Adapter {
             ));
         }
         Ok(())
-    }
-
-    pub fn current_feature_layout() -> (u32, usize) {
-        (FEATURE_VERSION, FEATURE_LEN)
     }
 }

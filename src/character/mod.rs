@@ -10,7 +10,7 @@ pub mod gltf_io;
 pub mod sample;
 pub mod shapes;
 
-use glam::{Mat4, Vec2, Vec3};
+use glam::{Vec2, Vec3};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
@@ -78,14 +78,6 @@ impl MorphTarget {
             }
         }
         t
-    }
-
-    pub fn dense_positions(&self, n: usize) -> Vec<Vec3> {
-        let mut v = vec![Vec3::ZERO; n];
-        for (i, d) in self.vertices.iter().zip(&self.dpos) {
-            v[*i as usize] = *d;
-        }
-        v
     }
 }
 
@@ -303,28 +295,6 @@ impl Character {
         }
         self.blendshapes = out;
         self.validate()
-    }
-
-    /// Applies a transform to every vertex (normals by its inverse transpose).
-    pub fn transform(&mut self, m: Mat4) {
-        let n = m.inverse().transpose();
-        for p in &mut self.primitives {
-            for v in &mut p.positions {
-                *v = m.transform_point3(*v);
-            }
-            for v in &mut p.normals {
-                *v = n.transform_vector3(*v).normalize_or_zero();
-            }
-            for t in &mut p.targets {
-                for d in &mut t.dpos {
-                    *d = m.transform_vector3(*d);
-                }
-                for d in &mut t.dnorm {
-                    *d = n.transform_vector3(*d);
-                }
-            }
-        }
-        self.head = self.head.map(|h| m.transform_point3(h));
     }
 }
 
