@@ -81,6 +81,46 @@ impl Neutral {
     }
 }
 
+/// How a clip's neutral is chosen (`--neutral auto|none|FRAME` on the command line).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NeutralChoice {
+    /// The per-coordinate median over the clip's faces (generic when there are none).
+    Auto,
+    /// The built-in generic neutral.
+    Generic,
+    /// The face in this frame (0-based): a calibration frame.
+    Frame(usize),
+}
+
+impl std::str::FromStr for NeutralChoice {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "auto" => Ok(NeutralChoice::Auto),
+            "none" => Ok(NeutralChoice::Generic),
+            n => n.parse().map(NeutralChoice::Frame).map_err(|_| format!("expected auto, none or a frame number, got `{n}`")),
+        }
+    }
+}
+
+impl NeutralChoice {
+    /// The neutral for a clip whose frames have these head shapes (None: no face).
+    pub fn resolve<'a>(self, frames: impl IntoIterator<Item = Option<&'a [Vec3]>>) -> Result<Neutral> {
+        let frames: Vec<Option<&[Vec3]>> = frames.into_iter().collect();
+        match self {
+            NeutralChoice::Generic => Ok(Neutral::generic()),
+            NeutralChoice::Auto => {
+                let shapes: Vec<Vec<Vec3>> = frames.iter().flatten().map(|s| s.to_vec()).collect();
+                if shapes.is_empty() { Ok(Neutral::generic()) } else { Neutral::auto(&shapes) }
+            }
+            NeutralChoice::Frame(n) => match frames.get(n) {
+                Some(Some(shape)) => Neutral::calibrated(shape),
+                _ => Err(Error::invalid(format!("--neutral {n}: that frame does not exist or has no face"))),
+            },
+        }
+    }
+}
+
 fn check_shape(shape: &[Vec3]) -> Result<()> {
     if shape.len() != NUM_LANDMARKS {
         return Err(Error::invalid(format!("face shape has {} points, expected {NUM_LANDMARKS}", shape.len())));
@@ -129,6 +169,21 @@ mod tests {
         assert_eq!(n.source, NeutralSource::Auto);
         assert!((n.points[13][1] - shape(0.0)[13].y).abs() < 1e-6);
         assert!(Neutral::auto(&[]).is_err());
+    }
+
+    #[test]
+    fn neutral_choices_resolve() {
+        let (a, b) = (shape(0.0), shape(1.0));
+        let frames = [Some(&a[..]), None, Some(&b[..])];
+        assert_eq!("auto".parse::<NeutralChoice>().unwrap(), NeutralChoice::Auto);
+        assert_eq!("none".parse::<NeutralChoice>().unwrap(), NeutralChoice::Generic);
+        assert!("x".parse::<NeutralChoice>().is_err());
+        let n = "2".parse::<NeutralChoice>().unwrap().resolve(frames).unwrap();
+        assert_eq!((n.source, n.points[0][2]), (NeutralSource::Calibrated, 1.0));
+        assert!(NeutralChoice::Frame(1).resolve(frames).is_err(), "no face in frame 1");
+        assert!(NeutralChoice::Frame(9).resolve(frames).is_err());
+        assert_eq!(NeutralChoice::Auto.resolve(frames).unwrap().source, NeutralSource::Auto);
+        assert_eq!(NeutralChoice::Auto.resolve([None]).unwrap().source, NeutralSource::Generic);
     }
 
     #[test]

@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use byoc::adapter::{file, train, Activation, Adapter, NormalizationKind};
 use byoc::dataset::{self, Dataset};
-use byoc::features::Neutral;
+use byoc::features::NeutralChoice;
 use byoc::input::FrameSource;
 use byoc::tracker::{FaceTracker, Mode};
 use serde_json::json;
@@ -190,7 +190,7 @@ pub struct PredictArgs {
     inputs: Vec<PathBuf>,
     /// auto (clip median), none (generic) or a frame number
     #[arg(long, default_value = "auto")]
-    neutral: String,
+    neutral: NeutralChoice,
     #[arg(long)]
     still: bool,
     #[arg(long, default_value_t = 30.0)]
@@ -208,18 +208,7 @@ pub fn predict(common: &crate::Common, a: PredictArgs) -> byoc::Result<()> {
         let face = tracker.process(&f.image.frame())?.into_iter().next();
         shapes.push((f.name, f.time, face.map(|x| (x.head_shape, x.pose))));
     }
-    let neutral = match a.neutral.as_str() {
-        "none" => Neutral::generic(),
-        "auto" => {
-            let s: Vec<_> = shapes.iter().filter_map(|(_, _, f)| f.as_ref().map(|x| x.0.clone())).collect();
-            if s.is_empty() { Neutral::generic() } else { Neutral::auto(&s)? }
-        }
-        n => {
-            let i: usize = n.parse().map_err(|_| byoc::Error::invalid("--neutral takes auto, none or a frame number"))?;
-            let s = shapes.get(i).and_then(|x| x.2.as_ref()).ok_or_else(|| byoc::Error::invalid(format!("--neutral {i}: no face in that frame")))?;
-            Neutral::calibrated(&s.0)?
-        }
-    };
+    let neutral = a.neutral.resolve(shapes.iter().map(|(_, _, f)| f.as_ref().map(|x| &x.0[..])))?;
     for (i, (name, time, face)) in shapes.iter().enumerate() {
         let coefs = match face {
             Some((shape, pose)) => {

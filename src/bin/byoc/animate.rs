@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use byoc::adapter::file;
 use byoc::character;
-use byoc::features::Neutral;
+use byoc::features::NeutralChoice;
 use byoc::frame::RgbImage;
 use byoc::input::FrameSource;
 use byoc::render::{Camera, RenderOptions, Renderer, Rgba};
@@ -23,7 +23,7 @@ pub struct Args {
     inputs: Vec<PathBuf>,
     /// auto (clip median), none (generic) or a frame number
     #[arg(long, default_value = "auto")]
-    neutral: String,
+    neutral: NeutralChoice,
     /// Unrelated pictures rather than a clip
     #[arg(long)]
     still: bool,
@@ -83,17 +83,7 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
         let face = tracker.process(&f.image.frame())?.into_iter().next();
         frames.push((f, face));
     }
-    let shapes: Vec<_> = frames.iter().filter_map(|(_, f)| f.as_ref().map(|x| x.head_shape.clone())).collect();
-    let neutral = match a.neutral.as_str() {
-        "none" => Neutral::generic(),
-        "auto" if !shapes.is_empty() => Neutral::auto(&shapes)?,
-        "auto" => Neutral::generic(),
-        n => {
-            let i: usize = n.parse().map_err(|_| byoc::Error::invalid("--neutral takes auto, none or a frame number"))?;
-            let s = frames.get(i).and_then(|f| f.1.as_ref()).ok_or_else(|| byoc::Error::invalid(format!("--neutral {i}: no face in that frame")))?;
-            Neutral::calibrated(&s.head_shape)?
-        }
-    };
+    let neutral = a.neutral.resolve(frames.iter().map(|(_, f)| f.as_ref().map(|x| &x.head_shape[..])))?;
     std::fs::create_dir_all(&a.out).map_err(|e| byoc::Error::io(&a.out, e))?;
     let camera = Camera::front_of_face(&c, 1.35);
     let mut renderer = Renderer::new();

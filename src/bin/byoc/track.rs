@@ -3,30 +3,12 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use byoc::features::Neutral;
+use byoc::features::NeutralChoice;
 use byoc::frame::RgbImage;
 use byoc::indices::FaceIndices;
 use byoc::input::FrameSource;
 use byoc::tracker::{FaceTracker, Mode, Timings, TrackedFace};
 use serde_json::{json, Value};
-
-#[derive(Clone, Debug)]
-pub enum NeutralChoice {
-    /// Per-coordinate median over the whole input.
-    Auto,
-    /// The built-in generic neutral.
-    None,
-    /// The face in this frame (0-based).
-    Frame(usize),
-}
-
-fn parse_neutral(s: &str) -> Result<NeutralChoice, String> {
-    match s {
-        "auto" => Ok(NeutralChoice::Auto),
-        "none" => Ok(NeutralChoice::None),
-        n => n.parse().map(NeutralChoice::Frame).map_err(|_| format!("expected auto, none or a frame number, got `{n}`")),
-    }
-}
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -40,7 +22,7 @@ pub struct Args {
     #[arg(long)]
     overlay: Option<PathBuf>,
     /// Neutral face for the expression features: auto, none (generic) or a frame number
-    #[arg(long, default_value = "auto", value_parser = parse_neutral)]
+    #[arg(long, default_value = "auto")]
     neutral: NeutralChoice,
     /// Treat frames as unrelated stills (always run the detector)
     #[arg(long)]
@@ -101,19 +83,7 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
     }
 
     // The neutral: needs the whole clip for `auto`, a given frame for calibration.
-    let neutral = match a.neutral {
-        NeutralChoice::None => Neutral::generic(),
-        NeutralChoice::Auto => {
-            let shapes: Vec<_> = records.iter().filter_map(|r| r.faces.first()).map(|f| f.head_shape.clone()).collect();
-            if shapes.is_empty() { Neutral::generic() } else { Neutral::auto(&shapes)? }
-        }
-        NeutralChoice::Frame(n) => {
-            let face = records.get(n).and_then(|r| r.faces.first()).ok_or_else(|| {
-                byoc::Error::invalid(format!("--neutral {n}: that frame does not exist or has no face"))
-            })?;
-            Neutral::calibrated(&face.head_shape)?
-        }
-    };
+    let neutral = a.neutral.resolve(records.iter().map(|r| r.faces.first().map(|f| &f.head_shape[..])))?;
 
     // Pass 2: write.
     let mut buf = Vec::new();
