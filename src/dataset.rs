@@ -150,6 +150,11 @@ impl Dataset {
         &self.features[i * FEATURE_LEN..(i + 1) * FEATURE_LEN]
     }
 
+    /// Tracked head pose of sample `i`: yaw, pitch, roll in degrees.
+    pub fn pose_row(&self, i: usize) -> [f32; 3] {
+        [self.pose[i * 3], self.pose[i * 3 + 1], self.pose[i * 3 + 2]]
+    }
+
     pub fn label_row(&self, i: usize) -> &[f32] {
         let n = self.n_outputs();
         &self.coefficients[i * n..(i + 1) * n]

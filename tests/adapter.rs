@@ -79,7 +79,7 @@ fn predict_one_frame_matches_the_batch_path_and_checks_input() {
     let a = trained();
     let d = data();
     let i = d.rows(Split::Test)[0];
-    let one = a.predict(d.feature_row(i), [d.pose[i * 3], d.pose[i * 3 + 1], d.pose[i * 3 + 2]]).unwrap();
+    let one = a.predict(d.feature_row(i), d.pose_row(i)).unwrap();
     let te = train::split_arrays(d, Split::Test);
     let batch = a.predict_batch(te.x.view(), te.pose.view());
     for (p, q) in one.iter().zip(batch.row(0)) {
@@ -134,46 +134,13 @@ fn finetuning_learns_a_consistent_preference_without_forgetting() {
     let d = data();
     let smile: Vec<usize> = base.meta.topology.iter().enumerate().filter(|(_, n)| n.starts_with("mouthSmile")).map(|(i, _)| i).collect();
     assert_eq!(smile.len(), 2);
-    let prefer = |y: &[f32]| -> Vec<f32> {
-        let mut v = y.to_vec();
-        for &j in &smile {
-            v[j] = (v[j] + 0.2).min(1.0);
-        }
-        v
-    };
-    let pose = |i: usize| [d.pose[i * 3], d.pose[i * 3 + 1], d.pose[i * 3 + 2]];
-    let test = d.rows(Split::Test);
-    let (feedback_rows, unseen) = test.split_at(30);
-    let feedback: Vec<FeedbackSample> = feedback_rows
-        .iter()
-        .map(|&i| FeedbackSample { features: d.feature_row(i).to_vec(), pose: pose(i), coefficients: prefer(d.label_row(i)), adjusted: smile.clone() })
-        .collect();
-    let score = |a: &Adapter| {
-        let (mut pref, mut other, mut np, mut no) = (0.0, 0.0, 0, 0);
-        for &i in unseen {
-            let p = a.predict(d.feature_row(i), pose(i)).unwrap();
-            let want = prefer(d.label_row(i));
-            for j in 0..p.len() {
-                let e = (p[j] - want[j]).abs() as f64;
-                if smile.contains(&j) {
-                    pref += e;
-                    np += 1;
-                } else {
-                    other += e;
-                    no += 1;
-                }
-            }
-        }
-        (pref / np as f64, other / no as f64)
-    };
-    let (pref0, other0) = score(base);
-    let mut tuned = base.clone();
-    let report = train::finetune(&mut tuned, &feedback, Some(d), &FinetuneConfig::default()).unwrap();
-    assert_eq!(report.adjusted_blendshapes, vec!["mouthSmileLeft", "mouthSmileRight"]);
-    let (pref1, other1) = score(&tuned);
+    let sim = train::simulate_preference(base, d, &smile, 0.2, 30, &FinetuneConfig::default()).unwrap();
+    assert_eq!(sim.report.adjusted_blendshapes, vec!["mouthSmileLeft", "mouthSmileRight"]);
+    let (pref0, pref1, other0, other1) = (sim.preferred_before, sim.preferred_after, sim.other_before, sim.other_after);
     eprintln!("preferred-target MAE {pref0:.4} -> {pref1:.4}, other blendshapes {other0:.4} -> {other1:.4}");
     assert!(pref1 <= 0.5 * pref0, "preferred-target MAE {pref0:.4} -> {pref1:.4}");
     assert!(other1 <= 1.1 * other0, "other blendshapes {other0:.4} -> {other1:.4}");
+    let tuned = sim.tuned;
     assert_eq!(tuned.meta.finetunes.len(), 1);
 
     // bad feedback changes nothing

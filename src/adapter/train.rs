@@ -506,3 +506,64 @@ pub fn finetune(a: &mut Adapter, feedback: &[FeedbackSample], rehearsal: Option<
     a.meta.finetunes.push(report.clone());
     Ok(report)
 }
+
+/// Outcome of [`simulate_preference`]: errors on unseen frames before and after.
+#[derive(Clone, Debug)]
+pub struct PreferenceSimulation {
+    pub tuned: Adapter,
+    pub report: FinetuneReport,
+    /// MAE to the preferred targets on the preferred blendshapes.
+    pub preferred_before: f64,
+    pub preferred_after: f64,
+    /// MAE of all other blendshapes.
+    pub other_before: f64,
+    pub other_after: f64,
+}
+
+/// The paper's offline human in the loop, simulated: a user who consistently wants
+/// `delta` more on the `chosen` blendshapes adjusts the first `frames` test frames of
+/// `d`; the adapter is fine-tuned on them (rehearsing on `d`) and both errors are
+/// measured on the remaining, unseen test frames before and after.
+pub fn simulate_preference(base: &Adapter, d: &Dataset, chosen: &[usize], delta: f32, frames: usize, cfg: &FinetuneConfig) -> Result<PreferenceSimulation> {
+    if chosen.is_empty() || chosen.iter().any(|&j| j >= base.outputs()) || !delta.is_finite() {
+        return Err(Error::invalid("simulated preference needs existing blendshapes and a finite delta"));
+    }
+    let test = d.rows(Split::Test);
+    if frames == 0 || test.len() <= frames + 10 {
+        return Err(Error::invalid("the dataset's test split is too small for this many feedback frames"));
+    }
+    let prefer = |y: &[f32]| -> Vec<f32> {
+        let mut v = y.to_vec();
+        for &j in chosen {
+            v[j] = (v[j] + delta).clamp(0.0, 1.0);
+        }
+        v
+    };
+    let (adjusted_rows, unseen) = test.split_at(frames);
+    let feedback: Vec<FeedbackSample> = adjusted_rows
+        .iter()
+        .map(|&i| FeedbackSample { features: d.feature_row(i).to_vec(), pose: d.pose_row(i), coefficients: prefer(d.label_row(i)), adjusted: chosen.to_vec() })
+        .collect();
+    let score = |a: &Adapter| -> Result<(f64, f64)> {
+        let (mut pref, mut other, mut np, mut no) = (0.0, 0.0, 0usize, 0usize);
+        for &i in unseen {
+            let y = a.predict(d.feature_row(i), d.pose_row(i))?;
+            for (j, (p, w)) in y.iter().zip(prefer(d.label_row(i))).enumerate() {
+                let e = (p - w).abs() as f64;
+                if chosen.contains(&j) {
+                    pref += e;
+                    np += 1;
+                } else {
+                    other += e;
+                    no += 1;
+                }
+            }
+        }
+        Ok((pref / np as f64, other / no.max(1) as f64))
+    };
+    let (preferred_before, other_before) = score(base)?;
+    let mut tuned = base.clone();
+    let report = finetune(&mut tuned, &feedback, Some(d), cfg)?;
+    let (preferred_after, other_after) = score(&tuned)?;
+    Ok(PreferenceSimulation { tuned, report, preferred_before, preferred_after, other_before, other_after })
+}

@@ -305,9 +305,7 @@ pub struct SimulateArgs {
     json: bool,
 }
 
-/// The paper's offline human in the loop, simulated: a user who consistently wants
-/// `delta` more on some blendshapes adjusts `frames` frames; the adapter is fine-tuned on
-/// them; both errors are measured on unseen frames before and after.
+/// The paper's offline human in the loop, simulated (see `train::simulate_preference`).
 pub fn simulate(a: SimulateArgs) -> byoc::Result<()> {
     let base = file::load(&a.adapter)?;
     let d = Dataset::load(&a.dataset)?;
@@ -316,48 +314,11 @@ pub fn simulate(a: SimulateArgs) -> byoc::Result<()> {
         .split(',')
         .map(|n| base.meta.topology.iter().position(|x| x == n.trim()).ok_or_else(|| byoc::Error::invalid(format!("the adapter has no blendshape {n}"))))
         .collect::<byoc::Result<_>>()?;
-    let test = d.rows(dataset::Split::Test);
-    if test.len() <= a.frames + 10 {
-        return Err(byoc::Error::invalid("the dataset's test split is too small for this many feedback frames"));
-    }
-    let prefer = |y: &[f32]| -> Vec<f32> {
-        let mut v = y.to_vec();
-        for &j in &chosen {
-            v[j] = (v[j] + a.delta).clamp(0.0, 1.0);
-        }
-        v
-    };
-    let pose = |i: usize| [d.pose[i * 3], d.pose[i * 3 + 1], d.pose[i * 3 + 2]];
-    let (fb_rows, unseen) = test.split_at(a.frames);
-    let feedback: Vec<train::FeedbackSample> = fb_rows
-        .iter()
-        .map(|&i| train::FeedbackSample { features: d.feature_row(i).to_vec(), pose: pose(i), coefficients: prefer(d.label_row(i)), adjusted: chosen.clone() })
-        .collect();
-    let score = |ad: &Adapter| -> byoc::Result<(f64, f64)> {
-        let (mut p, mut o, mut np, mut no) = (0.0, 0.0, 0usize, 0usize);
-        for &i in unseen {
-            let y = ad.predict(d.feature_row(i), pose(i))?;
-            let want = prefer(d.label_row(i));
-            for j in 0..y.len() {
-                let e = (y[j] - want[j]).abs() as f64;
-                if chosen.contains(&j) {
-                    p += e;
-                    np += 1;
-                } else {
-                    o += e;
-                    no += 1;
-                }
-            }
-        }
-        Ok((p / np as f64, o / no as f64))
-    };
-    let (p0, o0) = score(&base)?;
-    let mut tuned = base.clone();
     let t0 = Instant::now();
-    let report = train::finetune(&mut tuned, &feedback, Some(&d), &train::FinetuneConfig::default())?;
+    let sim = train::simulate_preference(&base, &d, &chosen, a.delta, a.frames, &train::FinetuneConfig::default())?;
     let secs = t0.elapsed().as_secs_f64();
-    let (p1, o1) = score(&tuned)?;
-    println!("simulated user: +{} on {} over {} frames; fine-tuned in {:.1} s ({} rehearsal samples)", a.delta, a.blendshapes, a.frames, secs, report.rehearsal_samples);
+    let (p0, p1, o0, o1) = (sim.preferred_before, sim.preferred_after, sim.other_before, sim.other_after);
+    println!("simulated user: +{} on {} over {} frames; fine-tuned in {:.1} s ({} rehearsal samples)", a.delta, a.blendshapes, a.frames, secs, sim.report.rehearsal_samples);
     println!("  MAE to the preferred targets, unseen frames: {p0:.4} -> {p1:.4} ({:+.0}%)", (p1 / p0 - 1.0) * 100.0);
     println!("  MAE of the other blendshapes, unseen frames: {o0:.4} -> {o1:.4} ({:+.1}%)", (o1 / o0 - 1.0) * 100.0);
     if a.json {
