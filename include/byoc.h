@@ -17,7 +17,14 @@
 #include <stdint.h>
 
 // Bumped whenever a signature, a struct layout or a meaning changes.
-#define BYOC_ABI_VERSION 1
+#define BYOC_ABI_VERSION 2
+
+// Values in one frame's expression features (feature layout 2: 1404 landmark offsets,
+// then MediaPipe's 52 blendshape scores).
+#define BYOC_FEATURE_LEN 1456
+
+// Values in a stored neutral face (468 points × xyz, then its 52 blendshape scores).
+#define BYOC_NEUTRAL_LEN 1456
 
 // Pixel formats of byoc_frame.format.
 #define BYOC_PIXEL_RGB8 0
@@ -115,11 +122,24 @@ typedef struct byoc_tracker byoc_tracker;
 // Adapter training, stepped by the host.
 typedef struct byoc_trainer byoc_trainer;
 
-// Test-split figures recorded when the adapter was trained.
+// Test-split figures recorded when the adapter was trained. The headline is `ratio`:
+// below 1 the adapter beats both trivial predictors. Figures that are undefined (no
+// active entries, channels that never vary) are NaN.
 typedef struct byoc_adapter_metrics {
   double test_mae;
   // The same for a predictor that always outputs the training mean.
   double baseline_mae;
+  // The same for a predictor that always outputs 0 (stronger on sparse labels).
+  double zero_mae;
+  // test_mae / min(zero_mae, baseline_mae).
+  double ratio;
+  // MAE over entries whose label is >= 0.1.
+  double active_mae;
+  // Mean output where the label is 0.
+  double false_activation;
+  // Mean per-channel Pearson r, and over the key channels (jawOpen, blinks, smiles, ...).
+  double mean_r;
+  double key_r;
   double val_mae;
   uint32_t epochs;
   uint32_t test_samples;
@@ -286,7 +306,7 @@ byoc_status byoc_adapter_name(const struct byoc_adapter *adapter,
                               size_t len,
                               size_t *needed);
 
-// Coefficients from expression features (1404 values, as `byoc_tracker_process`
+// Coefficients from expression features (`BYOC_FEATURE_LEN` values, as `byoc_tracker_process`
 // gives them) and head pose (yaw, pitch, roll degrees; NULL: straight on).
 byoc_status byoc_adapter_predict(const struct byoc_adapter *adapter,
                                  const float *features,
@@ -582,7 +602,7 @@ byoc_status byoc_tracker_output_count(const struct byoc_tracker *tracker, size_t
 // Processes one frame taken at `time` seconds (must not go backwards). `face` gets
 // the result; when a face is found, `coefficients` (at least the output count) gets
 // the adapter's coefficients, and `landmarks` (468 × xyz image pixels) and `features`
-// (1404 values) are filled when not NULL. Buffers are checked before any work and
+// (`BYOC_FEATURE_LEN` values) are filled when not NULL. Buffers are checked before any work and
 // left untouched when no face is found.
 byoc_status byoc_tracker_process(struct byoc_tracker *tracker,
                                  const struct byoc_frame *frame,
@@ -601,7 +621,8 @@ byoc_status byoc_tracker_calibrate(struct byoc_tracker *tracker);
 // Back to the generic (or first-face) neutral and fresh tracking, for a new clip.
 byoc_status byoc_tracker_reset(struct byoc_tracker *tracker);
 
-// Copies the neutral face (1404 values) to persist it; `calibrated` (may be NULL)
+// Copies the neutral face (`BYOC_NEUTRAL_LEN` values: its 468 points, then its 52
+// blendshape scores) to persist it; `calibrated` (may be NULL)
 // gets 1 when it came from the user's face.
 byoc_status byoc_tracker_get_neutral(const struct byoc_tracker *tracker,
                                      float *out,

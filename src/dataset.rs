@@ -19,7 +19,7 @@ use crate::error::{Error, Result};
 use crate::features::{Neutral, FEATURE_LEN, FEATURE_VERSION};
 use crate::frame::Frame;
 use crate::reference::ReferenceFace;
-use crate::render::{Camera, RenderOptions, Renderer, Rgba};
+use crate::render::{Camera, RenderOptions, Renderer, Rgba, RoiFit};
 use crate::rng::Rng;
 use crate::sampling::{CompiledRules, Rules, Sampler};
 use crate::tracker::FaceTracker;
@@ -76,13 +76,18 @@ pub struct Spec {
     pub rules: Rules,
     pub augment: Augment,
     pub size: u32,
+    /// Give the landmark model the face's region as the renderer projects it, instead of
+    /// what the detector finds (the detector still runs, for its rate): a stylised face
+    /// the detector misses can still be read, and the presence score says whether it was.
+    #[serde(default)]
+    pub known_roi: bool,
 }
 
 impl Spec {
     pub fn new(n: usize, seed: u64) -> Spec {
         let test = n / 10;
         let val = n / 10;
-        Spec { n, split: [n - val - test, val, test], seed, sampler: Sampler::default(), rules: Rules::default(), augment: Augment::default(), size: 256 }
+        Spec { n, split: [n - val - test, val, test], seed, sampler: Sampler::default(), rules: Rules::default(), augment: Augment::default(), size: 256, known_roi: true }
     }
 
     fn validate(&self) -> Result<()> {
@@ -106,7 +111,11 @@ pub struct Manifest {
     pub reference: String,
     pub spec: Spec,
     pub n: usize,
+    /// Share of samples where the detector alone finds the face.
     pub detection_rate: f64,
+    /// Share of samples the landmark model read (presence >= 0.5): the samples used.
+    #[serde(default)]
+    pub presence_rate: f64,
     pub seconds: f64,
     pub renders_per_s: f64,
 }
@@ -209,9 +218,9 @@ impl Dataset {
 
 /// Coefficients and render options of sample `i`: a pure function of the spec, so any
 /// sample can be re-rendered exactly.
-pub fn sample_inputs(spec: &Spec, rules: &CompiledRules, n_outputs: usize, base: &RenderOptions, i: usize) -> (Vec<f32>, RenderOptions) {
+pub fn sample_inputs(spec: &Spec, rules: &CompiledRules, names: &[String], base: &RenderOptions, i: usize) -> (Vec<f32>, RenderOptions) {
     let mut rng = Rng::for_item(spec.seed, i as u64);
-    let mut coefs = spec.sampler.sample(n_outputs, i, spec.n, &mut rng);
+    let mut coefs = spec.sampler.sample_named(names, Some(&rules.atoms), i, spec.n, &mut rng);
     rules.apply(&mut coefs, &mut rng);
     let o = spec.augment.options(base, &mut rng);
     (coefs, o)
@@ -225,8 +234,45 @@ fn settled(tracker: &mut FaceTracker, img: &Rgba) -> Result<Option<crate::tracke
     settled_frame(tracker, &img.frame())
 }
 
+/// The same from a known region: the landmark model on it, then again from its own
+/// landmarks.
+fn settled_in(tracker: &mut FaceTracker, img: &Rgba, roi: &crate::roi::Roi) -> Result<Option<crate::tracker::TrackedFace>> {
+    let frame = img.frame();
+    tracker.reset();
+    let Some(first) = tracker.landmarks_in(&frame, roi)? else { return Ok(None) };
+    let next = first.next_roi();
+    match tracker.process_in(&frame, &next)? {
+        Some(face) => Ok(Some(face)),
+        None => tracker.process_in(&frame, roi),
+    }
+}
+
+/// One sample read from a render: from the known region when `known` is given, else the
+/// detector's; and whether the detector alone finds the face.
+fn read_render(tracker: &mut FaceTracker, img: &Rgba, known: Option<&crate::roi::Roi>) -> Result<(Option<crate::tracker::TrackedFace>, bool)> {
+    match known {
+        Some(roi) => {
+            // the detector's face when it finds one (its region is what MediaPipe uses),
+            // else the known region
+            let detections = tracker.detect(&img.frame())?;
+            let detected = !detections.is_empty();
+            let face = match detections.first() {
+                Some(d) => settled_in(tracker, img, &d.roi())?,
+                None => None,
+            };
+            Ok((if face.is_some() { face } else { settled_in(tracker, img, roi)? }, detected))
+        }
+        None => {
+            let face = settled(tracker, img)?;
+            let detected = face.is_some();
+            Ok((face, detected))
+        }
+    }
+}
+
 fn settled_frame(tracker: &mut FaceTracker, frame: &Frame) -> Result<Option<crate::tracker::TrackedFace>> {
-    if tracker.process(frame)?.is_empty() {
+    // the first pass only needs landmarks (for the next region), not the whole reading
+    if tracker.find_landmarks(frame)?.is_empty() {
         return Ok(None);
     }
     Ok(tracker.process(frame)?.into_iter().next())
@@ -320,7 +366,7 @@ impl DatasetBuilder {
             return Err(Error::invalid(format!("sample {i} is beyond the {} planned", self.spec.n)));
         }
         let mut rng = Rng::for_item(self.spec.seed, i as u64);
-        let mut coefs = self.spec.sampler.sample(self.names.len(), i, self.spec.n, &mut rng);
+        let mut coefs = self.spec.sampler.sample_named(&self.names, Some(&self.rules.atoms), i, self.spec.n, &mut rng);
         self.rules.apply(&mut coefs, &mut rng);
         Ok(coefs)
     }
@@ -330,7 +376,7 @@ impl DatasetBuilder {
         tracker.reset();
         let face = settled_frame(tracker, frame)?
             .ok_or_else(|| Error::invalid(format!("the base model finds no face in {}'s rest pose: not a usable face character (or the camera misses the face)", self.character)))?;
-        self.neutral = Some(Neutral::calibrated(&face.head_shape)?);
+        self.neutral = Some(Neutral::calibrated((&face).into())?);
         Ok(())
     }
 
@@ -347,7 +393,7 @@ impl DatasetBuilder {
         self.coefficients.extend_from_slice(coefficients);
         match face {
             Some(f) => {
-                self.features.extend(neutral.features(&f.head_shape)?);
+                self.features.extend(neutral.features((&f).into())?);
                 self.pose.extend([f.pose.yaw, f.pose.pitch, f.pose.roll]);
                 self.found.push(true);
             }
@@ -383,6 +429,7 @@ impl DatasetBuilder {
                 spec,
                 n,
                 detection_rate: self.found() as f64 / n as f64,
+                presence_rate: self.found() as f64 / n as f64,
                 seconds,
                 renders_per_s: n as f64 / seconds.max(1e-9),
             },
@@ -392,6 +439,54 @@ impl DatasetBuilder {
             found: self.found.clone(),
         })
     }
+}
+
+/// A character's rest pose as the base model reads it.
+pub struct Rest {
+    pub face: crate::tracker::TrackedFace,
+    /// Whether the detector alone found the face.
+    pub detected: bool,
+    /// The known face region's fit (None when `Spec::known_roi` is off) and the landmark
+    /// model's presence in it.
+    pub fit: Option<RoiFit>,
+    pub presence: Option<f32>,
+}
+
+/// Renders the character at rest with `base` and reads its face: the detector's region
+/// when it finds one, else the known region (of the candidate fits around the projected
+/// face box, the one where the landmark model is surest). A clear error when neither
+/// reads a face: what was tried and what the user can do.
+pub fn read_rest(c: &Character, tracker: &mut FaceTracker, camera: &Camera, base: &RenderOptions, spec: &Spec) -> Result<Rest> {
+    tracker.reset();
+    let img = Renderer::new().render(c, &vec![0.0; c.blendshapes.len()], camera, base)?;
+    let mut best: Option<(f32, RoiFit)> = None;
+    if spec.known_roi {
+        for fit in RoiFit::CANDIDATES {
+            if let Some(roi) = camera.face_roi(c, base, fit) {
+                let p = tracker.presence_in(&img.frame(), &roi)?;
+                if best.is_none_or(|(b, _)| p > b + 1e-3) {
+                    best = Some((p, fit));
+                }
+            }
+        }
+    }
+    let fit = best.map(|(_, f)| f);
+    let known = fit.and_then(|f| camera.face_roi(c, base, f));
+    let (face, detected) = read_render(tracker, &img, known.as_ref())?;
+    let face = face.ok_or_else(|| {
+        let presence = best.map_or("not measured".to_string(), |(p, _)| format!("{p:.2}"));
+        Error::invalid(format!(
+            "{} has no face the base model can read: on a {}x{} front render of its head the face detector {} and the landmark model's \
+             face presence is {presence} (0.5 needed) in the region the renderer projects. No dataset was made. Check the front view \
+             (`byoc render --character <its file> --out front.png`): the character must face +Z with a human-like face (eyes, nose, mouth) \
+             in view; a face without those (a robot, an animal) cannot be read by this base model.",
+            c.name,
+            base.width,
+            base.height,
+            if detected { "found a face" } else { "found nothing" },
+        ))
+    })?;
+    Ok(Rest { face, detected, fit, presence: best.map(|(p, _)| p) })
 }
 
 /// Generates a dataset. `progress(done, total)` is called after each sample. Rendering
@@ -406,26 +501,27 @@ pub fn generate(c: &Character, tracker: &mut FaceTracker, spec: &Spec, mut progr
     let start = Instant::now();
 
     // the neutral: the character at rest, straight on
-    tracker.reset();
-    let rest = Renderer::new().render(c, &vec![0.0; names.len()], &camera, &base)?;
-    let rest_face = settled(tracker, &rest)?.ok_or_else(|| {
-        Error::invalid(format!("the base model finds no face in {}'s rest pose: not a usable face character", c.name))
-    })?;
-    let neutral = Neutral::calibrated(&rest_face.head_shape)?;
+    let rest = read_rest(c, tracker, &camera, &base, spec)?;
+    let fit = rest.fit;
+    let known = |o: &RenderOptions| fit.and_then(|f| camera.face_roi(c, o, f));
+    let rest_face = rest.face;
+    let neutral = Neutral::calibrated((&rest_face).into())?;
 
     let n = spec.n;
     let mut features = vec![0.0f32; n * FEATURE_LEN];
     let mut coefficients = vec![0.0f32; n * names.len()];
     let mut pose = vec![0.0f32; n * 3];
     let mut found = vec![false; n];
-    let (tx, rx) = std::sync::mpsc::sync_channel::<Result<(usize, Vec<f32>, Rgba)>>(8);
+    let mut detected = 0usize;
+    type Rendered = (usize, Vec<f32>, Rgba, Option<crate::roi::Roi>);
+    let (tx, rx) = std::sync::mpsc::sync_channel::<Result<Rendered>>(8);
     std::thread::scope(|s| -> Result<()> {
-        let (rules, camera, base, names) = (&rules, &camera, &base, &names);
+        let (rules, camera, base, names, known) = (&rules, &camera, &base, &names, &known);
         s.spawn(move || {
             let mut r = Renderer::new();
             for i in 0..n {
-                let (coefs, o) = sample_inputs(spec, rules, names.len(), base, i);
-                let img = r.render(c, &coefs, camera, &o).map(|img| (i, coefs, img));
+                let (coefs, o) = sample_inputs(spec, rules, names, base, i);
+                let img = r.render(c, &coefs, camera, &o).map(|img| (i, coefs, img, known(&o)));
                 let failed = img.is_err();
                 if tx.send(img).is_err() || failed {
                     break;
@@ -433,10 +529,12 @@ pub fn generate(c: &Character, tracker: &mut FaceTracker, spec: &Spec, mut progr
             }
         });
         for _ in 0..n {
-            let (i, coefs, img) = rx.recv().map_err(|_| Error::invalid("renderer stopped"))??;
+            let (i, coefs, img, roi) = rx.recv().map_err(|_| Error::invalid("renderer stopped"))??;
             coefficients[i * names.len()..(i + 1) * names.len()].copy_from_slice(&coefs);
-            if let Some(f) = settled(tracker, &img)? {
-                features[i * FEATURE_LEN..(i + 1) * FEATURE_LEN].copy_from_slice(&neutral.features(&f.head_shape)?);
+            let (face, seen) = read_render(tracker, &img, roi.as_ref())?;
+            detected += seen as usize;
+            if let Some(f) = face {
+                features[i * FEATURE_LEN..(i + 1) * FEATURE_LEN].copy_from_slice(&neutral.features((&f).into())?);
                 pose[i * 3..i * 3 + 3].copy_from_slice(&[f.pose.yaw, f.pose.pitch, f.pose.roll]);
                 found[i] = true;
             }
@@ -445,7 +543,8 @@ pub fn generate(c: &Character, tracker: &mut FaceTracker, spec: &Spec, mut progr
         Ok(())
     })?;
     let seconds = start.elapsed().as_secs_f64();
-    let detection_rate = found.iter().filter(|&&f| f).count() as f64 / n as f64;
+    let presence_rate = found.iter().filter(|&&f| f).count() as f64 / n as f64;
+    let detection_rate = detected as f64 / n as f64;
     Ok(Dataset {
         manifest: Manifest {
             format_version: FORMAT_VERSION,
@@ -457,6 +556,7 @@ pub fn generate(c: &Character, tracker: &mut FaceTracker, spec: &Spec, mut progr
             spec: spec.clone(),
             n,
             detection_rate,
+            presence_rate,
             seconds,
             renders_per_s: n as f64 / seconds,
         },
@@ -470,7 +570,8 @@ pub fn generate(c: &Character, tracker: &mut FaceTracker, spec: &Spec, mut progr
 /// Renders per second of the renderer alone over `n` random samples, on `threads`
 /// threads (each with its own buffers; samples are independent).
 pub fn render_throughput(c: &Character, spec: &Spec, n: usize, threads: usize) -> Result<f64> {
-    let rules = spec.rules.compile(&c.topology())?;
+    let names = c.topology();
+    let rules = spec.rules.compile(&names)?;
     let camera = Camera::front_of_face(c, 1.35);
     let base = RenderOptions { width: spec.size, height: spec.size, ..Default::default() };
     let threads = threads.clamp(1, 64);
@@ -478,11 +579,11 @@ pub fn render_throughput(c: &Character, spec: &Spec, n: usize, threads: usize) -
     std::thread::scope(|s| -> Result<()> {
         let handles: Vec<_> = (0..threads)
             .map(|k| {
-                let (rules, camera, base) = (&rules, &camera, &base);
+                let (rules, camera, base, names) = (&rules, &camera, &base, &names);
                 s.spawn(move || -> Result<()> {
                     let mut r = Renderer::new();
                     for i in (k..n).step_by(threads) {
-                        let (coefs, o) = sample_inputs(spec, rules, c.blendshapes.len(), base, i);
+                        let (coefs, o) = sample_inputs(spec, rules, names, base, i);
                         r.render(c, &coefs, camera, &o)?;
                     }
                     Ok(())

@@ -2,13 +2,15 @@
 //!
 //! The core knows nothing of C; `ffi` is a thin layer over it.
 //! Pipeline: [`frame`] -> [`tracker`] ([`detector`], [`roi`], [`landmarker`], [`pose`])
-//! -> [`features`] -> [`adapter`] (per character) -> [`live`] driving, or a [`clip`]
+//! ([`iris`], [`blendshapes`]) -> [`features`] -> [`adapter`] (per character) -> [`live`] driving, or a [`clip`]
 //! (keyframes, [`smoothing`], adjustments, [`feedback`]) -> [`binding`] to a mesh, [`export`].
 
 /// cbindgen:ignore
 pub mod adapter;
 /// cbindgen:ignore
 pub mod binding;
+/// cbindgen:ignore
+pub mod blendshapes;
 /// cbindgen:ignore
 pub mod character;
 /// cbindgen:ignore
@@ -22,6 +24,8 @@ pub mod error;
 /// cbindgen:ignore
 pub mod export;
 /// cbindgen:ignore
+pub mod expressions;
+/// cbindgen:ignore
 pub mod features;
 /// cbindgen:ignore
 pub mod feedback;
@@ -34,6 +38,8 @@ pub mod fsutil;
 pub mod indices;
 /// cbindgen:ignore
 pub mod input;
+/// cbindgen:ignore
+pub mod iris;
 /// cbindgen:ignore
 pub mod landmarker;
 /// cbindgen:ignore

@@ -8,7 +8,7 @@ use glam::{EulerRot, Quat, Vec3};
 
 use crate::adapter::Adapter;
 use crate::error::{Error, Result};
-use crate::features::{Neutral, NeutralSource, FEATURE_LEN, FEATURE_VERSION};
+use crate::features::{Neutral, NeutralSource, Reading, FEATURE_VERSION};
 use crate::frame::Frame;
 use crate::pose::HeadPose;
 use crate::reference::ReferenceFace;
@@ -69,7 +69,8 @@ pub struct Live {
     smoother: Smoother,
     last_time: Option<f64>,
     last_face_time: Option<f64>,
-    last_shape: Option<Vec<Vec3>>,
+    /// The last face read (shape, scores): what `calibrate_now` takes.
+    last_shape: Option<(Vec<Vec3>, [f32; crate::blendshapes::NUM_SCORES])>,
 }
 
 impl Live {
@@ -113,22 +114,16 @@ impl Live {
 
     /// Uses the last face seen as the neutral.
     pub fn calibrate_now(&mut self) -> Result<()> {
-        let shape = self.last_shape.as_ref().ok_or_else(|| Error::invalid("no face seen yet to calibrate the neutral from"))?;
-        self.neutral = Neutral::calibrated(shape)?;
+        let (shape, scores) = self.last_shape.as_ref().ok_or_else(|| Error::invalid("no face seen yet to calibrate the neutral from"))?;
+        self.neutral = Neutral::calibrated(Reading { shape, scores })?;
         self.smoother.reset();
         Ok(())
     }
 
-    /// Sets a stored neutral (468 points × xyz, as [`Live::neutral`] gave it).
-    pub fn set_neutral(&mut self, points: &[f32]) -> Result<()> {
-        if points.len() != FEATURE_LEN {
-            return Err(Error::invalid(format!("a neutral face has {FEATURE_LEN} values, got {}", points.len())));
-        }
-        if points.iter().any(|v| !v.is_finite()) {
-            return Err(Error::invalid("neutral face values must be finite numbers"));
-        }
-        let shape: Vec<Vec3> = points.chunks(3).map(Vec3::from_slice).collect();
-        self.neutral = Neutral::calibrated(&shape)?;
+    /// Sets a stored neutral (`features::NEUTRAL_LEN` values, as [`Neutral::to_values`]
+    /// gave them).
+    pub fn set_neutral(&mut self, values: &[f32]) -> Result<()> {
+        self.neutral = Neutral::from_values(values)?;
         self.calibrate_next = false;
         self.smoother.reset();
         Ok(())
@@ -169,10 +164,10 @@ impl Live {
         }
         self.last_face_time = Some(time);
         if self.calibrate_next {
-            self.neutral = Neutral::calibrated(&face.head_shape)?;
+            self.neutral = Neutral::calibrated((&face).into())?;
             self.calibrate_next = false;
         }
-        let features = self.neutral.features(&face.head_shape)?;
+        let features = self.neutral.features((&face).into())?;
         let pose = face.pose;
         let mut coefficients = match &self.adapter {
             Some(a) => a.predict(&features, [pose.yaw, pose.pitch, pose.roll])?,
@@ -180,7 +175,7 @@ impl Live {
         };
         let mut rotation = Quat::from_array(pose.quaternion).normalize();
         self.smoother.apply(time, &mut coefficients, &mut rotation);
-        self.last_shape = Some(face.head_shape);
+        self.last_shape = Some((face.head_shape, face.scores));
         Ok(Some(LiveFace { score: face.score, coefficients, pose, rotation, landmarks: face.landmarks.points, features }))
     }
 }

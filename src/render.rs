@@ -4,7 +4,7 @@
 
 use glam::{Mat4, Quat, Vec2, Vec3, Vec4};
 
-use crate::character::Character;
+use crate::character::{AlphaMode, Character};
 use crate::error::{Error, Result};
 
 #[derive(Clone, Copy, Debug)]
@@ -18,10 +18,10 @@ pub struct Camera {
 
 impl Camera {
     /// A front camera (looking down -z, glTF's convention for a character's front) that
-    /// frames the face: the box of the vertices the blendshapes move (or the head node),
-    /// with `margin` times its size around it.
+    /// frames the head (`Character::head_bounds`), with `margin` times its size around
+    /// it: whatever the body around it, the dataset sees the head at one size.
     pub fn front_of_face(c: &Character, margin: f32) -> Camera {
-        let (lo, hi) = c.face_bounds();
+        let (lo, hi) = c.head_bounds();
         let centre = (lo + hi) * 0.5;
         let size = (hi - lo).truncate().max_element().max(1e-3) * margin;
         let fov_y = 30f32.to_radians();
@@ -29,6 +29,67 @@ impl Camera {
         let dist = size * 0.5 / (fov_y * 0.5).tan() + (hi.z - centre.z);
         Camera { eye: centre + Vec3::new(0.0, 0.0, dist), target: centre, up: Vec3::Y, fov_y }
     }
+
+    /// Where a world point lands in a picture rendered with `o` (pixels, y down), as the
+    /// renderer projects it (head rotation about the camera target included).
+    pub fn project(&self, p: Vec3, o: &RenderOptions) -> Option<Vec2> {
+        let view = Mat4::look_at_rh(self.eye, self.target, self.up);
+        let proj = Mat4::perspective_rh(self.fov_y, o.width as f32 / o.height as f32, 0.01, 100.0);
+        let v = o.head_rotation * (p - self.target) + self.target;
+        let clip = proj * view * v.extend(1.0);
+        if clip.w <= 1e-4 {
+            return None;
+        }
+        let ndc = clip.truncate() / clip.w;
+        Some(Vec2::new((ndc.x * 0.5 + 0.5) * o.width as f32, (0.5 - ndc.y * 0.5) * o.height as f32))
+    }
+
+    /// The landmark model's region for the face of `c` in a picture rendered with `o`:
+    /// the projected box of what the blendshapes move, square, `fit.scale` times its size
+    /// (MediaPipe enlarges a detection 1.5 times), moved down the face by `fit.shift` of
+    /// its size, turned with the head's roll. What the detector would have to find, known
+    /// from the geometry; `RoiFit` is chosen once on the rest pose (`dataset`).
+    pub fn face_roi(&self, c: &Character, o: &RenderOptions, fit: RoiFit) -> Option<crate::roi::Roi> {
+        let (lo, hi) = c.face_bounds();
+        let mut min = Vec2::splat(f32::INFINITY);
+        let mut max = Vec2::splat(f32::NEG_INFINITY);
+        for k in 0..8 {
+            let corner = Vec3::new(if k & 1 == 0 { lo.x } else { hi.x }, if k & 2 == 0 { lo.y } else { hi.y }, if k & 4 == 0 { lo.z } else { hi.z });
+            let q = self.project(corner, o)?;
+            min = min.min(q);
+            max = max.max(q);
+        }
+        let centre = (lo + hi) * 0.5;
+        let half = Vec3::new((hi.x - lo.x) * 0.5, 0.0, 0.0);
+        let (from, to) = (self.project(centre - half, o)?, self.project(centre + half, o)?);
+        let mut roi = crate::roi::Roi::around_box(min, max, from, to, fit.scale);
+        let side = max - min;
+        let down = Vec2::new(-roi.rotation.sin(), roi.rotation.cos());
+        roi.center += down * (fit.shift * side.max_element());
+        (roi.size.is_finite() && roi.size > 4.0).then_some(roi)
+    }
+}
+
+/// How the known face region is drawn around the projected face box.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RoiFit {
+    pub scale: f32,
+    pub shift: f32,
+}
+
+impl RoiFit {
+    /// The candidates tried on a character's rest pose: MediaPipe's 1.5 first.
+    pub const CANDIDATES: [RoiFit; 9] = [
+        RoiFit { scale: 1.5, shift: 0.0 },
+        RoiFit { scale: 1.8, shift: 0.0 },
+        RoiFit { scale: 2.1, shift: 0.0 },
+        RoiFit { scale: 1.5, shift: 0.1 },
+        RoiFit { scale: 1.8, shift: 0.1 },
+        RoiFit { scale: 2.1, shift: 0.1 },
+        RoiFit { scale: 1.5, shift: -0.1 },
+        RoiFit { scale: 1.8, shift: -0.1 },
+        RoiFit { scale: 1.3, shift: 0.0 },
+    ];
 }
 
 #[derive(Clone, Debug)]
@@ -117,78 +178,204 @@ impl Renderer {
         let pivot = camera.target;
         let light = o.light_dir.normalize_or(Vec3::Z);
 
-        for p in &posed {
-            let prim = p.primitive;
-            let mat = &c.materials[prim.material];
-            let tex = mat.texture.and_then(|t| c.textures.get(t));
-            let world: Vec<Vec3> = p.positions.iter().map(|&v| o.head_rotation * (v - pivot) + pivot).collect();
-            let normals: Vec<Vec3> = p.normals.iter().map(|&n| (o.head_rotation * n).normalize_or_zero()).collect();
-            let screen: Vec<Option<ScreenVertex>> = world
-                .iter()
-                .map(|&v| {
-                    let clip: Vec4 = vp * v.extend(1.0);
-                    if clip.w <= 1e-4 {
-                        return None;
-                    }
-                    let inv_w = 1.0 / clip.w;
-                    let ndc = clip.truncate() * inv_w;
-                    Some(ScreenVertex { x: (ndc.x * 0.5 + 0.5) * w as f32, y: (0.5 - ndc.y * 0.5) * h as f32, inv_w, z: ndc.z })
-                })
-                .collect();
-            for t in prim.indices.chunks_exact(3) {
-                let (ia, ib, ic) = (t[0] as usize, t[1] as usize, t[2] as usize);
-                let (Some(a), Some(b), Some(cc)) = (&screen[ia], &screen[ib], &screen[ic]) else { continue };
-                let area = (b.x - a.x) * (cc.y - a.y) - (b.y - a.y) * (cc.x - a.x);
-                if area.abs() < 1e-9 {
+        let prepared: Vec<Prepared> = posed
+            .iter()
+            .map(|p| {
+                let normals: Vec<Vec3> = p.normals.iter().map(|&n| (o.head_rotation * n).normalize_or_zero()).collect();
+                let screen: Vec<Option<ScreenVertex>> = p
+                    .positions
+                    .iter()
+                    .map(|&v| {
+                        let v = o.head_rotation * (v - pivot) + pivot;
+                        let clip: Vec4 = vp * v.extend(1.0);
+                        if clip.w <= 1e-4 {
+                            return None;
+                        }
+                        let inv_w = 1.0 / clip.w;
+                        let ndc = clip.truncate() * inv_w;
+                        Some(ScreenVertex { x: (ndc.x * 0.5 + 0.5) * w as f32, y: (0.5 - ndc.y * 0.5) * h as f32, inv_w, z: ndc.z })
+                    })
+                    .collect();
+                Prepared { primitive: p.primitive, normals, screen }
+            })
+            .collect();
+        let shading = Shading { light, ambient: o.ambient, diffuse: o.diffuse };
+        // opaque and cut-out surfaces first, writing depth, near to far (hidden layers of
+        // hair then fail the depth test before they are textured); triangles wholly
+        // outside the picture are dropped here
+        let mut solid: Vec<(f32, u32, u32)> = Vec::new();
+        for (pi, p) in prepared.iter().enumerate() {
+            if c.materials[p.primitive.material].alpha == AlphaMode::Blend {
+                continue;
+            }
+            for (ti, t) in p.primitive.indices.chunks_exact(3).enumerate() {
+                let v = [&p.screen[t[0] as usize], &p.screen[t[1] as usize], &p.screen[t[2] as usize]];
+                let [Some(a), Some(b), Some(cc)] = v else { continue };
+                if a.x.max(b.x).max(cc.x) < 0.0 || a.y.max(b.y).max(cc.y) < 0.0 || a.x.min(b.x).min(cc.x) > w as f32 || a.y.min(b.y).min(cc.y) > h as f32 {
                     continue;
                 }
-                let x0 = a.x.min(b.x).min(cc.x).floor().max(0.0) as usize;
-                let x1 = (a.x.max(b.x).max(cc.x).ceil() as usize).min(w);
-                let y0 = a.y.min(b.y).min(cc.y).floor().max(0.0) as usize;
-                let y1 = (a.y.max(b.y).max(cc.y).ceil() as usize).min(h);
-                if x0 >= x1 || y0 >= y1 {
-                    continue;
-                }
-                let inv_area = 1.0 / area;
-                // attributes pre-divided by w for perspective-correct interpolation
-                let (ua, ub, uc) = (prim.uvs[ia] * a.inv_w, prim.uvs[ib] * b.inv_w, prim.uvs[ic] * cc.inv_w);
-                let (na, nb, nc) = (normals[ia] * a.inv_w, normals[ib] * b.inv_w, normals[ic] * cc.inv_w);
-                let (ca, cb, ccol) = (Vec4::from(prim.colors[ia]) * a.inv_w, Vec4::from(prim.colors[ib]) * b.inv_w, Vec4::from(prim.colors[ic]) * cc.inv_w);
-                for y in y0..y1 {
-                    let py = y as f32 + 0.5;
-                    for x in x0..x1 {
-                        let px = x as f32 + 0.5;
-                        let l0 = ((b.x - px) * (cc.y - py) - (b.y - py) * (cc.x - px)) * inv_area;
-                        let l1 = ((cc.x - px) * (a.y - py) - (cc.y - py) * (a.x - px)) * inv_area;
-                        let l2 = 1.0 - l0 - l1;
-                        if l0 < 0.0 || l1 < 0.0 || l2 < 0.0 {
-                            continue;
-                        }
-                        let z = l0 * a.z + l1 * b.z + l2 * cc.z;
-                        let di = y * w + x;
-                        if z >= self.depth[di] {
-                            continue;
-                        }
-                        self.depth[di] = z;
-                        let iw = 1.0 / (l0 * a.inv_w + l1 * b.inv_w + l2 * cc.inv_w);
-                        let uv: Vec2 = (ua * l0 + ub * l1 + uc * l2) * iw;
-                        let n = ((na * l0 + nb * l1 + nc * l2) * iw).normalize_or(Vec3::Z);
-                        let vc = (ca * l0 + cb * l1 + ccol * l2) * iw;
-                        let base = match tex {
-                            Some(t) => t.sample(uv.x, uv.y),
-                            None => [1.0; 3],
-                        };
-                        let shade = o.ambient + o.diffuse * n.dot(light).abs();
-                        let oi = di * 4;
-                        for ch in 0..3 {
-                            let v = base[ch] * mat.base_color[ch] * vc[ch] * shade;
-                            out.data[oi + ch] = (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
-                        }
-                    }
+                solid.push((a.z.min(b.z).min(cc.z), pi as u32, ti as u32));
+            }
+        }
+        solid.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+        for &(_, pi, ti) in &solid {
+            let p = &prepared[pi as usize];
+            let ti = ti as usize;
+            self.triangle(&mut out, c, p, &p.primitive.indices[ti * 3..ti * 3 + 3], &shading, false);
+        }
+        // then blended ones, far to near, over them (depth tested, not written)
+        let mut blended: Vec<(f32, usize, usize)> = Vec::new();
+        for (pi, p) in prepared.iter().enumerate() {
+            if c.materials[p.primitive.material].alpha != AlphaMode::Blend {
+                continue;
+            }
+            for (ti, t) in p.primitive.indices.chunks_exact(3).enumerate() {
+                let z: Option<f32> = t.iter().map(|&i| p.screen[i as usize].as_ref().map(|v| v.z)).sum();
+                if let Some(z) = z {
+                    blended.push((z, pi, ti));
                 }
             }
         }
+        blended.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+        for &(_, pi, ti) in &blended {
+            let p = &prepared[pi];
+            self.triangle(&mut out, c, p, &p.primitive.indices[ti * 3..ti * 3 + 3], &shading, true);
+        }
         Ok(out)
+    }
+}
+
+struct Prepared<'a> {
+    primitive: &'a crate::character::Primitive,
+    normals: Vec<Vec3>,
+    screen: Vec<Option<ScreenVertex>>,
+}
+
+#[derive(Clone, Copy)]
+struct Setup<'t> {
+    tex: Option<&'t crate::character::Texture>,
+    uv: [Vec2; 3],
+    n: [Vec3; 3],
+    col: [Vec4; 3],
+}
+
+struct Shading {
+    light: Vec3,
+    ambient: f32,
+    diffuse: f32,
+}
+
+impl Renderer {
+    /// Rasterises one triangle: perspective-correct attributes, z-buffer, the material's
+    /// alpha mode (`blend`: composite over the picture without writing depth).
+    fn triangle(&mut self, out: &mut Rgba, c: &Character, p: &Prepared, t: &[u32], s: &Shading, blend: bool) {
+        let (w, h) = (out.width as usize, out.height as usize);
+        let prim = p.primitive;
+        let mat = &c.materials[prim.material];
+        let tex = mat.texture.and_then(|t| c.textures.get(t));
+        let (ia, ib, ic) = (t[0] as usize, t[1] as usize, t[2] as usize);
+        let (Some(a), Some(b), Some(cc)) = (&p.screen[ia], &p.screen[ib], &p.screen[ic]) else { return };
+        let area = (b.x - a.x) * (cc.y - a.y) - (b.y - a.y) * (cc.x - a.x);
+        if area.abs() < 1e-9 {
+            return;
+        }
+        let x0 = a.x.min(b.x).min(cc.x).floor().max(0.0) as usize;
+        let x1 = (a.x.max(b.x).max(cc.x).ceil().max(0.0) as usize).min(w);
+        let y0 = a.y.min(b.y).min(cc.y).floor().max(0.0) as usize;
+        let y1 = (a.y.max(b.y).max(cc.y).ceil().max(0.0) as usize).min(h);
+        if x0 >= x1 || y0 >= y1 {
+            return;
+        }
+        let inv_area = 1.0 / area;
+        // set up on the first pixel that passes the depth test: most triangles of a dense
+        // avatar (hair strands behind hair) never get one
+        let setup = || {
+            // the mip level whose texels are about the size of this triangle's pixels
+            let tex = tex.map(|t| {
+                let (du, dv) = (prim.uvs[ib] - prim.uvs[ia], prim.uvs[ic] - prim.uvs[ia]);
+                let texels = (du.x * dv.y - du.y * dv.x).abs() * (t.width as f32 * t.height as f32);
+                let ratio = (texels / area.abs().max(1e-6)).sqrt();
+                t.level(if ratio > 1.0 { ratio.log2().floor() as usize } else { 0 })
+            });
+            // attributes pre-divided by w for perspective-correct interpolation
+            Setup {
+                tex,
+                uv: [prim.uvs[ia] * a.inv_w, prim.uvs[ib] * b.inv_w, prim.uvs[ic] * cc.inv_w],
+                n: [p.normals[ia] * a.inv_w, p.normals[ib] * b.inv_w, p.normals[ic] * cc.inv_w],
+                col: [Vec4::from(prim.colors[ia]) * a.inv_w, Vec4::from(prim.colors[ib]) * b.inv_w, Vec4::from(prim.colors[ic]) * cc.inv_w],
+            }
+        };
+        let mut st: Option<Setup> = None;
+        for y in y0..y1 {
+            let py = y as f32 + 0.5;
+            // the row's span inside the triangle: each barycentric is linear in px,
+            // (k + px d) / area, so its sign bounds px (thin hair cards would otherwise
+            // cost their whole bounding box)
+            let k0 = b.x * (cc.y - py) - (b.y - py) * cc.x;
+            let k1 = cc.x * (a.y - py) - (cc.y - py) * a.x;
+            let (mut lo, mut hi) = (x0 as f32 + 0.5, x1 as f32 - 0.5);
+            for (k, d) in [(k0, b.y - cc.y), (k1, cc.y - a.y), (area - k0 - k1, a.y - b.y)] {
+                let (k, d) = (k * inv_area, d * inv_area);
+                if d > 0.0 {
+                    lo = lo.max(-k / d);
+                } else if d < 0.0 {
+                    hi = hi.min(-k / d);
+                } else if k < 0.0 {
+                    hi = lo - 1.0;
+                }
+            }
+            if !(hi >= lo) {
+                continue;
+            }
+            // pixel centres x + 0.5 in [lo, hi], with a hair of slack for rounding; the
+            // exact test below decides
+            let xs = ((lo - 0.5 - 1e-3).ceil().max(x0 as f32)) as usize;
+            let xe = ((hi - 0.5 + 1e-3).floor() + 1.0).clamp(0.0, x1 as f32) as usize;
+            for x in xs..xe.max(xs) {
+                let px = x as f32 + 0.5;
+                let l0 = ((b.x - px) * (cc.y - py) - (b.y - py) * (cc.x - px)) * inv_area;
+                let l1 = ((cc.x - px) * (a.y - py) - (cc.y - py) * (a.x - px)) * inv_area;
+                let l2 = 1.0 - l0 - l1;
+                if l0 < 0.0 || l1 < 0.0 || l2 < 0.0 {
+                    continue;
+                }
+                let z = l0 * a.z + l1 * b.z + l2 * cc.z;
+                let di = y * w + x;
+                if z >= self.depth[di] {
+                    continue;
+                }
+                let iw = 1.0 / (l0 * a.inv_w + l1 * b.inv_w + l2 * cc.inv_w);
+                let Setup { tex, uv: [ua, ub, uc], n: [na, nb, nc], col: [ca, cb, ccol] } = *st.get_or_insert_with(setup);
+                let uv: Vec2 = (ua * l0 + ub * l1 + uc * l2) * iw;
+                let vc = (ca * l0 + cb * l1 + ccol * l2) * iw;
+                let base = match tex {
+                    Some(t) => t.sample_rgba(uv.x, uv.y),
+                    None => [1.0; 4],
+                };
+                let alpha = (base[3] * mat.base_color[3] * vc[3]).clamp(0.0, 1.0);
+                match mat.alpha {
+                    AlphaMode::Mask(cutoff) if alpha < cutoff => continue,
+                    AlphaMode::Blend if alpha <= 1.0 / 255.0 => continue,
+                    _ => {}
+                }
+                let shade = if mat.unlit {
+                    1.0
+                } else {
+                    let n = ((na * l0 + nb * l1 + nc * l2) * iw).normalize_or(Vec3::Z);
+                    s.ambient + s.diffuse * n.dot(s.light).abs()
+                };
+                let oi = di * 4;
+                let keep = if blend { alpha } else { 1.0 };
+                for ch in 0..3 {
+                    let v = (base[ch] * mat.base_color[ch] * vc[ch] * shade).clamp(0.0, 1.0) * 255.0;
+                    let dst = out.data[oi + ch] as f32;
+                    out.data[oi + ch] = (v * keep + dst * (1.0 - keep) + 0.5) as u8;
+                }
+                if !blend {
+                    self.depth[di] = z;
+                }
+            }
+        }
     }
 }
 

@@ -32,23 +32,32 @@ pub enum Sampler {
     /// The paper code's mix in 10 equal parts: 5 uniform [0, 0.5], 2 uniform [0, 0.7],
     /// then one-hot, two-hot and three-hot with values in [0.3, 1].
     PaperMix,
-    /// Ours: mostly sparse samples (each coefficient active with probability
+    /// Layout 1's default: mostly sparse samples (each coefficient active with probability
     /// `mean_active / N`, value uniform in [0, 1]: a handful of blendshapes at once, as
     /// in real expressions, whatever the topology's size), mixed with k-hot samples
     /// (1 to 3 active, [0.2, 1]) that show each blendshape clearly on its own, and rest
     /// poses.
     Sparse { mean_active: f32 },
+    /// Real-looking co-activation (`expressions`): mixes of expression atoms (smile, visemes,
+    /// blink, surprise, ...) over a dense low-level base where each channel is slightly
+    /// active with probability `dense`, for the channels with ARKit-like names; mixed 3:1
+    /// with the sparse sampler, which also shows every channel on its own (and is all that
+    /// channels of other names get).
+    Expressions { dense: f32 },
 }
 
 impl Default for Sampler {
+    /// `expressions:0.3`: on the cross-face matrix of the three ARKit sample faces it took
+    /// the off-diagonal ratio to the better trivial predictor from 1.44 (sparse) to 1.27
+    /// and the own-face ratio from 0.90 to 0.77 (`byoc transfer`, docs/experiments.md).
     fn default() -> Self {
-        Sampler::Sparse { mean_active: 5.0 }
+        Sampler::Expressions { dense: 0.3 }
     }
 }
 
 impl Sampler {
     pub fn parse(s: &str) -> Result<Sampler> {
-        let err = || Error::invalid(format!("sampler `{s}`: use default, paper, uniform:MAX, khot:K:LO:HI or sparse:MEAN_ACTIVE"));
+        let err = || Error::invalid(format!("sampler `{s}`: use default, paper, uniform:MAX, khot:K:LO:HI, sparse:MEAN_ACTIVE or expressions[:DENSE]"));
         let parts: Vec<&str> = s.split(':').collect();
         let f = |i: usize| parts.get(i).and_then(|v| v.parse::<f32>().ok()).ok_or_else(err);
         let s = match parts[0] {
@@ -56,6 +65,7 @@ impl Sampler {
             "paper" => Sampler::PaperMix,
             "uniform" => Sampler::Uniform { max: f(1)? },
             "sparse" => Sampler::Sparse { mean_active: f(1)? },
+            "expressions" => Sampler::Expressions { dense: if parts.len() > 1 { f(1)? } else { 0.3 } },
             "khot" => Sampler::KHot { k: f(1)? as usize, lo: f(2)?, hi: f(3)? },
             _ => return Err(err()),
         };
@@ -69,11 +79,42 @@ impl Sampler {
             Sampler::KHot { k, lo, hi } => k >= 1 && (0.0..=1.0).contains(&lo) && (lo..=1.0).contains(&hi),
             Sampler::PaperMix => true,
             Sampler::Sparse { mean_active } => mean_active > 0.0 && mean_active.is_finite(),
+            Sampler::Expressions { dense } => (0.0..=1.0).contains(&dense),
         };
         if ok { Ok(()) } else { Err(Error::invalid(format!("sampler settings out of range: {self:?}"))) }
     }
 
+    /// Coefficients for sample `index` of `total` for a topology with these channel names.
+    pub fn sample_named(&self, names: &[String], atoms: Option<&crate::expressions::CompiledAtoms>, index: usize, total: usize, rng: &mut Rng) -> Vec<f32> {
+        let Sampler::Expressions { dense } = *self else {
+            return self.sample(names.len(), index, total, rng);
+        };
+        let sparse = Sampler::Sparse { mean_active: 5.0 };
+        let compiled;
+        let atoms = match atoms {
+            Some(a) => a,
+            None => {
+                compiled = crate::expressions::CompiledAtoms::compile(names);
+                &compiled
+            }
+        };
+        if atoms.is_empty() || rng.f32() < 0.25 {
+            return sparse.sample(names.len(), index, total, rng);
+        }
+        let mut v = vec![0.0; names.len()];
+        atoms.sample(&mut v, dense, rng);
+        // channels no atom moves still appear now and then
+        let p = (1.0 / names.len().max(1) as f32).min(1.0) * 2.0;
+        for &i in &atoms.uncovered {
+            if rng.f32() < p {
+                v[i] = rng.f32();
+            }
+        }
+        v
+    }
+
     /// Coefficients for sample `index` of `total` (the paper mix depends on the position).
+    /// Samplers that need names (`Expressions`) fall back to the sparse sampler here.
     pub fn sample(&self, n: usize, index: usize, total: usize, rng: &mut Rng) -> Vec<f32> {
         let mut v = vec![0.0; n];
         let khot = |v: &mut [f32], k: usize, lo: f32, hi: f32, rng: &mut Rng| {
@@ -96,6 +137,7 @@ impl Sampler {
                     _ => khot(&mut v, 3, 0.3, 1.0, rng),
                 }
             }
+            Sampler::Expressions { .. } => return Sampler::Sparse { mean_active: 5.0 }.sample(n, index, total, rng),
             Sampler::Sparse { mean_active } => {
                 let p_active = (mean_active / n.max(1) as f32).min(1.0);
                 let r = rng.f32();
@@ -147,6 +189,9 @@ pub struct Rules {
     pub groups: Vec<Group>,
     #[serde(default)]
     pub ranges: BTreeMap<String, (f32, f32)>,
+    /// Blendshapes never activated, with why (visibility toggles, neutral presets).
+    #[serde(default)]
+    pub left_out: BTreeMap<String, String>,
 }
 
 fn one() -> u32 {
@@ -156,10 +201,13 @@ fn one() -> u32 {
 /// Rules resolved against one topology (names -> indices), ready to apply.
 #[derive(Clone, Debug, Default)]
 pub struct CompiledRules {
+    /// The expression atoms of the same topology (for `Sampler::Expressions`).
+    pub atoms: crate::expressions::CompiledAtoms,
     conflicts: Vec<(usize, usize)>,
     symmetry: Vec<(usize, usize, f32)>,
     groups: Vec<(Vec<usize>, usize)>,
     ranges: Vec<(usize, f32, f32)>,
+    left_out: Vec<usize>,
 }
 
 impl Rules {
@@ -175,7 +223,7 @@ impl Rules {
     /// Resolves names; an unknown name is an error (a typo would silently do nothing).
     pub fn compile(&self, names: &[String]) -> Result<CompiledRules> {
         let idx = |n: &str| names.iter().position(|x| x == n).ok_or_else(|| Error::invalid(format!("rules name {n}, which the topology does not have")));
-        let mut c = CompiledRules::default();
+        let mut c = CompiledRules { atoms: crate::expressions::CompiledAtoms::compile(names), ..Default::default() };
         for (a, b) in &self.conflicts {
             c.conflicts.push((idx(a)?, idx(b)?));
         }
@@ -187,6 +235,9 @@ impl Rules {
         }
         for g in &self.groups {
             c.groups.push((g.names.iter().map(|n| idx(n)).collect::<Result<_>>()?, g.max_active));
+        }
+        for n in self.left_out.keys() {
+            c.left_out.push(idx(n)?);
         }
         for (n, (lo, hi)) in &self.ranges {
             if !(0.0 <= *lo && lo <= hi && *hi <= 1.0) {
@@ -226,7 +277,33 @@ impl CompiledRules {
                 v[b] = 0.0;
             }
         }
+        for &i in &self.left_out {
+            v[i] = 0.0;
+        }
     }
+}
+
+/// Why a blendshape is not an expression, judged by its name: visibility toggles
+/// (`HideHairBalls`, `Fcl_HA_Hide`, a misspelt `HdieEarRings`) and neutral presets
+/// (`Fcl_ALL_Neutral`, VRM's `neutral`) would teach an adapter nothing a face does.
+pub fn non_expression(name: &str) -> Option<&'static str> {
+    let w = words(name);
+    let toggle = ["hide", "hidden", "show", "visible", "visibility", "toggle"];
+    // a swapped pair of letters ("hdie") is still "hide"; other one-letter edits are not
+    // ("wide" is an expression)
+    let is_hide_typo = |x: &str| x.len() == 4 && strsim::osa_distance(x, "hide") == 1 && {
+        let (mut a, mut b): (Vec<char>, Vec<char>) = (x.chars().collect(), "hide".chars().collect());
+        a.sort_unstable();
+        b.sort_unstable();
+        a == b
+    };
+    if w.iter().any(|x| toggle.contains(&x.as_str()) || is_hide_typo(x)) {
+        return Some("a visibility toggle (it hides or shows a part), not an expression");
+    }
+    if w.last().is_some_and(|x| x == "neutral") {
+        return Some("a neutral preset: it stands for no expression");
+    }
+    None
 }
 
 /// Splits a blendshape name into lower-case words: camelCase, `_`, `.`, `-` and a
@@ -265,6 +342,11 @@ const DIRECTED: [&str; 9] = ["mouth", "jaw", "tongue", "head", "eyes", "mth", "s
 pub fn suggest(names: &[String]) -> Rules {
     let w: Vec<Vec<String>> = names.iter().map(|n| words(n)).collect();
     let mut r = Rules { format_version: 1, ..Default::default() };
+    for n in names {
+        if let Some(why) = non_expression(n) {
+            r.left_out.insert(n.clone(), why.to_string());
+        }
+    }
     for i in 0..names.len() {
         for j in 0..names.len() {
             if i == j || w[i].len() != w[j].len() {
@@ -312,8 +394,8 @@ mod tests {
         assert!(first.iter().all(|x| *x <= 0.5) && first.iter().filter(|x| **x > 0.0).count() > 10);
         let last = Sampler::PaperMix.sample(20, 999, 1000, &mut rng);
         assert_eq!(last.iter().filter(|x| **x > 0.0).count(), 3);
-        // ours: sparse on average
-        let active: usize = (0..1000).map(|i| Sampler::default().sample(40, i, 1000, &mut rng).iter().filter(|x| **x > 0.0).count()).sum();
+        // layout 1's sampler: sparse on average
+        let active: usize = (0..1000).map(|i| Sampler::Sparse { mean_active: 5.0 }.sample(40, i, 1000, &mut rng).iter().filter(|x| **x > 0.0).count()).sum();
         let mean = active as f32 / 1000.0;
         assert!(mean > 3.0 && mean < 5.5, "mean active {mean}");
         assert!(Sampler::parse("uniform:1.5").is_err());
@@ -329,6 +411,7 @@ mod tests {
             symmetry: vec![Symmetry { left: "c".into(), right: "d".into(), tie: 1.0 }],
             groups: vec![Group { names: vec!["a".into(), "c".into(), "d".into()], max_active: 2 }],
             ranges: [("a".to_string(), (0.5, 1.0))].into_iter().collect(),
+            ..Default::default()
         };
         let c = rules.compile(&n).unwrap();
         let mut v = vec![0.2, 0.55, 0.9, 0.1];
@@ -337,6 +420,23 @@ mod tests {
         // (c and d), zeroing a; conflict a/b: a is 0 already, b stays
         assert_eq!(v, vec![0.0, 0.55, 0.9, 0.9]);
         assert!(Rules { conflicts: vec![("a".into(), "zz".into())], ..Default::default() }.compile(&n).is_err());
+    }
+
+    #[test]
+    fn non_expressions_are_left_out_with_a_reason() {
+        let n = names(&["HideHairBalls", "HdieEarRings", "Fcl_HA_Hide", "Fcl_ALL_Neutral", "neutral", "eyeBlinkLeft", "Fcl_EYE_Close", "hidden_teeth", "mouthShrugUpper", "eyeWideLeft", "browRide"]);
+        let r = suggest(&n);
+        let out: Vec<&str> = r.left_out.keys().map(|s| s.as_str()).collect();
+        assert_eq!(out, ["Fcl_ALL_Neutral", "Fcl_HA_Hide", "HdieEarRings", "HideHairBalls", "hidden_teeth", "neutral"]);
+        assert!(r.left_out["HideHairBalls"].contains("visibility"));
+        let c = r.compile(&n).unwrap();
+        let mut v = vec![1.0; n.len()];
+        c.apply(&mut v, &mut Rng::new(1));
+        assert_eq!(v.iter().filter(|x| **x == 0.0).count(), 6);
+        assert_eq!((v[5], v[6], v[8], v[9], v[10]), (1.0, 1.0, 1.0, 1.0, 1.0), "wide and ride are not hide");
+        // every ARKit name is an expression
+        let arkit: Vec<String> = crate::blendshapes::NAMES[1..].iter().map(|s| s.to_string()).collect();
+        assert!(suggest(&arkit).left_out.is_empty(), "{:?}", suggest(&arkit).left_out);
     }
 
     #[test]

@@ -7,7 +7,9 @@ use std::time::Instant;
 
 use glam::{Vec2, Vec3};
 
+use crate::blendshapes::{BlendshapeModel, NUM_SCORES};
 use crate::detector::FaceDetector;
+use crate::iris::{IrisModel, NUM_IRIS};
 use crate::error::Result;
 use crate::frame::Frame;
 use crate::landmarker::{FaceLandmarker, Landmarks};
@@ -62,12 +64,18 @@ pub struct TrackedFace {
     pub pose: HeadPose,
     /// The landmarks in the head frame (input of the expression features).
     pub head_shape: Vec<Vec3>,
+    /// The 10 iris points (image pixels): 468..473 right eye, 473..478 left eye.
+    pub iris: [Vec3; NUM_IRIS],
+    /// MediaPipe's blendshape scores for this face (`blendshapes::NAMES` order).
+    pub scores: [f32; NUM_SCORES],
 }
 
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Timings {
     pub detect_ms: f64,
     pub landmarks_ms: f64,
+    /// Iris and blendshape models.
+    pub blendshapes_ms: f64,
     pub total_ms: f64,
     pub detector_ran: bool,
 }
@@ -75,6 +83,8 @@ pub struct Timings {
 pub struct FaceTracker {
     detector: FaceDetector,
     landmarker: FaceLandmarker,
+    iris: IrisModel,
+    blendshapes: BlendshapeModel,
     options: TrackerOptions,
     tracked: Vec<Roi>,
     last: Timings,
@@ -92,7 +102,9 @@ impl FaceTracker {
         let mut detector = FaceDetector::open(&env, &models.join(FaceDetector::FILE), options.session)?;
         detector.min_score = options.min_detection_score;
         let landmarker = FaceLandmarker::open(&env, &models.join(FaceLandmarker::FILE), options.session)?;
-        Ok(FaceTracker { detector, landmarker, options, tracked: Vec::new(), last: Timings::default() })
+        let iris = IrisModel::open(&env, &models.join(IrisModel::FILE), options.session)?;
+        let blendshapes = BlendshapeModel::open(&env, &models.join(BlendshapeModel::FILE), options.session)?;
+        Ok(FaceTracker { detector, landmarker, iris, blendshapes, options, tracked: Vec::new(), last: Timings::default() })
     }
 
     pub fn options(&self) -> &TrackerOptions {
@@ -113,20 +125,67 @@ impl FaceTracker {
         let found = self.find_landmarks(frame)?;
         let reference = ReferenceFace::builtin();
         let mut faces = Vec::with_capacity(found.len());
+        let t0 = Instant::now();
         for lm in found {
-            let camera: Vec<Vec3> = lm.points.iter().map(|&p| to_camera(p)).collect();
-            let fit = reference.fit(&camera)?;
-            let head_shape = crate::features::head_shape(&lm.points, &fit);
-            faces.push(TrackedFace {
-                score: lm.presence,
-                bbox: lm.bounds(),
-                pose: HeadPose::from_fit(&fit),
-                head_shape,
-                landmarks: lm,
-            });
+            faces.push(self.read_face(frame, lm, reference)?);
         }
+        self.last.blendshapes_ms = ms(t0);
         self.last.total_ms = ms(start);
         Ok(faces)
+    }
+
+    /// Iris, blendshape scores, pose and head-frame shape of landmarks found in `frame`.
+    fn read_face(&mut self, frame: &Frame, lm: Landmarks, reference: &ReferenceFace) -> Result<TrackedFace> {
+        let iris = self.iris.run(frame, &lm.points)?;
+        let scores = self.blendshapes.run(&lm.points, &iris)?;
+        let camera: Vec<Vec3> = lm.points.iter().map(|&p| to_camera(p)).collect();
+        let fit = reference.fit(&camera)?;
+        let head_shape = crate::features::head_shape(&lm.points, &fit);
+        Ok(TrackedFace { score: lm.presence, bbox: lm.bounds(), pose: HeadPose::from_fit(&fit), head_shape, iris, scores, landmarks: lm })
+    }
+
+    /// The face inside a region the caller already knows (a render whose head is where
+    /// the renderer put it): the landmark model on that region, without the detector.
+    /// None when the model's presence score says it read no face there. In video mode
+    /// the next frame is tracked from these landmarks.
+    pub fn process_in(&mut self, frame: &Frame, roi: &Roi) -> Result<Option<TrackedFace>> {
+        let start = Instant::now();
+        let mut t = Timings::default();
+        let lm = self.landmarker.run(frame, roi)?;
+        t.landmarks_ms = ms(start);
+        self.tracked.clear();
+        if lm.presence < self.options.min_presence {
+            t.total_ms = ms(start);
+            self.last = t;
+            return Ok(None);
+        }
+        if self.options.mode == Mode::Video {
+            self.tracked.push(lm.next_roi());
+        }
+        let t0 = Instant::now();
+        let face = self.read_face(frame, lm, ReferenceFace::builtin())?;
+        t.blendshapes_ms = ms(t0);
+        t.total_ms = ms(start);
+        self.last = t;
+        Ok(Some(face))
+    }
+
+    /// The landmark model alone inside `roi`; None below the presence threshold.
+    pub fn landmarks_in(&mut self, frame: &Frame, roi: &Roi) -> Result<Option<Landmarks>> {
+        let lm = self.landmarker.run(frame, roi)?;
+        Ok((lm.presence >= self.options.min_presence).then_some(lm))
+    }
+
+    /// The landmark model's face-presence probability inside `roi` (nothing else runs).
+    pub fn presence_in(&mut self, frame: &Frame, roi: &Roi) -> Result<f32> {
+        Ok(self.landmarker.run(frame, roi)?.presence)
+    }
+
+    /// The detector alone on `frame` (whole frame, one pass), largest face first.
+    pub fn detect(&mut self, frame: &Frame) -> Result<Vec<crate::detector::Detection>> {
+        let mut d = self.detector.detect(frame)?;
+        d.sort_by(|a, b| b.area().total_cmp(&a.area()));
+        Ok(d)
     }
 
     /// Detector + landmark model only (no pose), largest face first.

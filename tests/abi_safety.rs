@@ -62,7 +62,7 @@ fn every_export_survives_null_arguments() {
     void!(byoc_adapter_free(null_mut()));
     st!(byoc_adapter_output_count(null(), null_mut()));
     st!(byoc_adapter_name(null(), 0, null_mut(), 0, null_mut()));
-    st!(byoc_adapter_predict(null(), null(), 1404, null(), null_mut(), 52));
+    st!(byoc_adapter_predict(null(), null(), BYOC_FEATURE_LEN, null(), null_mut(), 52));
     st!(byoc_adapter_get_metrics(null(), null_mut()));
     st!(byoc_adapter_finetune(null_mut(), null(), null(), 0, null_mut()));
     // dataset and training

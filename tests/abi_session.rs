@@ -291,7 +291,7 @@ fn a_headless_session_drives_a_mock_mesh_through_the_c_abi() {
     let mut clip = null_mut();
     ok(byoc_clip_new(adapter, null(), &mut clip));
     let mut coefs = vec![0.0f32; 52];
-    let mut features = vec![0.0f32; 1404];
+    let mut features = vec![0.0f32; BYOC_FEATURE_LEN];
     let frames = performance();
     let jaw = names.iter().position(|n| n == "jawOpen").unwrap();
     let smile = names.iter().position(|n| n == "mouthSmileLeft").unwrap();
@@ -474,7 +474,7 @@ fn a_persisted_neutral_restores_the_same_coefficients() {
     assert_eq!(byoc_tracker_calibrate(a), BYOC_ERR_INVALID_ARGUMENT, "no face seen yet");
     ok(byoc_tracker_process(a, &frames[0].1.view(), 0.0, &mut face, c1.as_mut_ptr(), 52, null_mut(), 0, null_mut(), 0));
     ok(byoc_tracker_calibrate(a));
-    let mut neutral = vec![0.0f32; 1404];
+    let mut neutral = vec![0.0f32; BYOC_NEUTRAL_LEN];
     let mut calibrated = 0;
     ok(byoc_tracker_get_neutral(a, neutral.as_mut_ptr(), neutral.len(), &mut calibrated));
     assert_eq!(calibrated, 1);

@@ -39,14 +39,17 @@ fn trained() -> &'static Adapter {
 }
 
 #[test]
-fn learns_far_better_than_the_constant_predictor() {
+fn learns_better_than_both_trivial_predictors() {
     let m = &trained().meta.metrics;
-    assert!(m.test_mae.is_finite() && m.baseline_mae > 0.0);
-    assert!(m.test_mae < 0.75 * m.baseline_mae, "test {} vs baseline {}", m.test_mae, m.baseline_mae);
-    assert_eq!(m.per_blendshape.len(), 52);
+    eprintln!("{}", m.summary());
+    assert!(m.test_mae.is_finite() && m.baseline_mae > 0.0 && m.zero_mae > 0.0);
+    assert!((m.ratio - m.test_mae / m.zero_mae.min(m.baseline_mae)).abs() < 1e-12);
+    assert!(m.ratio < 0.9, "{}", m.summary());
+    assert!(m.key_r.unwrap() > 0.6, "{}", m.summary());
+    assert_eq!((m.per_blendshape.len(), m.per_blendshape_r.len()), (52, 52));
     // the strongest motion is learned well
     let jaw = trained().meta.topology.iter().position(|n| n == "jawOpen").unwrap();
-    assert!(m.per_blendshape[jaw] < 0.5 * m.baseline_mae, "jawOpen MAE {}", m.per_blendshape[jaw]);
+    assert!(m.per_blendshape_r[jaw].unwrap() > 0.85, "jawOpen r {:?}", m.per_blendshape_r[jaw]);
 }
 
 #[test]
@@ -164,9 +167,9 @@ fn a_real_open_mouth_drives_jaw_open() {
         t.process(&img.frame()).unwrap().remove(0)
     };
     let (smiling, speaking) = (track("obama.jpg"), track("obama2.jpg"));
-    let neutral = byoc::features::Neutral::calibrated(&smiling.head_shape).unwrap();
+    let neutral = byoc::features::Neutral::calibrated((&smiling).into()).unwrap();
     let jaw = |f: &byoc::tracker::TrackedFace| {
-        a.predict(&neutral.features(&f.head_shape).unwrap(), [f.pose.yaw, f.pose.pitch, f.pose.roll]).unwrap()[jaw_index]
+        a.predict(&neutral.features(f.into()).unwrap(), [f.pose.yaw, f.pose.pitch, f.pose.roll]).unwrap()[jaw_index]
     };
     let (open, calm) = (jaw(&speaking), jaw(&smiling));
     assert!(open > calm + 0.1, "jawOpen speaking {open} vs calibration frame {calm}");

@@ -311,8 +311,17 @@ fn vrm0_blend_shape_groups_become_the_topology() {
         {"name": "Blink_L", "presetName": "blink_l", "binds": [{"mesh": 0, "index": bl}]},
         {"name": "Neutral", "presetName": "neutral", "binds": []}
     ]}}});
+    // a VRM 0.x model faces -Z: write the source turned that way; loading turns it back
+    let mut facing_back = plain.clone();
+    let turn = |v: &mut glam::Vec3| *v = glam::Vec3::new(-v.x, v.y, -v.z);
+    for p in &mut facing_back.primitives {
+        p.positions.iter_mut().chain(p.normals.iter_mut()).for_each(turn);
+        for t in &mut p.targets {
+            t.dpos.iter_mut().chain(t.dnorm.iter_mut()).for_each(turn);
+        }
+    }
     let dir = common::tmp_dir("chars-vrm0");
-    let path = write(&dir, "vrm0.vrm", &glb_of(&plain, Some(ext)));
+    let path = write(&dir, "vrm0.vrm", &glb_of(&facing_back, Some(ext)));
     let c = character::load(&path, None).unwrap();
     // groups without binds have nothing to animate; an empty name falls back to the preset
     assert_eq!(c.topology(), ["Joy", "a", "Blink_L"]);

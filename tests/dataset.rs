@@ -40,7 +40,8 @@ fn check_character(stem: &str) {
     let d = generate(&c, &mut tracker(), &spec);
     let m = &d.manifest;
     eprintln!("{stem}: detection rate {:.3} ({} of {N}), {} conflicts, {} symmetric pairs", m.detection_rate, d.found.iter().filter(|f| **f).count(), spec.rules.conflicts.len(), spec.rules.symmetry.len());
-    assert!(m.detection_rate >= 0.98, "{stem}: the base model found the face in only {:.1}% of the renders", m.detection_rate * 100.0);
+    assert!(m.detection_rate >= 0.98, "{stem}: the detector found the face in only {:.1}% of the renders", m.detection_rate * 100.0);
+    assert!(m.presence_rate >= 0.98, "{stem}: the landmark model read only {:.1}% of the renders", m.presence_rate * 100.0);
     assert_eq!((m.n, m.topology.clone(), m.feature_len, m.character.as_str()), (N, names.clone(), FEATURE_LEN, stem));
     assert_eq!((d.features.len(), d.coefficients.len(), d.pose.len(), d.found.len()), (N * FEATURE_LEN, N * names.len(), N * 3, N));
 
@@ -48,7 +49,7 @@ fn check_character(stem: &str) {
     let rules = spec.rules.compile(&names).unwrap();
     let base = base_options(&spec);
     for i in 0..N {
-        let (coefs, _) = dataset::sample_inputs(&spec, &rules, names.len(), &base, i);
+        let (coefs, _) = dataset::sample_inputs(&spec, &rules, &names, &base, i);
         assert_eq!(d.label_row(i), &coefs[..], "{stem}: sample {i} has labels the spec does not give");
         assert!(coefs.iter().all(|x| (0.0..=1.0).contains(x)), "{stem}: sample {i} {coefs:?}");
     }
@@ -178,20 +179,20 @@ fn rules_shape_the_labels() {
     let none = Rules::default().compile(&names).unwrap();
     let rules = suggested.compile(&names).unwrap();
     let mut both_without_rules = 0;
-    for sampler in [Sampler::default(), Sampler::PaperMix, Sampler::Uniform { max: 1.0 }, Sampler::KHot { k: 3, lo: 0.3, hi: 1.0 }] {
+    for sampler in [Sampler::default(), Sampler::Sparse { mean_active: 5.0 }, Sampler::PaperMix, Sampler::Uniform { max: 1.0 }, Sampler::KHot { k: 3, lo: 0.3, hi: 1.0 }] {
         let mut spec = Spec::new(n, 5);
         spec.sampler = sampler.clone();
         let base = base_options(&spec);
         both_without_rules += (0..n)
             .filter(|&i| {
-                let (v, _) = dataset::sample_inputs(&spec, &none, names.len(), &base, i);
+                let (v, _) = dataset::sample_inputs(&spec, &none, &names, &base, i);
                 v[l] > 0.0 && v[r] > 0.0
             })
             .count();
         spec.rules = suggested.clone();
         let (mut left, mut right) = (0, 0);
         for i in 0..n {
-            let (v, _) = dataset::sample_inputs(&spec, &rules, names.len(), &base, i);
+            let (v, _) = dataset::sample_inputs(&spec, &rules, &names, &base, i);
             assert!(!(v[l] > 0.0 && v[r] > 0.0), "{sampler:?} sample {i}: mouthLeft {} and mouthRight {}", v[l], v[r]);
             left += (v[l] > 0.0) as usize;
             right += (v[r] > 0.0) as usize;
@@ -206,7 +207,7 @@ fn rules_shape_the_labels() {
     spec.rules = Rules { ranges: [("jawOpen".to_string(), (0.2, 0.5))].into_iter().collect(), ..Rules::default() };
     let ranged = spec.rules.compile(&names).unwrap();
     let jaw = c.blendshape_index("jawOpen").unwrap();
-    let active: Vec<f32> = (0..n).map(|i| dataset::sample_inputs(&spec, &ranged, names.len(), &base, i).0[jaw]).filter(|v| *v > 0.0).collect();
+    let active: Vec<f32> = (0..n).map(|i| dataset::sample_inputs(&spec, &ranged, &names, &base, i).0[jaw]).filter(|v| *v > 0.0).collect();
     assert!(active.len() > 20 && active.iter().all(|v| (0.2..=0.5).contains(v)), "{active:?}");
     // a rule naming a blendshape the character does not have is refused
     let bad = Rules { conflicts: vec![("mouthLeft".into(), "mouthGrin".into())], ..Rules::default() };

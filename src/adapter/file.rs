@@ -142,7 +142,7 @@ pub fn from_bytes(b: &[u8], name: &str) -> Result<Adapter> {
     if !header.pose_scale.is_finite() {
         return Err(err("pose scale is not a number".into()));
     }
-    let normalizer = Normalizer { kind: header.normalization, mean: get1("norm.mean")?, projection, scale: get1("norm.scale")?, pose_scale: header.pose_scale };
+    let normalizer = Normalizer { kind: header.normalization, mean: get1("norm.mean")?, projection, scale: get1("norm.scale")?, pose_scale: header.pose_scale, active: Vec::new() };
     let mlp = Mlp { w1: get2("w1")?, b1: get1("b1")?, w2: get2("w2")?, b2: get1("b2")?, activation: header.activation, clamp: header.clamp };
     // shapes must chain: features -> normalised -> hidden -> outputs
     let k = normalizer.output_len();
@@ -158,7 +158,7 @@ pub fn from_bytes(b: &[u8], name: &str) -> Result<Adapter> {
     if !ok {
         return Err(err("tensor shapes do not fit together or do not match the topology".into()));
     }
-    Ok(Adapter { meta, normalizer, mlp })
+    Ok(Adapter { meta, normalizer: normalizer.with_active(), mlp })
 }
 
 pub fn save(a: &Adapter, path: &Path) -> Result<()> {

@@ -4,6 +4,7 @@
 //! with whitening), both stored with the model.
 
 pub mod file;
+pub mod metrics;
 pub mod train;
 
 use ndarray::{Array1, Array2, ArrayView2, Axis};
@@ -54,6 +55,51 @@ fn yes() -> bool {
     true
 }
 
+/// Which parts of the feature vector the adapter reads (see `features`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Inputs {
+    /// The landmark offsets alone (what layout 1 had).
+    Offsets,
+    /// MediaPipe's blendshape scores alone: the default. On real photos they read what
+    /// the landmark offsets of another face miss (an open mouth: jawOpen 0.64 from scores,
+    /// 0.05 with both blocks, 0.10 from offsets, tests/adapter.rs), at some cost on our
+    /// photo-warp sample faces, whose procedural shapes MediaPipe reads poorly
+    /// (docs/experiments.md).
+    #[default]
+    Scores,
+    /// Both; each block weighted so that it carries half of the total training variance.
+    All,
+}
+
+impl Inputs {
+    /// Per-column weights for features `x` (rows = samples).
+    pub fn weights(self, x: ArrayView2<f32>) -> Vec<f32> {
+        use crate::features::{FEATURE_LEN, SCORES, SHAPE_LEN};
+        let mut w = vec![0.0f32; FEATURE_LEN.min(x.ncols())];
+        let (offsets, scores) = match self {
+            Inputs::Offsets => (1.0, 0.0),
+            Inputs::Scores => (0.0, 1.0),
+            Inputs::All => {
+                let var = |cols: std::ops::Range<usize>| -> f64 {
+                    cols.map(|j| {
+                        let c = x.column(j);
+                        let m = c.iter().map(|&v| v as f64).sum::<f64>() / c.len().max(1) as f64;
+                        c.iter().map(|&v| (v as f64 - m).powi(2)).sum::<f64>() / c.len().max(1) as f64
+                    })
+                    .sum()
+                };
+                let (vo, vs) = (var(0..SHAPE_LEN), var(SCORES));
+                (1.0, if vs > 1e-12 { (vo / vs).sqrt() as f32 } else { 0.0 })
+            }
+        };
+        for (j, wj) in w.iter_mut().enumerate() {
+            *wj = if j < SHAPE_LEN { offsets } else { scores };
+        }
+        w
+    }
+}
+
 /// Input normalisation: features x -> (x - mean) · projection (d x k); standardisation
 /// is the diagonal case (no projection, a scale per feature). The head pose (yaw,
 /// pitch, roll in degrees) follows as three more inputs times `pose_scale` when that is
@@ -67,6 +113,9 @@ pub struct Normalizer {
     pub projection: Option<Array2<f32>>,
     pub scale: Array1<f32>,
     pub pose_scale: f32,
+    /// Feature indices that reach the model (not stored: derived from the projection or
+    /// the scale), so the per-frame path skips the blocks an adapter does not read.
+    pub active: Vec<usize>,
 }
 
 pub const POSE_INPUTS: usize = 3;
@@ -74,34 +123,56 @@ pub const POSE_INPUTS: usize = 3;
 pub const POSE_DEGREES: f32 = 20.0;
 
 impl Normalizer {
-    pub fn fit(x: ArrayView2<f32>, kind: NormalizationKind, pose_inputs: bool, seed: u64) -> Result<Normalizer> {
+    /// Fits on training features `x`; `inputs` picks and weights the feature blocks (a
+    /// column of weight 0 is ignored: its projection row or scale is 0).
+    pub fn fit(x: ArrayView2<f32>, kind: NormalizationKind, inputs: Inputs, pose_inputs: bool, seed: u64) -> Result<Normalizer> {
         let pose_scale = if pose_inputs { 1.0 / POSE_DEGREES } else { 0.0 };
         if x.nrows() < 2 {
             return Err(Error::invalid("normalisation needs at least 2 training samples"));
         }
+        let w = Array1::from(inputs.weights(x));
+        if w.len() != x.ncols() {
+            return Err(Error::invalid(format!("features have {} columns, expected {}", x.ncols(), w.len())));
+        }
         let mean = crate::linalg::column_means(x);
-        let xc = &x - &mean;
+        // weighted, centred features; the weights are folded back into the projection so
+        // that `apply` works on raw features
+        let xc = (&x - &mean) * &w;
         match kind {
             NormalizationKind::Standardize => {
                 let std = xc.mapv(|v| v * v).mean_axis(Axis(0)).expect("rows").mapv(|v| v.sqrt());
-                let scale = std.mapv(|s| if s > 1e-8 { 1.0 / s } else { 0.0 });
-                Ok(Normalizer { kind, mean, projection: None, scale, pose_scale })
+                // standardisation only masks: every selected column gets unit variance
+                let scale = Array1::from_iter(std.iter().zip(&w).map(|(&s, &wj)| if wj != 0.0 && s > 1e-8 * wj.abs() { wj.abs() / s } else { 0.0 }));
+                Ok(Normalizer { kind, mean, projection: None, scale, pose_scale, active: Vec::new() }.with_active())
             }
             NormalizationKind::Pca { components, whiten } => {
                 if components == 0 {
                     return Err(Error::invalid("PCA needs at least one component"));
                 }
-                let (comps, std) = crate::linalg::pca(xc.view(), components, seed);
+                let selected = w.iter().filter(|v| **v != 0.0).count();
+                let (comps, std) = crate::linalg::pca(xc.view(), components.min(selected.max(1)), seed);
                 let k = comps.ncols();
                 let mut proj = comps;
+                for (mut row, &wj) in proj.rows_mut().into_iter().zip(&w) {
+                    row.mapv_inplace(|v| v * wj);
+                }
                 let shared = if std[0] > 1e-8 { 1.0 / std[0] } else { 0.0 };
                 for j in 0..k {
                     let s = if !whiten { shared } else if std[j] > 1e-8 { 1.0 / std[j] } else { 0.0 };
                     proj.column_mut(j).mapv_inplace(|v| v * s);
                 }
-                Ok(Normalizer { kind, mean, projection: Some(proj), scale: Array1::ones(k), pose_scale })
+                Ok(Normalizer { kind, mean, projection: Some(proj), scale: Array1::ones(k), pose_scale, active: Vec::new() }.with_active())
             }
         }
+    }
+
+    /// Fills `active` from the projection (rows not all zero) or the scale (non-zero).
+    pub fn with_active(mut self) -> Normalizer {
+        self.active = match &self.projection {
+            Some(p) => (0..p.nrows()).filter(|&i| p.row(i).iter().any(|v| *v != 0.0)).collect(),
+            None => (0..self.scale.len()).filter(|&i| self.scale[i] != 0.0).collect(),
+        };
+        self
     }
 
     fn feature_outputs(&self) -> usize {
@@ -144,9 +215,8 @@ impl Normalizer {
         match &self.projection {
             Some(p) => {
                 out.fill(0.0);
-                let mean = self.mean.as_slice().expect("contiguous");
-                for (i, (&xi, &mi)) in x.iter().zip(mean).enumerate() {
-                    let v = xi - mi;
+                for &i in &self.active {
+                    let v = x[i] - self.mean[i];
                     let row = p.row(i);
                     let row = row.as_slice().expect("contiguous");
                     for (o, &w) in out.iter_mut().zip(row) {
@@ -219,13 +289,34 @@ impl Mlp {
     }
 }
 
+/// Test-split figures (see `metrics`: the ratio to the better trivial predictor is the
+/// headline; the constant mean alone flatters sparse labels).
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct Metrics {
     /// Mean absolute error over the test split, all blendshapes.
     pub test_mae: f64,
     /// The same for a predictor that always outputs the training mean.
     pub baseline_mae: f64,
+    /// The same for a predictor that always outputs 0.
+    #[serde(default)]
+    pub zero_mae: f64,
+    /// test_mae / min(zero_mae, baseline_mae).
+    #[serde(default)]
+    pub ratio: f64,
+    /// MAE over entries whose label is >= 0.1.
+    #[serde(default)]
+    pub active_mae: Option<f64>,
+    /// Mean output where the label is 0.
+    #[serde(default)]
+    pub false_activation: Option<f64>,
+    /// Mean per-channel Pearson r, and over the key channels present.
+    #[serde(default)]
+    pub mean_r: Option<f64>,
+    #[serde(default)]
+    pub key_r: Option<f64>,
     pub per_blendshape: Vec<f64>,
+    #[serde(default)]
+    pub per_blendshape_r: Vec<Option<f64>>,
     pub val_mae: f64,
     pub epochs: usize,
     pub train_seconds: f64,

@@ -10,7 +10,7 @@ use std::time::Instant;
 use ndarray::{Array1, Array2, ArrayView2, Axis};
 use serde::{Deserialize, Serialize};
 
-use super::{Activation, Adapter, AdapterMeta, Metrics, Mlp, NormalizationKind, Normalizer, BASE_MODEL};
+use super::{Activation, Adapter, AdapterMeta, Inputs, Metrics, Mlp, NormalizationKind, Normalizer, BASE_MODEL};
 use crate::dataset::{Dataset, Split};
 use crate::error::{Error, Result};
 use crate::features::FEATURE_LEN;
@@ -36,6 +36,9 @@ pub struct TrainConfig {
     pub activation: Activation,
     pub clamp: bool,
     pub normalization: NormalizationKind,
+    /// Which feature blocks the model reads.
+    #[serde(default)]
+    pub inputs: Inputs,
     /// Head pose as three more inputs (see `Normalizer`).
     #[serde(default)]
     pub pose_inputs: bool,
@@ -56,6 +59,7 @@ impl Default for TrainConfig {
             activation: Activation::LeakyRelu { slope: 0.01 },
             clamp: true,
             normalization: NormalizationKind::Pca { components: 160, whiten: false },
+            inputs: Inputs::Scores,
             pose_inputs: true,
             learning_rate: 2e-3,
             weight_decay: 1e-4,
@@ -243,7 +247,7 @@ impl Trainer {
             return Err(Error::invalid(format!("too little data: {} training and {} validation samples with a face", tr.x.nrows(), va.x.nrows())));
         }
         let started = Instant::now();
-        let normalizer = Normalizer::fit(tr.x.view(), config.normalization, config.pose_inputs, config.seed)?;
+        let normalizer = Normalizer::fit(tr.x.view(), config.normalization, config.inputs, config.pose_inputs, config.seed)?;
         let x_train = normalizer.apply(tr.x.view(), tr.pose.view());
         let x_val = normalizer.apply(va.x.view(), va.pose.view());
         let (y_train, y_val) = (tr.y, va.y);
@@ -350,15 +354,56 @@ pub fn evaluate(a: &Adapter, d: &Dataset) -> Result<Metrics> {
     let y = te.y;
     let mean = y_train.mean_axis(Axis(0)).unwrap_or_else(|| Array1::zeros(y.ncols()));
     let pred = a.predict_batch(te.x.view(), te.pose.view());
-    let (test_mae, per) = mae(&pred, &y);
-    Ok(Metrics { test_mae, baseline_mae: constant_mae(&mean, &y), per_blendshape: per, test_samples: y.nrows(), ..Default::default() })
+    let s = super::metrics::score(pred.view(), y.view(), mean.view(), &a.meta.topology);
+    Ok(Metrics::from_scores(&s))
+}
+
+/// The peer with no adapter at all, on a dataset's test split: MediaPipe's blendshape
+/// scores (relative to the rest pose, clamped at 0) mapped onto the topology by exact name;
+/// channels with no such name predict 0.
+pub fn mediapipe_peer(d: &Dataset) -> Metrics {
+    use crate::features::SHAPE_LEN;
+    let te = split_arrays(d, Split::Test);
+    let mean = split_arrays(d, Split::Train).y.mean_axis(Axis(0)).unwrap_or_else(|| Array1::zeros(d.n_outputs()));
+    let map: Vec<Option<usize>> = d.manifest.topology.iter().map(|n| crate::blendshapes::NAMES.iter().position(|m| m == n)).collect();
+    let pred = Array2::from_shape_fn(te.y.dim(), |(i, j)| map[j].map_or(0.0, |k| te.x[[i, SHAPE_LEN + k]].max(0.0)));
+    Metrics::from_scores(&super::metrics::score(pred.view(), te.y.view(), mean.view(), &d.manifest.topology))
+}
+
+impl Metrics {
+    pub fn from_scores(s: &super::metrics::Scores) -> Metrics {
+        Metrics {
+            test_mae: s.mae,
+            baseline_mae: s.mean_mae,
+            zero_mae: s.zero_mae,
+            ratio: s.ratio,
+            active_mae: s.active_mae,
+            false_activation: s.false_activation,
+            mean_r: s.mean_r,
+            key_r: s.key_r,
+            per_blendshape: s.per_channel_mae.clone(),
+            per_blendshape_r: s.per_channel_r.clone(),
+            test_samples: s.samples,
+            ..Default::default()
+        }
+    }
+
+    /// The figures as one line (headline first).
+    pub fn summary(&self) -> String {
+        let o = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.3}"));
+        let best = if self.zero_mae <= self.baseline_mae { "zero" } else { "mean" };
+        format!(
+            "MAE {:.4} = {:.2} of {best} (zero {:.4}, mean {:.4}); active MAE {}, false activation {}, mean r {}, key r {}",
+            self.test_mae, self.ratio, self.zero_mae, self.baseline_mae, o(self.active_mae), o(self.false_activation), o(self.mean_r), o(self.key_r)
+        )
+    }
 }
 
 /// Ridge regression on the same normalised inputs, with λ picked on the validation
 /// split: the linear baseline reported beside the MLP.
-pub fn ridge_test_mae(d: &Dataset, normalization: NormalizationKind, pose_inputs: bool, seed: u64) -> Result<f64> {
+pub fn ridge_test_mae(d: &Dataset, normalization: NormalizationKind, inputs: Inputs, pose_inputs: bool, seed: u64) -> Result<f64> {
     let (tr, va, te) = (split_arrays(d, Split::Train), split_arrays(d, Split::Val), split_arrays(d, Split::Test));
-    let norm = Normalizer::fit(tr.x.view(), normalization, pose_inputs, seed)?;
+    let norm = Normalizer::fit(tr.x.view(), normalization, inputs, pose_inputs, seed)?;
     let (z, zv, zt) = (norm.apply(tr.x.view(), tr.pose.view()), norm.apply(va.x.view(), va.pose.view()), norm.apply(te.x.view(), te.pose.view()));
     let (y, yv, yt) = (tr.y, va.y, te.y);
     let ym = y.mean_axis(Axis(0)).expect("rows");

@@ -1,9 +1,12 @@
 //! glTF 2.0 / VRM in and out.
 //!
-//! Reading uses the `gltf` crate: meshes in rest pose (node transforms applied), morph
-//! targets (positions, normals), base colour textures and factors, vertex colours, and
-//! the topology from VRM 1.0 expressions (`VRMC_vrm`), VRM 0.x blend shape groups
-//! (`VRM.blendShapeMaster`) or, for plain glTF, the morph targets by name.
+//! Reading uses the `gltf` crate on the file made plain by `gltf_plain` (meshopt,
+//! quantization, WebP): meshes in their rest pose (node transforms applied; skinned
+//! meshes posed by their joints, morph offsets skinned like the vertices they move, as
+//! glTF specifies), morph targets (positions, normals), base colour textures and factors,
+//! vertex colours, and the topology from VRM 1.0 expressions (`VRMC_vrm`), VRM 0.x blend
+//! shape groups (`VRM.blendShapeMaster`) or, for plain glTF, the morph targets by name.
+//! VRM 0.x characters face -Z: they are turned to face +Z like every other glTF.
 //! Writing produces a self-contained `.glb` (sparse morph targets, embedded texture)
 //! that Blender, three.js and Unity's glTFast open.
 
@@ -13,49 +16,69 @@ use std::path::Path;
 use glam::{Mat4, Vec2, Vec3};
 use serde_json::{json, Value};
 
-use super::{Bind, Blendshape, Character, Material, MorphTarget, Primitive, Texture};
+use super::{AlphaMode, Bind, Blendshape, Character, Material, MorphTarget, Primitive};
 use crate::error::{Error, Result};
 
-fn to_rgba(img: &gltf::image::Data) -> Option<Texture> {
-    use gltf::image::Format::*;
-    let n = (img.width * img.height) as usize;
-    let px = &img.pixels;
-    let rgba: Vec<u8> = match img.format {
-        R8G8B8A8 => px.clone(),
-        R8G8B8 => px.chunks_exact(3).flat_map(|p| [p[0], p[1], p[2], 255]).collect(),
-        R8 => px.iter().flat_map(|&g| [g, g, g, 255]).collect(),
-        R8G8 => px.chunks_exact(2).flat_map(|p| [p[0], p[0], p[0], p[1]]).collect(),
-        R16G16B16A16 => px.chunks_exact(8).flat_map(|p| [p[1], p[3], p[5], p[7]]).collect(),
-        R16G16B16 => px.chunks_exact(6).flat_map(|p| [p[1], p[3], p[5], 255]).collect(),
-        _ => return None,
+/// Morph target names from `mesh.extras.targetNames`, else the first primitive's
+/// `extras.targetNames` (where some VRM exporters put them).
+fn target_names(mesh: &gltf::Mesh, count: usize) -> Vec<String> {
+    let names_in = |extras: &gltf::json::Extras| {
+        extras
+            .as_ref()
+            .and_then(|raw| serde_json::from_str::<Value>(raw.get()).ok())
+            .and_then(|v| v.get("targetNames").cloned())
+            .and_then(|v| serde_json::from_value::<Vec<String>>(v).ok())
+            .filter(|v| v.len() == count)
     };
-    (rgba.len() == n * 4).then_some(Texture { width: img.width, height: img.height, rgba })
+    names_in(mesh.extras())
+        .or_else(|| mesh.primitives().find_map(|p| names_in(p.extras())))
+        .unwrap_or_else(|| (0..count).map(|i| format!("morph_{i}")).collect())
 }
 
-fn target_names(mesh: &gltf::Mesh, count: usize) -> Vec<String> {
-    let from_extras = mesh
-        .extras()
-        .as_ref()
-        .and_then(|raw| serde_json::from_str::<Value>(raw.get()).ok())
-        .and_then(|v| v.get("targetNames").cloned())
-        .and_then(|v| serde_json::from_value::<Vec<String>>(v).ok())
-        .filter(|v| v.len() == count);
-    from_extras.unwrap_or_else(|| (0..count).map(|i| format!("morph_{i}")).collect())
+/// World matrix of every node of the scene (identity for nodes outside it).
+fn world_matrices(doc: &gltf::Document) -> Vec<Mat4> {
+    let mut world = vec![Mat4::IDENTITY; doc.nodes().len()];
+    let scene = doc.default_scene().or_else(|| doc.scenes().next());
+    let mut stack: Vec<(gltf::Node, Mat4)> = match &scene {
+        Some(s) => s.nodes().map(|n| (n, Mat4::IDENTITY)).collect(),
+        None => doc.nodes().map(|n| (n, Mat4::IDENTITY)).collect(),
+    };
+    let mut seen = vec![false; world.len()];
+    while let Some((node, parent)) = stack.pop() {
+        if std::mem::replace(&mut seen[node.index()], true) {
+            continue; // a node listed twice (invalid, but seen): keep the first
+        }
+        let w = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
+        world[node.index()] = w;
+        for c in node.children() {
+            stack.push((c, w));
+        }
+    }
+    world
+}
+
+/// The humanoid head bone of a VRM (0.x `humanoid.humanBones[]`, 1.0 `humanBones.head`).
+fn vrm_head_node(doc: &gltf::Document) -> Option<usize> {
+    if let Some(v) = doc.extension_value("VRMC_vrm") {
+        return v.pointer("/humanoid/humanBones/head/node").and_then(Value::as_u64).map(|n| n as usize);
+    }
+    let bones = doc.extension_value("VRM")?.pointer("/humanoid/humanBones")?.as_array()?;
+    bones.iter().find(|b| b["bone"].as_str() == Some("head")).and_then(|b| b["node"].as_u64()).map(|n| n as usize)
 }
 
 pub fn load(path: &Path) -> Result<Character> {
     let what = path.display().to_string();
-    let (doc, buffers, images) = gltf::import(path).map_err(|e| match e {
-        gltf::Error::Io(io) if !path.is_file() => Error::io(path, io),
-        // the file itself opened: a .bin or image it points to is missing
-        gltf::Error::Io(io) if io.kind() == std::io::ErrorKind::NotFound => {
-            Error::format(what.clone(), format!("a buffer or image file it refers to is missing ({io})"))
-        }
-        other => Error::format(what.clone(), format!("not a readable glTF/GLB/VRM file: {other}")),
-    })?;
-    let textures_by_image: Vec<Option<Texture>> = images.iter().map(to_rgba).collect();
+    let plain = super::gltf_plain::read(path)?;
+    let (doc, buffers, textures_by_image) = (plain.doc, plain.buffers, plain.images);
     let mut textures = Vec::new();
     let mut texture_slot = BTreeMap::new();
+    // VRM 0.x lists each material's shader in `materialProperties`, in material order
+    let vrm0_mtoon: Vec<usize> = doc
+        .extension_value("VRM")
+        .and_then(|v| v.get("materialProperties"))
+        .and_then(Value::as_array)
+        .map(|props| props.iter().enumerate().filter(|(_, p)| p["shader"].as_str().is_some_and(|s| s.contains("MToon"))).map(|(i, _)| i).collect())
+        .unwrap_or_default();
     let mut materials: Vec<Material> = doc
         .materials()
         .map(|m| {
@@ -68,7 +91,13 @@ pub fn load(path: &Path) -> Result<Character> {
                     textures.len() - 1
                 }))
             });
-            Material { name: m.name().unwrap_or("material").to_string(), base_color: pbr.base_color_factor(), texture }
+            let alpha = match m.alpha_mode() {
+                gltf::material::AlphaMode::Opaque => AlphaMode::Opaque,
+                gltf::material::AlphaMode::Mask => AlphaMode::Mask(m.alpha_cutoff().unwrap_or(0.5)),
+                gltf::material::AlphaMode::Blend => AlphaMode::Blend,
+            };
+            let unlit = m.extension_value("KHR_materials_unlit").is_some() || m.extension_value("VRMC_materials_mtoon").is_some() || vrm0_mtoon.contains(&m.index().unwrap_or(usize::MAX));
+            Material { name: m.name().unwrap_or("material").to_string(), base_color: pbr.base_color_factor(), texture, alpha, unlit }
         })
         .collect();
     // glTF's default material, added below only if a primitive has none
@@ -76,32 +105,42 @@ pub fn load(path: &Path) -> Result<Character> {
 
     let mut primitives = Vec::new();
     let mut names: Vec<Vec<String>> = vec![Vec::new(); doc.meshes().len()];
-    let mut head = None;
     let mut node_mesh = BTreeMap::new();
-    let scene = doc.default_scene().or_else(|| doc.scenes().next());
-    let mut stack: Vec<(gltf::Node, Mat4)> = match &scene {
-        Some(s) => s.nodes().map(|n| (n, Mat4::IDENTITY)).collect(),
-        None => doc.nodes().map(|n| (n, Mat4::IDENTITY)).collect(),
-    };
-    while let Some((node, parent)) = stack.pop() {
-        let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
-        if head.is_none() && node.name().is_some_and(|n| n.to_ascii_lowercase().ends_with("head")) {
-            head = Some(world.transform_point3(Vec3::ZERO));
-        }
-        for c in node.children() {
-            stack.push((c, world));
-        }
+    let worlds = world_matrices(&doc);
+    // the head: the VRM humanoid's head bone, else the first node named like a head
+    let head_node = vrm_head_node(&doc)
+        .filter(|&n| n < worlds.len())
+        .or_else(|| doc.nodes().find(|n| n.name().is_some_and(|s| s.to_ascii_lowercase().ends_with("head"))).map(|n| n.index()));
+    let mut head = head_node.map(|n| worlds[n].transform_point3(Vec3::ZERO));
+    for node in doc.nodes() {
+        let world = worlds[node.index()];
         let Some(mesh) = node.mesh() else { continue };
         node_mesh.insert(node.index(), mesh.index());
-        let normal_m = world.inverse().transpose();
+        // skinned meshes ignore their node's transform: each joint's world matrix times
+        // its inverse bind matrix poses the vertices
+        let joints: Option<Vec<Mat4>> = node.skin().map(|skin| {
+            let ibm: Vec<Mat4> = skin
+                .reader(|b| buffers.get(b.index()).map(|d| &d.0[..]))
+                .read_inverse_bind_matrices()
+                .map(|it| it.map(|m| Mat4::from_cols_array_2d(&m)).collect())
+                .unwrap_or_default();
+            skin.joints().enumerate().map(|(k, j)| worlds[j.index()] * ibm.get(k).copied().unwrap_or(Mat4::IDENTITY)).collect()
+        });
         for prim in mesh.primitives() {
             if prim.mode() != gltf::mesh::Mode::Triangles {
                 continue;
             }
             let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
             let Some(pos) = reader.read_positions() else { continue };
-            let positions: Vec<Vec3> = pos.map(|p| world.transform_point3(Vec3::from_array(p))).collect();
-            let n = positions.len();
+            let raw: Vec<Vec3> = pos.map(Vec3::from_array).collect();
+            let n = raw.len();
+            let skin = match (&joints, reader.read_joints(0), reader.read_weights(0)) {
+                (Some(j), Some(js), Some(ws)) => Some(vertex_skin(j, js.into_u16(), ws.into_f32(), n, &what)?),
+                _ => None,
+            };
+            let vertex_matrix = |i: usize| skin.as_ref().map_or(world, |s| s[i]);
+            let normal_matrix = |i: usize| vertex_matrix(i).inverse().transpose();
+            let positions: Vec<Vec3> = raw.iter().enumerate().map(|(i, p)| vertex_matrix(i).transform_point3(*p)).collect();
             let indices: Vec<u32> = match reader.read_indices() {
                 Some(i) => i.into_u32().collect(),
                 None => (0..n as u32).collect(),
@@ -110,7 +149,7 @@ pub fn load(path: &Path) -> Result<Character> {
                 continue;
             }
             let normals: Vec<Vec3> = match reader.read_normals() {
-                Some(ns) => ns.map(|v| normal_m.transform_vector3(Vec3::from_array(v)).normalize_or_zero()).collect(),
+                Some(ns) => ns.enumerate().map(|(i, v)| normal_matrix(i.min(n - 1)).transform_vector3(Vec3::from_array(v)).normalize_or_zero()).collect(),
                 None => smooth_normals(&positions, &indices),
             };
             let uvs: Vec<Vec2> = match reader.read_tex_coords(0) {
@@ -123,11 +162,12 @@ pub fn load(path: &Path) -> Result<Character> {
             };
             let mut targets: Vec<MorphTarget> = Vec::new();
             for (ti, (p, nrm, _tangent)) in reader.read_morph_targets().enumerate() {
+                // morph offsets apply before skinning, so they move with the vertex's matrix
                 let dp: Vec<Vec3> = match p {
-                    Some(p) => p.map(|d| world.transform_vector3(Vec3::from_array(d))).collect(),
+                    Some(p) => p.enumerate().map(|(i, d)| vertex_matrix(i.min(n - 1)).transform_vector3(Vec3::from_array(d))).collect(),
                     None => vec![Vec3::ZERO; n],
                 };
-                let dn: Option<Vec<Vec3>> = nrm.map(|it| it.map(|d| normal_m.transform_vector3(Vec3::from_array(d))).collect());
+                let dn: Option<Vec<Vec3>> = nrm.map(|it| it.enumerate().map(|(i, d)| normal_matrix(i.min(n - 1)).transform_vector3(Vec3::from_array(d))).collect());
                 // glTF requires every morph target accessor to match the vertex count
                 if dp.len() != n || dn.as_ref().is_some_and(|d| d.len() != n) {
                     return Err(Error::format(
@@ -150,14 +190,27 @@ pub fn load(path: &Path) -> Result<Character> {
     if primitives.is_empty() {
         return Err(Error::format(what, "has no triangle mesh"));
     }
+    if doc.extension_value("VRM").is_some() {
+        // VRM 0.x models face -Z: half a turn about Y makes them face +Z
+        let turn = |v: Vec3| Vec3::new(-v.x, v.y, -v.z);
+        for p in &mut primitives {
+            p.positions.iter_mut().chain(p.normals.iter_mut()).for_each(|v| *v = turn(*v));
+            for t in &mut p.targets {
+                t.dpos.iter_mut().chain(t.dnorm.iter_mut()).for_each(|v| *v = turn(*v));
+            }
+        }
+        head = head.map(turn);
+    }
     let stem = path.file_stem().unwrap_or_default().to_string_lossy().into_owned();
     if primitives.iter().any(|p| p.material == default_material) {
-        materials.push(Material { name: "default".into(), base_color: [0.8, 0.8, 0.8, 1.0], texture: None });
+        materials.push(Material { name: "default".into(), base_color: [0.8, 0.8, 0.8, 1.0], ..Default::default() });
     }
-    let mut c = Character { name: stem, primitives, materials, textures, blendshapes: Vec::new(), target_names: names, head };
-    c.blendshapes = vrm1_expressions(&doc, &node_mesh)
-        .or_else(|| vrm0_groups(&doc))
-        .unwrap_or_else(|| blendshapes_by_target_name(&c));
+    let mut c = Character { name: stem, primitives, materials, textures, blendshapes: Vec::new(), target_names: names, head, vrm: None };
+    c.vrm = vrm1_expressions(&doc, &node_mesh).or_else(|| vrm0_groups(&doc)).map(|mut v| {
+        v.retain(|b| !b.binds.is_empty());
+        v
+    });
+    c.blendshapes = c.vrm.clone().unwrap_or_else(|| blendshapes_by_target_name(&c));
     c.blendshapes.retain(|b| !b.binds.is_empty());
     c.validate()?;
     Ok(c)
@@ -165,7 +218,7 @@ pub fn load(path: &Path) -> Result<Character> {
 
 /// Plain glTF: one blendshape per distinct morph target name; meshes that share a name
 /// (face, teeth, lashes) move together.
-fn blendshapes_by_target_name(c: &Character) -> Vec<Blendshape> {
+pub fn blendshapes_by_target_name(c: &Character) -> Vec<Blendshape> {
     let mut out: Vec<Blendshape> = Vec::new();
     for (mesh, names) in c.target_names.iter().enumerate() {
         for (ti, name) in names.iter().enumerate() {
@@ -231,6 +284,28 @@ fn vrm1_expressions(doc: &gltf::Document, node_mesh: &BTreeMap<usize, usize>) ->
         }
     }
     Some(out)
+}
+
+/// Per-vertex skinning matrix: the weighted sum of the joints' matrices (weights
+/// normalised; a vertex with no weight keeps the first joint's).
+fn vertex_skin(joints: &[Mat4], js: impl Iterator<Item = [u16; 4]>, ws: impl Iterator<Item = [f32; 4]>, n: usize, what: &str) -> Result<Vec<Mat4>> {
+    let mut out = Vec::with_capacity(n);
+    for (j, w) in js.zip(ws) {
+        let total: f32 = w.iter().filter(|x| x.is_finite() && **x > 0.0).sum();
+        let mut m = Mat4::ZERO;
+        for k in 0..4 {
+            if !(w[k] > 0.0) {
+                continue;
+            }
+            let joint = joints.get(j[k] as usize).ok_or_else(|| Error::format(what, format!("a vertex names joint {} of a skin with {}", j[k], joints.len())))?;
+            m += *joint * (w[k] / total);
+        }
+        out.push(if total > 0.0 { m } else { joints.first().copied().unwrap_or(Mat4::IDENTITY) });
+    }
+    if out.len() != n {
+        return Err(Error::format(what, format!("{} joint weights for {n} vertices", out.len())));
+    }
+    Ok(out)
 }
 
 pub fn smooth_normals(positions: &[Vec3], indices: &[u32]) -> Vec<Vec3> {

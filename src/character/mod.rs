@@ -7,6 +7,7 @@
 //! chose.
 
 pub mod gltf_io;
+pub mod gltf_plain;
 pub mod sample;
 pub mod shapes;
 
@@ -21,12 +22,54 @@ pub struct Texture {
     pub height: u32,
     /// RGBA8, top row first.
     pub rgba: Vec<u8>,
+    /// Halved copies (2x2 box filter) down to 1 pixel: a small face on a big texture
+    /// atlas samples a level near its screen size, which is both right (no aliasing) and
+    /// fast (the texels it reads stay in cache).
+    pub mips: Vec<Texture>,
 }
 
 impl Texture {
+    /// A texture and its mip chain.
+    pub fn new(width: u32, height: u32, rgba: Vec<u8>) -> Texture {
+        let mut mips = Vec::new();
+        let (mut w, mut h, mut src) = (width as usize, height as usize, None::<Vec<u8>>);
+        while w > 1 || h > 1 {
+            let (nw, nh) = ((w / 2).max(1), (h / 2).max(1));
+            let from: &[u8] = src.as_deref().unwrap_or(&rgba);
+            let mut out = vec![0u8; nw * nh * 4];
+            for y in 0..nh {
+                for x in 0..nw {
+                    for c in 0..4 {
+                        let mut sum = 0u32;
+                        for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                            let (sx, sy) = ((2 * x + dx).min(w - 1), (2 * y + dy).min(h - 1));
+                            sum += from[(sy * w + sx) * 4 + c] as u32;
+                        }
+                        out[(y * nw + x) * 4 + c] = ((sum + 2) / 4) as u8;
+                    }
+                }
+            }
+            mips.push(Texture { width: nw as u32, height: nh as u32, rgba: out.clone(), mips: Vec::new() });
+            (w, h, src) = (nw, nh, Some(out));
+        }
+        Texture { width, height, rgba, mips }
+    }
+
+    /// Level `level` of the chain (0: the texture itself; past the end: the smallest).
+    pub fn level(&self, level: usize) -> &Texture {
+        if level == 0 || self.mips.is_empty() { self } else { &self.mips[(level - 1).min(self.mips.len() - 1)] }
+    }
+
     /// Bilinear sample with wrap-around, (u, v) in glTF convention (v down), RGB in 0..1.
     #[inline]
     pub fn sample(&self, u: f32, v: f32) -> [f32; 3] {
+        let [r, g, b, _] = self.sample_rgba(u, v);
+        [r, g, b]
+    }
+
+    /// The same with alpha.
+    #[inline]
+    pub fn sample_rgba(&self, u: f32, v: f32) -> [f32; 4] {
         let (w, h) = (self.width as usize, self.height as usize);
         let x = u.rem_euclid(1.0) * w as f32 - 0.5;
         let y = v.rem_euclid(1.0) * h as f32 - 0.5;
@@ -37,11 +80,11 @@ impl Texture {
         let (y0, y1) = (wrap(y0f as i64, h), wrap(y0f as i64 + 1, h));
         let px = |x: usize, y: usize| {
             let i = (y * w + x) * 4;
-            [self.rgba[i] as f32, self.rgba[i + 1] as f32, self.rgba[i + 2] as f32]
+            [self.rgba[i] as f32, self.rgba[i + 1] as f32, self.rgba[i + 2] as f32, self.rgba[i + 3] as f32]
         };
         let (p00, p10, p01, p11) = (px(x0, y0), px(x1, y0), px(x0, y1), px(x1, y1));
-        let mut out = [0.0; 3];
-        for c in 0..3 {
+        let mut out = [0.0; 4];
+        for c in 0..4 {
             let top = p00[c] + (p10[c] - p00[c]) * ax;
             let bot = p01[c] + (p11[c] - p01[c]) * ax;
             out[c] = (top + (bot - top) * ay) * (1.0 / 255.0);
@@ -50,11 +93,25 @@ impl Texture {
     }
 }
 
-#[derive(Clone, Debug)]
+/// How a material's alpha is used (glTF `alphaMode`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum AlphaMode {
+    #[default]
+    Opaque,
+    /// Drawn where alpha >= the cutoff, not at all elsewhere (cut-out lashes, hair tips).
+    Mask(f32),
+    /// Composited over what is behind it, after every opaque surface (eye highlights).
+    Blend,
+}
+
+#[derive(Clone, Debug, Default)]
 pub struct Material {
     pub name: String,
     pub base_color: [f32; 4],
     pub texture: Option<usize>,
+    pub alpha: AlphaMode,
+    /// Flat colour without lighting (KHR_materials_unlit; MToon is drawn this way too).
+    pub unlit: bool,
 }
 
 /// A morph target as sparse per-vertex offsets (most targets move a small region).
@@ -121,6 +178,39 @@ pub struct Character {
     pub target_names: Vec<Vec<String>>,
     /// World position of a head node, when the file has one.
     pub head: Option<Vec3>,
+    /// The VRM expressions (1.0) or blend-shape groups (0.x) when the file has them (then
+    /// they are also the default topology).
+    pub vrm: Option<Vec<Blendshape>>,
+}
+
+/// Which of a file's blendshape sets is the topology (`--topology` on the command line).
+#[derive(Clone, Debug, PartialEq)]
+pub enum TopologyChoice {
+    /// The morph targets whose names are ARKit's 52 (in any common spelling).
+    Arkit,
+    /// The VRM expressions or blend-shape groups.
+    Vrm,
+    /// Every morph target by name.
+    Raw,
+    /// These names, from the morph targets or the VRM set.
+    Names(Vec<String>),
+    /// A topology JSON regrouping morph targets.
+    File(std::path::PathBuf),
+}
+
+impl std::str::FromStr for TopologyChoice {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<TopologyChoice> {
+        Ok(match s {
+            "arkit" => TopologyChoice::Arkit,
+            "vrm" => TopologyChoice::Vrm,
+            "raw" => TopologyChoice::Raw,
+            s if s.trim_start().starts_with('[') => TopologyChoice::Names(
+                serde_json::from_str(s).map_err(|e| Error::invalid(format!("--topology as a JSON list of names: {e}")))?,
+            ),
+            path => TopologyChoice::File(path.into()),
+        })
+    }
 }
 
 /// Geometry after morphing, ready to draw.
@@ -257,6 +347,35 @@ impl Character {
         (lo, hi)
     }
 
+    /// The box to frame for the base model: the head, not only the features that move.
+    /// With one mesh (a face mask) that is `face_bounds`. With several (a full avatar):
+    /// the meshes whose morph targets are bound (the face mesh, eyes, lashes), unless
+    /// they are much larger than the moving region (a single-mesh body); then the moving
+    /// region grown by half.
+    pub fn head_bounds(&self) -> (Vec3, Vec3) {
+        let (lo, hi) = self.face_bounds();
+        if self.target_names.len() <= 1 {
+            return (lo, hi);
+        }
+        let bound: std::collections::HashSet<usize> = self.blendshapes.iter().flat_map(|b| b.binds.iter().map(|x| x.mesh)).collect();
+        let mut mlo = Vec3::splat(f32::INFINITY);
+        let mut mhi = Vec3::splat(f32::NEG_INFINITY);
+        for p in self.primitives.iter().filter(|p| bound.contains(&p.mesh)) {
+            for v in &p.positions {
+                mlo = mlo.min(*v);
+                mhi = mhi.max(*v);
+            }
+        }
+        let moved = (hi - lo).max(Vec3::splat(1e-6));
+        let mesh = mhi - mlo;
+        if mlo.is_finite() && mesh.x <= 2.5 * moved.x && mesh.y <= 2.5 * moved.y {
+            (mlo.min(lo), mhi.max(hi))
+        } else {
+            let (c, half) = ((lo + hi) * 0.5, moved * 0.75);
+            (c - half, c + half)
+        }
+    }
+
     /// Bounding box of all vertices.
     pub fn bounds(&self) -> (Vec3, Vec3) {
         let mut lo = Vec3::splat(f32::INFINITY);
@@ -268,6 +387,34 @@ impl Character {
             }
         }
         (lo, hi)
+    }
+
+    /// Picks the topology among the file's sets (see [`TopologyChoice`]).
+    pub fn select_topology(&mut self, choice: &TopologyChoice) -> Result<()> {
+        let raw = gltf_io::blendshapes_by_target_name(self);
+        let picked = match choice {
+            TopologyChoice::File(p) => return self.apply_topology(&TopologyFile::load(p)?),
+            TopologyChoice::Raw => raw,
+            TopologyChoice::Vrm => self.vrm.clone().ok_or_else(|| Error::invalid(format!("{} has no VRM expressions or blend-shape groups", self.name)))?,
+            TopologyChoice::Arkit => {
+                let arkit: Vec<String> = crate::blendshapes::NAMES[1..].iter().chain(&["tongueOut"]).map(|n| crate::binding::normalize(n)).collect();
+                let v: Vec<Blendshape> = raw.into_iter().filter(|b| arkit.contains(&crate::binding::normalize(&b.name))).collect();
+                if v.is_empty() {
+                    return Err(Error::invalid(format!("{} has no morph targets with ARKit names (jawOpen, eyeBlinkLeft, ...)", self.name)));
+                }
+                v
+            }
+            TopologyChoice::Names(names) => {
+                let pool: Vec<Blendshape> = raw.into_iter().chain(self.vrm.clone().unwrap_or_default()).collect();
+                names
+                    .iter()
+                    .map(|n| pool.iter().find(|b| &b.name == n).cloned().ok_or_else(|| Error::invalid(format!("{} has no blendshape or morph target named {n}", self.name))))
+                    .collect::<Result<_>>()?
+            }
+        };
+        self.blendshapes = picked;
+        self.blendshapes.retain(|b| !b.binds.is_empty());
+        self.validate()
     }
 
     /// Replaces the topology with groups of morph targets given by name, e.g. to rename
@@ -322,9 +469,14 @@ impl TopologyFile {
 /// Loads a character from a `.glb`, `.gltf` or `.vrm` file, optionally regrouped by a
 /// topology JSON.
 pub fn load(path: &std::path::Path, topology: Option<&std::path::Path>) -> Result<Character> {
+    load_with(path, topology.map(|t| TopologyChoice::File(t.to_path_buf())).as_ref())
+}
+
+/// Loads a character with the topology `choice` (None: the file's default).
+pub fn load_with(path: &std::path::Path, choice: Option<&TopologyChoice>) -> Result<Character> {
     let mut c = gltf_io::load(path)?;
-    if let Some(t) = topology {
-        c.apply_topology(&TopologyFile::load(t)?)?;
+    if let Some(t) = choice {
+        c.select_topology(t)?;
     }
     c.validate()?;
     Ok(c)

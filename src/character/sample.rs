@@ -119,7 +119,7 @@ pub fn make(photo: &RgbImage, face: &TrackedFace, indices: &FaceIndices, topolog
         .encode(&rgb, TEXTURE_SIZE, TEXTURE_SIZE, image::ExtendedColorType::Rgb8)
         .map_err(|e| Error::Image { path: "texture".into(), message: e.to_string() })?;
     let decoded = image::load_from_memory(&jpeg).map_err(|e| Error::Image { path: "texture".into(), message: e.to_string() })?.to_rgba8();
-    let texture = Texture { width: TEXTURE_SIZE, height: TEXTURE_SIZE, rgba: decoded.into_raw() };
+    let texture = Texture::new(TEXTURE_SIZE, TEXTURE_SIZE, decoded.into_raw());
     let uv_of = |p: Vec2| ((p - crop_min) / (2.0 * half)).clamp(Vec2::ZERO, Vec2::ONE);
 
     // face vertices (head frame, inter-ocular units for now) and rings around the face
@@ -252,13 +252,14 @@ pub fn make(photo: &RgbImage, face: &TrackedFace, indices: &FaceIndices, topolog
         name: name.to_string(),
         primitives: vec![face_prim, mouth_prim],
         materials: vec![
-            Material { name: "skin".into(), base_color: [1.0; 4], texture: Some(0) },
-            Material { name: "mouth".into(), base_color: [1.0; 4], texture: photo_mouth_open.then_some(0) },
+            Material { name: "skin".into(), base_color: [1.0; 4], texture: Some(0), ..Default::default() },
+            Material { name: "mouth".into(), base_color: [1.0; 4], texture: photo_mouth_open.then_some(0), ..Default::default() },
         ],
         textures: vec![texture],
         blendshapes: names.iter().enumerate().map(|(i, n)| Blendshape { name: n.clone(), binds: vec![Bind { mesh: 0, target: i, weight: 1.0 }] }).collect(),
         target_names: vec![names],
         head: None,
+        vrm: None,
     };
     c.validate()?;
     Ok((c, jpeg))

@@ -62,7 +62,7 @@ pub extern "C" fn byoc_adapter_name(adapter: *const byoc_adapter, index: usize, 
     })
 }
 
-/// Coefficients from expression features (1404 values, as `byoc_tracker_process`
+/// Coefficients from expression features (`BYOC_FEATURE_LEN` values, as `byoc_tracker_process`
 /// gives them) and head pose (yaw, pitch, roll degrees; NULL: straight on).
 #[no_mangle]
 pub extern "C" fn byoc_adapter_predict(adapter: *const byoc_adapter, features: *const f32, features_len: usize, pose: *const f32, out: *mut f32, out_len: usize) -> byoc_status {
@@ -77,13 +77,26 @@ pub extern "C" fn byoc_adapter_predict(adapter: *const byoc_adapter, features: *
     })
 }
 
-/// Test-split figures recorded when the adapter was trained.
+/// Test-split figures recorded when the adapter was trained. The headline is `ratio`:
+/// below 1 the adapter beats both trivial predictors. Figures that are undefined (no
+/// active entries, channels that never vary) are NaN.
 #[repr(C)]
 #[derive(Clone, Copy, Default)]
 pub struct byoc_adapter_metrics {
     pub test_mae: f64,
     /// The same for a predictor that always outputs the training mean.
     pub baseline_mae: f64,
+    /// The same for a predictor that always outputs 0 (stronger on sparse labels).
+    pub zero_mae: f64,
+    /// test_mae / min(zero_mae, baseline_mae).
+    pub ratio: f64,
+    /// MAE over entries whose label is >= 0.1.
+    pub active_mae: f64,
+    /// Mean output where the label is 0.
+    pub false_activation: f64,
+    /// Mean per-channel Pearson r, and over the key channels (jawOpen, blinks, smiles, ...).
+    pub mean_r: f64,
+    pub key_r: f64,
     pub val_mae: f64,
     pub epochs: u32,
     pub test_samples: u32,
@@ -101,6 +114,12 @@ pub extern "C" fn byoc_adapter_get_metrics(adapter: *const byoc_adapter, out: *m
                 byoc_adapter_metrics {
                     test_mae: m.test_mae,
                     baseline_mae: m.baseline_mae,
+                    zero_mae: m.zero_mae,
+                    ratio: m.ratio,
+                    active_mae: m.active_mae.unwrap_or(f64::NAN),
+                    false_activation: m.false_activation.unwrap_or(f64::NAN),
+                    mean_r: m.mean_r.unwrap_or(f64::NAN),
+                    key_r: m.key_r.unwrap_or(f64::NAN),
                     val_mae: m.val_mae,
                     epochs: m.epochs as u32,
                     test_samples: m.test_samples as u32,

@@ -36,7 +36,14 @@ pub mod clip;
 pub mod tracker;
 
 /// Bumped whenever a signature, a struct layout or a meaning changes.
-pub const BYOC_ABI_VERSION: u32 = 1;
+pub const BYOC_ABI_VERSION: u32 = 2;
+
+/// Values in one frame's expression features (feature layout 2: 1404 landmark offsets,
+/// then MediaPipe's 52 blendshape scores).
+pub const BYOC_FEATURE_LEN: usize = 1456;
+/// Values in a stored neutral face (468 points × xyz, then its 52 blendshape scores).
+pub const BYOC_NEUTRAL_LEN: usize = 1456;
+const _: () = assert!(BYOC_FEATURE_LEN == crate::features::FEATURE_LEN && BYOC_NEUTRAL_LEN == crate::features::NEUTRAL_LEN);
 
 /// Pixel formats of byoc_frame.format.
 pub const BYOC_PIXEL_RGB8: u32 = 0;

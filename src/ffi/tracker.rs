@@ -2,7 +2,7 @@
 
 use super::adapter::byoc_adapter;
 use super::*;
-use crate::features::FEATURE_LEN;
+use crate::features::{FEATURE_LEN, NEUTRAL_LEN};
 use crate::frame::{Frame, PixelFormat};
 use crate::landmarker::NUM_LANDMARKS;
 use crate::live::{Live, LiveOptions, NeutralMode};
@@ -215,7 +215,7 @@ pub extern "C" fn byoc_tracker_output_count(tracker: *const byoc_tracker, out: *
 /// Processes one frame taken at `time` seconds (must not go backwards). `face` gets
 /// the result; when a face is found, `coefficients` (at least the output count) gets
 /// the adapter's coefficients, and `landmarks` (468 × xyz image pixels) and `features`
-/// (1404 values) are filled when not NULL. Buffers are checked before any work and
+/// (`BYOC_FEATURE_LEN` values) are filled when not NULL. Buffers are checked before any work and
 /// left untouched when no face is found.
 #[no_mangle]
 pub extern "C" fn byoc_tracker_process(
@@ -284,16 +284,15 @@ pub extern "C" fn byoc_tracker_reset(tracker: *mut byoc_tracker) -> byoc_status 
     })
 }
 
-/// Copies the neutral face (1404 values) to persist it; `calibrated` (may be NULL)
+/// Copies the neutral face (`BYOC_NEUTRAL_LEN` values: its 468 points, then its 52
+/// blendshape scores) to persist it; `calibrated` (may be NULL)
 /// gets 1 when it came from the user's face.
 #[no_mangle]
 pub extern "C" fn byoc_tracker_get_neutral(tracker: *const byoc_tracker, out: *mut f32, len: usize, calibrated: *mut u32) -> byoc_status {
     guard(|| {
         with(tracker, "tracker", |t| {
-            let o = slice_out(out, len, FEATURE_LEN, "out")?;
-            for (dst, p) in o.chunks_mut(3).zip(&t.neutral().points) {
-                dst.copy_from_slice(p);
-            }
+            let o = slice_out(out, len, NEUTRAL_LEN, "out")?;
+            o.copy_from_slice(&t.neutral().to_values());
             write_opt(calibrated, t.is_calibrated() as u32);
             Ok(())
         })

@@ -113,7 +113,7 @@ int main(int argc, char **argv) {
     coefs = (float *)calloc(outputs, sizeof *coefs);
     values = (float *)calloc(outputs, sizeof *values);
     values2 = (float *)calloc(outputs, sizeof *values2);
-    features = (float *)calloc(1404, sizeof *features);
+    features = (float *)calloc(BYOC_FEATURE_LEN, sizeof *features);
     names = (char **)calloc(outputs, sizeof *names);
     mesh_names = (char **)calloc(outputs, sizeof *mesh_names);
     weights = (float *)calloc(outputs, sizeof *weights);
@@ -138,10 +138,10 @@ int main(int argc, char **argv) {
     /* a session: three frames of the photo, a clip, an adjustment, the preference */
     OK(byoc_clip_new(adapter, NULL, &clip));
     for (k = 0; k < 3; k++) {
-        OK(byoc_tracker_process(tracker, &frame, k * 0.04, &face, coefs, outputs, NULL, 0, features, 1404));
+        OK(byoc_tracker_process(tracker, &frame, k * 0.04, &face, coefs, outputs, NULL, 0, features, BYOC_FEATURE_LEN));
         CHECK(face.found == 1 && face.coefficient_count == outputs, "face found");
         for (i = 0; i < outputs; i++) CHECK(coefs[i] >= 0.0f && coefs[i] <= 1.0f, "coefficient in [0, 1]");
-        OK(byoc_clip_push(clip, k * 0.04, &face, coefs, outputs, features, 1404));
+        OK(byoc_clip_push(clip, k * 0.04, &face, coefs, outputs, features, BYOC_FEATURE_LEN));
     }
     OK(byoc_clip_frame_count(clip, &frames));
     CHECK(frames == 3, "three frames");

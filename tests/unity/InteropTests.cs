@@ -298,7 +298,8 @@ namespace Byoc.Tests
         static void StructLayoutsMatchTheHeader()
         {
             int ptr = IntPtr.Size; // pointers and size_t
-            CheckLayout(typeof(ByocAdapterMetrics), "TestMae", 8, 8, "BaselineMae", 8, 8, "ValMae", 8, 8, "Epochs", 4, 4, "TestSamples", 4, 4, "Finetunes", 4, 4);
+            CheckLayout(typeof(ByocAdapterMetrics), "TestMae", 8, 8, "BaselineMae", 8, 8, "ZeroMae", 8, 8, "Ratio", 8, 8,
+                "ActiveMae", 8, 8, "FalseActivation", 8, 8, "MeanR", 8, 8, "KeyR", 8, 8, "ValMae", 8, 8, "Epochs", 4, 4, "TestSamples", 4, 4, "Finetunes", 4, 4);
             CheckLayout(typeof(ByocFrame), "Data", ptr, ptr, "DataLen", ptr, ptr, "Width", 4, 4, "Height", 4, 4, "Stride", 4, 4, "Format", 4, 4, "BottomUp", 4, 4);
             CheckLayout(typeof(ByocTrainOptions), "Hidden", 4, 4, "MaxEpochs", 4, 4, "Patience", 4, 4, "LearningRate", 4, 4, "Seed", 8, 8);
             CheckLayout(typeof(ByocTrainProgress), "Epoch", 4, 4, "MaxEpochs", 4, 4, "TrainLoss", 8, 8, "ValMae", 8, 8, "BestValMae", 8, 8, "Done", 4, 4);
@@ -319,7 +320,7 @@ namespace Byoc.Tests
             if (IntPtr.Size == 8)
             {
                 Assert.Equal(40, Marshal.SizeOf(typeof(ByocFrame)), "byoc_frame size on 64-bit");
-                Assert.Equal(40, Marshal.SizeOf(typeof(ByocAdapterMetrics)), "byoc_adapter_metrics size");
+                Assert.Equal(88, Marshal.SizeOf(typeof(ByocAdapterMetrics)), "byoc_adapter_metrics size");
                 Assert.Equal(40, Marshal.SizeOf(typeof(ByocRamp)), "byoc_ramp size");
                 Assert.Equal(32, Marshal.SizeOf(typeof(ByocFinetuneReport)), "byoc_finetune_report size");
             }
@@ -491,7 +492,7 @@ namespace Byoc.Tests
                     var small = new float[10];
                     var b = Assert.Status(ByocStatus.BufferTooSmall, () => tracker.Process(ref f, 0, small, null, null), "10 coefficients for 52");
                     Assert.True(b.NativeMessage.Contains("52"), "the message says what is needed: " + b.NativeMessage);
-                    Assert.Status(ByocStatus.BufferTooSmall, () => tracker.Process(ref f, 0, new float[52], null, new float[100]), "100 features for 1404");
+                    Assert.Status(ByocStatus.BufferTooSmall, () => tracker.Process(ref f, 0, new float[52], null, new float[100]), "100 features for FeatureLength");
                     Assert.True(small.All(v => v == 0), "nothing written on failure");
                     // a frame whose data is shorter than its rows
                     var shortFrame = ByocFrame.Create(f.Data, 100, p.Width, p.Height, p.Stride, PixelFormat.Rgb8, false);
@@ -555,7 +556,7 @@ namespace Byoc.Tests
             {
                 bool calibrated;
                 var generic = tracker.GetNeutral(out calibrated);
-                Assert.Equal(ByocNative.FeatureLength, generic.Length, "neutral length");
+                Assert.Equal(ByocNative.NeutralLength, generic.Length, "neutral length");
                 Assert.True(!calibrated, "generic neutral at first");
                 Assert.True(ProcessPhoto(tracker, 0).HasFace, "face");
                 tracker.Calibrate();

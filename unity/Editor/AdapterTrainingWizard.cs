@@ -113,12 +113,7 @@ namespace Byoc.EditorTools
             {
                 EditorGUILayout.Space();
                 EditorGUILayout.LabelField("2. Result", EditorStyles.boldLabel);
-                double gain = _metrics.BaselineMae > 0 ? 1.0 - _metrics.TestMae / _metrics.BaselineMae : 0.0;
-                EditorGUILayout.HelpBox(
-                    "Test MAE " + _metrics.TestMae.ToString("0.0000") + " vs " + _metrics.BaselineMae.ToString("0.0000") +
-                    " for always predicting the mean (" + (gain * 100).ToString("0") + "% lower), on " + _metrics.TestSamples +
-                    " test samples after " + _metrics.Epochs + " epochs.",
-                    _metrics.TestMae < _metrics.BaselineMae ? MessageType.Info : MessageType.Warning);
+                EditorGUILayout.HelpBox(MetricsText.Describe(_metrics), _metrics.Ratio < 1.0 ? MessageType.Info : MessageType.Warning);
                 if (GUILayout.Button("Save adapter...")) SaveResult();
             }
 

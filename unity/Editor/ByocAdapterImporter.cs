@@ -51,7 +51,8 @@ namespace Byoc.EditorTools
             var a = (ByocAdapterAsset)target;
             EditorGUILayout.LabelField("Size", (a.Data.Length / 1024) + " KiB");
             EditorGUILayout.LabelField("Blendshapes", a.BlendshapeNames.Length.ToString());
-            EditorGUILayout.LabelField("Test MAE", a.TestMae.ToString("0.0000") + "   (mean predictor: " + a.BaselineMae.ToString("0.0000") + ")");
+            EditorGUILayout.LabelField("Test MAE", a.TestMae.ToString("0.0000") + "   (predicting 0: " + a.ZeroMae.ToString("0.0000") + ", the mean: " + a.BaselineMae.ToString("0.0000") + ")");
+            EditorGUILayout.LabelField("Ratio to the better trivial predictor", a.Ratio.ToString("0.00"));
             EditorGUILayout.LabelField("Fine-tunes", a.Finetunes.ToString());
             EditorGUILayout.LabelField("Names", EditorStyles.boldLabel);
             EditorGUILayout.HelpBox(string.Join(", ", a.BlendshapeNames), MessageType.None);

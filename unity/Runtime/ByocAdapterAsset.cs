@@ -14,12 +14,17 @@ namespace Byoc
         [SerializeField] string[] blendshapeNames = new string[0];
         [SerializeField] double testMae;
         [SerializeField] double baselineMae;
+        [SerializeField] double zeroMae;
+        [SerializeField] double ratio;
         [SerializeField] int finetunes;
 
         public byte[] Data { get { return data; } }
         public string[] BlendshapeNames { get { return (string[])blendshapeNames.Clone(); } }
         public double TestMae { get { return testMae; } }
         public double BaselineMae { get { return baselineMae; } }
+        /// <summary>MAE of always predicting 0, and TestMae over the better of the two trivial predictors.</summary>
+        public double ZeroMae { get { return zeroMae; } }
+        public double Ratio { get { return ratio; } }
         public int Finetunes { get { return finetunes; } }
 
         /// <summary>Filled by the importer.</summary>
@@ -29,6 +34,8 @@ namespace Byoc
             blendshapeNames = names ?? new string[0];
             testMae = metrics.TestMae;
             baselineMae = metrics.BaselineMae;
+            zeroMae = metrics.ZeroMae;
+            ratio = metrics.Ratio;
             finetunes = (int)metrics.Finetunes;
         }
 

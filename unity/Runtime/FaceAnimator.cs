@@ -357,7 +357,7 @@ namespace Byoc
         public bool Calibrate()
         {
             if (_tracker == null) return false;
-            var neutral = new float[ByocNative.FeatureLength];
+            var neutral = new float[ByocNative.NeutralLength];
             try
             {
                 lock (_trackerLock)

@@ -4,7 +4,7 @@ using UnityEngine;
 
 namespace Byoc
 {
-    /// <summary>Persists a user's calibrated neutral face (byoc_tracker_get_neutral, 1404 floats)
+    /// <summary>Persists a user's calibrated neutral face (byoc_tracker_get_neutral, ByocNative.NeutralLength floats)
     /// under Application.persistentDataPath/BYOC/, one file per user id.</summary>
     public static class NeutralStore
     {

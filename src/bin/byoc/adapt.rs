@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use byoc::adapter::{file, train, Activation, Adapter, NormalizationKind};
+use byoc::adapter::{file, train, Activation, Adapter, Inputs, NormalizationKind};
 use byoc::dataset::{self, Dataset};
 use byoc::features::NeutralChoice;
 use byoc::input::FrameSource;
@@ -40,6 +40,9 @@ pub struct ModelArgs {
     /// Do not give the head pose to the model as inputs
     #[arg(long)]
     pub no_pose_inputs: bool,
+    /// Feature blocks the model reads: scores (MediaPipe's blendshapes) | offsets (landmarks) | all
+    #[arg(long, default_value = "scores")]
+    pub inputs: String,
 }
 
 impl ModelArgs {
@@ -74,6 +77,12 @@ impl ModelArgs {
             activation,
             clamp: !self.no_clamp,
             normalization,
+            inputs: match self.inputs.as_str() {
+                "all" => Inputs::All,
+                "offsets" => Inputs::Offsets,
+                "scores" => Inputs::Scores,
+                _ => return Err(byoc::Error::invalid("--inputs takes all, offsets or scores")),
+            },
             pose_inputs: !self.no_pose_inputs,
             max_epochs: self.max_epochs,
             seed: self.train_seed,
@@ -113,9 +122,24 @@ pub fn train_with_progress(d: &Dataset, cfg: train::TrainConfig) -> byoc::Result
     t.finish(d)
 }
 
+/// The figures of `m` as JSON (the same fields everywhere `--json` prints them).
+pub fn metrics_json(m: &byoc::adapter::Metrics, topology: &[String]) -> serde_json::Value {
+    json!({
+        "test_mae": m.test_mae, "zero_mae": m.zero_mae, "baseline_mae": m.baseline_mae, "ratio": m.ratio,
+        "active_mae": m.active_mae, "false_activation": m.false_activation, "mean_r": m.mean_r, "key_r": m.key_r,
+        "test_samples": m.test_samples,
+        "per_blendshape": topology.iter().enumerate().map(|(i, n)| (n.clone(), json!({"mae": m.per_blendshape.get(i), "r": m.per_blendshape_r.get(i).copied().flatten()}))).collect::<serde_json::Map<_, _>>(),
+    })
+}
+
 fn print_metrics(m: &byoc::adapter::Metrics, topology: &[String]) {
-    println!("  test MAE         {:.4}  ({} test samples)", m.test_mae, m.test_samples);
-    println!("  baseline MAE     {:.4}  (constant training mean; ratio {:.3})", m.baseline_mae, m.test_mae / m.baseline_mae);
+    let o = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.3}"));
+    let best = if m.zero_mae <= m.baseline_mae { "predicting 0" } else { "predicting the mean" };
+    println!("  test MAE         {:.4}  = {:.2} of {best}, the better trivial predictor ({} test samples)", m.test_mae, m.ratio, m.test_samples);
+    println!("  trivial MAE      zero {:.4}, constant training mean {:.4}", m.zero_mae, m.baseline_mae);
+    println!("  active MAE       {}  (entries whose label >= 0.1)", o(m.active_mae));
+    println!("  false activation {}  (mean output where the label is 0)", o(m.false_activation));
+    println!("  Pearson r        mean {}, key channels {}", o(m.mean_r), o(m.key_r));
     let mut worst: Vec<(usize, f64)> = m.per_blendshape.iter().copied().enumerate().collect();
     worst.sort_by(|a, b| b.1.total_cmp(&a.1));
     let list: Vec<String> = worst.iter().take(5).map(|(i, v)| format!("{} {:.3}", topology[*i], v)).collect();
@@ -125,7 +149,7 @@ fn print_metrics(m: &byoc::adapter::Metrics, topology: &[String]) {
 pub fn adapt(common: &crate::Common, a: AdaptArgs) -> byoc::Result<()> {
     let t0 = Instant::now();
     let c = a.data.character()?;
-    let spec = a.data.spec()?;
+    let spec = a.data.spec_for(&c)?;
     let cfg = a.model.config()?;
     let mut tracker = FaceTracker::open(common.home.as_deref(), common.tracker_options(Mode::Video, 1))?;
     let t_load = t0.elapsed().as_secs_f64();
@@ -142,7 +166,7 @@ pub fn adapt(common: &crate::Common, a: AdaptArgs) -> byoc::Result<()> {
     let total = t0.elapsed().as_secs_f64();
     let m = &adapter.meta.metrics;
     println!("adapter for {} ({} blendshapes) -> {}", c.name, c.blendshapes.len(), a.out.display());
-    println!("  dataset          {} samples, detection {:.2}%", d.manifest.n, d.manifest.detection_rate * 100.0);
+    println!("  dataset          {} samples, read {:.2}% (presence), detector alone {:.2}%", d.manifest.n, d.manifest.presence_rate * 100.0, d.manifest.detection_rate * 100.0);
     print_metrics(m, &adapter.meta.topology);
     println!("  epochs           {} (best validation MAE {:.4})", m.epochs, m.val_mae);
     println!("  time             load {:.1} s, dataset {:.1} s, training + test {:.1} s, total {:.1} s", t_load, t_data, t_train, total);
@@ -150,8 +174,8 @@ pub fn adapt(common: &crate::Common, a: AdaptArgs) -> byoc::Result<()> {
         println!(
             "{}",
             json!({
-                "test_mae": m.test_mae, "baseline_mae": m.baseline_mae, "per_blendshape": m.per_blendshape.iter().zip(&adapter.meta.topology).map(|(v, n)| (n.clone(), json!(*v))).collect::<serde_json::Map<_, _>>(),
-                "detection_rate": d.manifest.detection_rate, "epochs": m.epochs,
+                "metrics": metrics_json(m, &adapter.meta.topology),
+                "detection_rate": d.manifest.detection_rate, "presence_rate": d.manifest.presence_rate, "epochs": m.epochs,
                 "seconds": {"load": t_load, "dataset": t_data, "train": t_train, "total": total}
             })
         );
@@ -177,7 +201,7 @@ pub fn eval(a: EvalArgs) -> byoc::Result<()> {
     println!("{} on {}:", a.adapter.display(), a.dataset.display());
     print_metrics(&m, &adapter.meta.topology);
     if a.json {
-        println!("{}", json!({"test_mae": m.test_mae, "baseline_mae": m.baseline_mae, "per_blendshape": m.per_blendshape, "test_samples": m.test_samples, "seconds": {"total": t0.elapsed().as_secs_f64()}}));
+        println!("{}", json!({"metrics": metrics_json(&m, &adapter.meta.topology), "seconds": {"total": t0.elapsed().as_secs_f64()}}));
     }
     Ok(())
 }
@@ -206,13 +230,13 @@ pub fn predict(common: &crate::Common, a: PredictArgs) -> byoc::Result<()> {
     for f in FrameSource::open(&a.inputs, a.fps)? {
         let f = f?;
         let face = tracker.process(&f.image.frame())?.into_iter().next();
-        shapes.push((f.name, f.time, face.map(|x| (x.head_shape, x.pose))));
+        shapes.push((f.name, f.time, face.map(|x| (x.head_shape, x.pose, x.scores))));
     }
-    let neutral = a.neutral.resolve(shapes.iter().map(|(_, _, f)| f.as_ref().map(|x| &x.0[..])))?;
+    let neutral = a.neutral.resolve(shapes.iter().map(|(_, _, f)| f.as_ref().map(|x| byoc::features::Reading { shape: &x.0, scores: &x.2 })))?;
     for (i, (name, time, face)) in shapes.iter().enumerate() {
         let coefs = match face {
-            Some((shape, pose)) => {
-                let c = adapter.predict(&neutral.features(shape)?, [pose.yaw, pose.pitch, pose.roll])?;
+            Some((shape, pose, scores)) => {
+                let c = adapter.predict(&neutral.features(byoc::features::Reading { shape, scores })?, [pose.yaw, pose.pitch, pose.roll])?;
                 let by_name: serde_json::Map<String, serde_json::Value> = adapter.meta.topology.iter().zip(&c).map(|(n, v)| (n.clone(), json!((*v as f64 * 1e4).round() / 1e4))).collect();
                 json!({"coefficients": by_name, "pose": {"yaw": pose.yaw, "pitch": pose.pitch, "roll": pose.roll}})
             }
@@ -246,7 +270,7 @@ pub fn train_cmd(a: TrainArgs) -> byoc::Result<()> {
     println!("adapter -> {} ({} epochs, {:.1} s)", a.out.display(), m.epochs, secs);
     print_metrics(m, &adapter.meta.topology);
     if a.json {
-        println!("{}", json!({"test_mae": m.test_mae, "baseline_mae": m.baseline_mae, "per_blendshape": m.per_blendshape, "epochs": m.epochs, "seconds": {"train": secs}}));
+        println!("{}", json!({"metrics": metrics_json(m, &adapter.meta.topology), "epochs": m.epochs, "seconds": {"train": secs}}));
     }
     Ok(())
 }

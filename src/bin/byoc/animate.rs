@@ -116,13 +116,13 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
         let face = tracker.process(&f.image.frame())?.into_iter().next();
         frames.push((f, face));
     }
-    let neutral = a.neutral.resolve(frames.iter().map(|(_, f)| f.as_ref().map(|x| &x.head_shape[..])))?;
+    let neutral = a.neutral.resolve(frames.iter().map(|(_, f)| f.as_ref().map(Into::into)))?;
     let settings = ClipSettings { key_every: a.key_every, interpolation: parse_interpolation(&a.interpolation)?, smoothing: parse_smoothing(&a.smoothing)? };
     let mut estimates = Vec::with_capacity(frames.len());
     for (_, face) in &frames {
         estimates.push(match face {
             Some(t) => {
-                let features = neutral.features(&t.head_shape)?;
+                let features = neutral.features(t.into())?;
                 let pose = [t.pose.yaw, t.pose.pitch, t.pose.roll];
                 Some(Estimate { coefficients: adapter.predict(&features, pose)?, rotation: Quat::from_array(t.pose.quaternion), features: Some((features, pose)) })
             }

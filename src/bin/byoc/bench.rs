@@ -80,7 +80,7 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
     // 1. ours, video mode, over the sequence (decoding is outside the clock)
     eprintln!("bench: our tracker on {} frames ...", frames.len());
     let mut tracker = FaceTracker::open(Some(&home), common.tracker_options(Mode::Video, 1))?;
-    let (mut det, mut lm, mut total) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut det, mut lm, mut bs, mut total) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let mut found = 0;
     for f in &frames {
         let img = RgbImage::load(f)?;
@@ -89,14 +89,18 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
         let t = tracker.last_timings();
         det.push(t.detect_ms);
         lm.push(t.landmarks_ms);
+        bs.push(t.blendshapes_ms);
         total.push(t.total_ms);
     }
     let detector_runs = det.iter().filter(|v| **v > 0.0).count();
 
     // 2. MediaPipe on the same frames, and both on the stills
-    eprintln!("bench: MediaPipe face_mesh on the same frames ...");
+    eprintln!("bench: MediaPipe face_mesh and FaceLandmarker (blendshapes on) on the same frames ...");
+    let task = home.join("src").join("face_landmarker.task");
     let out = Command::new(&a.python)
         .arg(&a.mediapipe_script)
+        .arg("--task")
+        .arg(&task)
         .arg("--frames")
         .args(&frames)
         .arg("--stills")
@@ -112,6 +116,8 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
     }
     let mp: serde_json::Value = serde_json::from_slice(&out.stdout).map_err(|e| byoc::Error::format("MediaPipe output", e.to_string()))?;
     let mp_ms: Vec<f64> = mp["frames_ms"].as_array().into_iter().flatten().filter_map(|v| v.as_f64()).collect();
+    let mpl_ms: Vec<f64> = mp["landmarker_ms"].as_array().into_iter().flatten().filter_map(|v| v.as_f64()).collect();
+    let mut score_gaps = Vec::new();
 
     let mut still_tracker = FaceTracker::open(Some(&home), common.tracker_options(Mode::Still, 1))?;
     let mut parity = Vec::new();
@@ -133,7 +139,15 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
         let d: Vec<f64> = (0..468).map(|i| ours.landmarks.points[i].truncate().distance(pt(i)) as f64 / iod).collect();
         let m = mean(&d);
         parity.push(m);
-        parity_rows.push(json!({"file": name, "mean_over_iod": m, "max_over_iod": d.iter().cloned().fold(0.0, f64::max)}));
+        // our blendshape scores (v1 landmarks + iris model) against FaceLandmarker's own
+        let scores_mae = s["blendshapes"].as_array().map(|theirs| {
+            let gap: Vec<f64> = ours.scores.iter().zip(theirs).skip(1).map(|(o, t)| (*o as f64 - t.as_f64().unwrap_or(f64::NAN)).abs()).collect();
+            mean(&gap)
+        });
+        if let Some(g) = scores_mae {
+            score_gaps.push(g);
+        }
+        parity_rows.push(json!({"file": name, "mean_over_iod": m, "max_over_iod": d.iter().cloned().fold(0.0, f64::max), "scores_mae": scores_mae}));
     }
 
     // 3. peak memory of `byoc track` over the 1080p clip: as a video when ffmpeg can
@@ -167,16 +181,25 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
     }
 
     // report
-    let rows = [Row { stage: "ours: detect", ms: det.clone() }, Row { stage: "ours: landmarks", ms: lm.clone() }, Row { stage: "ours: total", ms: total.clone() }, Row { stage: "MediaPipe face_mesh", ms: mp_ms.clone() }];
+    let rows = [
+        Row { stage: "ours: detect", ms: det.clone() },
+        Row { stage: "ours: landmarks", ms: lm.clone() },
+        Row { stage: "ours: iris+blendshapes", ms: bs.clone() },
+        Row { stage: "ours: total", ms: total.clone() },
+        Row { stage: "MediaPipe face_mesh", ms: mp_ms.clone() },
+        Row { stage: "MediaPipe FaceLandmarker+blendshapes", ms: mpl_ms.clone() },
+    ];
     println!("per-frame latency over {} frames (ms; our detector ran on {} of them, {} threads/model)", frames.len(), detector_runs, common.threads);
-    println!("  {:<22} {:>8} {:>8} {:>8}", "stage", "p50", "p95", "mean");
+    println!("  {:<38} {:>8} {:>8} {:>8}", "stage", "p50", "p95", "mean");
     for r in &rows {
-        println!("  {:<22} {:>8.3} {:>8.3} {:>8.3}", r.stage, median(&r.ms), quantile(&r.ms, 0.95), mean(&r.ms));
+        println!("  {:<38} {:>8.3} {:>8.3} {:>8.3}", r.stage, median(&r.ms), quantile(&r.ms, 0.95), mean(&r.ms));
     }
     let ratio_p50 = median(&total) / median(&mp_ms);
     let ratio_mean = mean(&total) / mean(&mp_ms);
-    println!("  ratio ours/MediaPipe per frame: p50 {:.3}, mean {:.3}", ratio_p50, ratio_mean);
-    println!("  faces found: ours {}/{}, MediaPipe {}/{}", found, frames.len(), mp["frames_found"], mp_ms.len());
+    let ratio_landmarker = median(&total) / median(&mpl_ms);
+    println!("  ratio ours/face_mesh per frame: p50 {:.3}, mean {:.3}", ratio_p50, ratio_mean);
+    println!("  ratio ours/FaceLandmarker+blendshapes per frame (the peer with scores): p50 {:.3}, mean {:.3}", ratio_landmarker, mean(&total) / mean(&mpl_ms));
+    println!("  faces found: ours {}/{}, face_mesh {}/{}, FaceLandmarker {}/{}", found, frames.len(), mp["frames_found"], mp_ms.len(), mp["landmarker_found"], mpl_ms.len());
     println!("landmark parity on {} stills (mean |ours - MediaPipe| / inter-ocular distance):", parity_rows.len());
     for r in &parity_rows {
         match r["mean_over_iod"].as_f64() {
@@ -185,6 +208,7 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
         }
     }
     println!("  median {:.4}", median(&parity));
+    println!("blendshape scores on the stills, ours vs FaceLandmarker's (mean |difference| over 51 channels): median {:.4}", median(&score_gaps));
     println!("peak memory of `byoc track` over a 1080p clip ({}): {:.1} MB", clip.display(), peak_mb);
     if a.json {
         let stage = |v: &[f64]| json!({"p50": median(v), "p95": quantile(v, 0.95), "mean": mean(v)});
@@ -193,8 +217,11 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
             json!({
                 "frames": frames.len(),
                 "detector_runs": detector_runs,
-                "ours_ms": {"detect": stage(&det), "landmarks": stage(&lm), "total": stage(&total)},
+                "ours_ms": {"detect": stage(&det), "landmarks": stage(&lm), "blendshapes": stage(&bs), "total": stage(&total)},
                 "mediapipe_ms": stage(&mp_ms),
+                "landmarker_ms": stage(&mpl_ms),
+                "ratio_landmarker_p50": ratio_landmarker,
+                "scores_mae_median": median(&score_gaps),
                 "ratio_p50": ratio_p50,
                 "ratio_mean": ratio_mean,
                 "parity_median_over_iod": median(&parity),

@@ -33,11 +33,14 @@ pub enum Command {
     Info {
         character: PathBuf,
         #[arg(long)]
-        topology: Option<PathBuf>,
+        topology: Option<character::TopologyChoice>,
     },
     /// Contact sheet: one tile per blendshape at full weight
     Sheet {
         character: PathBuf,
+        /// Which blendshapes: arkit | vrm | raw | a JSON list of names | a topology JSON file
+        #[arg(long)]
+        topology: Option<character::TopologyChoice>,
         #[arg(long)]
         out: PathBuf,
         #[arg(long, default_value_t = 160)]
@@ -49,9 +52,9 @@ pub enum Command {
 pub struct RenderArgs {
     #[arg(long)]
     character: PathBuf,
-    /// Topology JSON regrouping the morph targets
+    /// Which blendshapes: arkit | vrm | raw | a JSON list of names | a topology JSON file
     #[arg(long)]
-    topology: Option<PathBuf>,
+    topology: Option<character::TopologyChoice>,
     /// Blendshape weights by name, e.g. '{"jawOpen":0.8}'
     #[arg(long, default_value = "{}")]
     weights: String,
@@ -128,14 +131,14 @@ pub fn run(common: &crate::Common, cmd: Command) -> byoc::Result<()> {
             byoc::fsutil::write_atomic(&docs.join("README.md"), md.as_bytes())?;
         }
         Command::Info { character: path, topology } => {
-            let c = character::load(&path, topology.as_deref())?;
+            let c = character::load_with(&path, topology.as_ref())?;
             println!("{}: {} blendshapes", c.name, c.blendshapes.len());
             for (i, b) in c.blendshapes.iter().enumerate() {
                 println!("{i:4}  {}", b.name);
             }
         }
-        Command::Sheet { character: path, out, tile } => {
-            let c = character::load(&path, None)?;
+        Command::Sheet { character: path, topology, out, tile } => {
+            let c = character::load_with(&path, topology.as_ref())?;
             contact_sheet(&c, tile, 10)?.save_png(&out)?;
             eprintln!("wrote {}", out.display());
         }
@@ -145,7 +148,7 @@ pub fn run(common: &crate::Common, cmd: Command) -> byoc::Result<()> {
 }
 
 pub fn render(a: RenderArgs) -> byoc::Result<()> {
-    let c = character::load(&a.character, a.topology.as_deref())?;
+    let c = character::load_with(&a.character, a.topology.as_ref())?;
     let weights: std::collections::BTreeMap<String, f32> =
         serde_json::from_str(&a.weights).map_err(|e| byoc::Error::invalid(format!("--weights: {e}")))?;
     let mut coefs = vec![0.0; c.blendshapes.len()];

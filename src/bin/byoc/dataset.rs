@@ -13,9 +13,9 @@ use serde_json::json;
 pub struct DataArgs {
     #[arg(long)]
     pub character: PathBuf,
-    /// Topology JSON regrouping the character's morph targets
+    /// Which blendshapes: arkit | vrm | raw | a JSON list of names | a topology JSON file
     #[arg(long)]
-    pub topology: Option<PathBuf>,
+    pub topology: Option<character::TopologyChoice>,
     #[arg(long, default_value_t = 10000)]
     pub n: usize,
     /// Train,validation,test sizes (default 80/10/10)
@@ -23,7 +23,7 @@ pub struct DataArgs {
     pub split: Option<String>,
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// default | paper | uniform:MAX | khot:K:LO:HI | sparse:MEAN_ACTIVE
+    /// default | paper | uniform:MAX | khot:K:LO:HI | sparse:MEAN_ACTIVE | expressions[:DENSE]
     #[arg(long, default_value = "default")]
     pub sampler: String,
     /// Rules JSON (conflicts, symmetry, groups, ranges)
@@ -67,8 +67,21 @@ impl DataArgs {
         Ok(spec)
     }
 
+    /// The spec for character `c`: without a rules file, blendshapes that are not
+    /// expressions (`sampling::non_expression`) are left out, and said so.
+    pub fn spec_for(&self, c: &character::Character) -> byoc::Result<Spec> {
+        let mut spec = self.spec()?;
+        if self.rules.is_none() {
+            spec.rules.left_out = sampling::suggest(&c.topology()).left_out;
+            for (n, why) in &spec.rules.left_out {
+                eprintln!("left out {n}: {why}");
+            }
+        }
+        Ok(spec)
+    }
+
     pub fn character(&self) -> byoc::Result<character::Character> {
-        character::load(&self.character, self.topology.as_deref())
+        character::load_with(&self.character, self.topology.as_ref())
     }
 }
 
@@ -85,7 +98,7 @@ pub struct Args {
 
 pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
     let c = a.data.character()?;
-    let spec = a.data.spec()?;
+    let spec = a.data.spec_for(&c)?;
     let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
     let render_one = dataset::render_throughput(&c, &spec, 300.min(spec.n), 1)?;
     let render_all = dataset::render_throughput(&c, &spec, 600.min(spec.n.max(2)), cores)?;
@@ -96,13 +109,14 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
     d.save(&a.out)?;
     let m = &d.manifest;
     println!("dataset: {} samples of {} ({} blendshapes) in {}", m.n, c.name, m.topology.len(), a.out.display());
-    println!("  detection rate   {:.2}%", m.detection_rate * 100.0);
+    println!("  presence rate    {:.2}%  (samples the landmark model read: the ones used)", m.presence_rate * 100.0);
+    println!("  detection rate   {:.2}%  (samples where the detector alone finds the face)", m.detection_rate * 100.0);
     println!("  total            {:.1} s ({:.0} samples/s, render + base model)", m.seconds, m.renders_per_s);
     println!("  renderer alone   {:.0} renders/s at {}x{} on {cores} threads ({:.0} on one)", render_all, spec.size, spec.size, render_one);
     if a.json {
         println!(
             "{}",
-            json!({"n": m.n, "detection_rate": m.detection_rate, "seconds": m.seconds, "samples_per_s": m.renders_per_s, "renders_per_s": render_all, "renders_per_s_one_thread": render_one, "threads": cores, "size": spec.size, "blendshapes": m.topology.len()})
+            json!({"n": m.n, "detection_rate": m.detection_rate, "presence_rate": m.presence_rate, "seconds": m.seconds, "samples_per_s": m.renders_per_s, "renders_per_s": render_all, "renders_per_s_one_thread": render_one, "threads": cores, "size": spec.size, "blendshapes": m.topology.len()})
         );
     }
     Ok(())
@@ -114,7 +128,7 @@ pub enum RulesCommand {
     Suggest {
         character: PathBuf,
         #[arg(long)]
-        topology: Option<PathBuf>,
+        topology: Option<character::TopologyChoice>,
         #[arg(long)]
         out: Option<PathBuf>,
     },
@@ -123,8 +137,11 @@ pub enum RulesCommand {
 pub fn rules(cmd: RulesCommand) -> byoc::Result<()> {
     match cmd {
         RulesCommand::Suggest { character: path, topology, out } => {
-            let c = character::load(&path, topology.as_deref())?;
+            let c = character::load_with(&path, topology.as_ref())?;
             let r = sampling::suggest(&c.topology());
+            for (n, why) in &r.left_out {
+                eprintln!("left out {n}: {why}");
+            }
             let text = serde_json::to_string_pretty(&r).expect("rules serialise");
             match out {
                 Some(p) => {

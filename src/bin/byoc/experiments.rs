@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use byoc::adapter::train::{self, Loss, TrainConfig, Trainer};
-use byoc::adapter::{Activation, Adapter, NormalizationKind};
+use byoc::adapter::{Activation, Adapter, Inputs, Metrics, NormalizationKind};
 use byoc::character;
 use byoc::dataset::{self, Dataset, Spec};
 use byoc::sampling::Sampler;
@@ -29,10 +29,8 @@ pub struct Args {
 
 struct Row {
     label: String,
-    test_mae: f64,
-    baseline_mae: f64,
+    m: Metrics,
     seconds: f64,
-    epochs: usize,
 }
 
 fn run_training(d: &Dataset, cfg: TrainConfig) -> byoc::Result<(Adapter, f64)> {
@@ -44,23 +42,28 @@ fn run_training(d: &Dataset, cfg: TrainConfig) -> byoc::Result<(Adapter, f64)> {
 }
 
 fn row(label: impl Into<String>, a: &Adapter, secs: f64) -> Row {
-    let m = &a.meta.metrics;
-    Row { label: label.into(), test_mae: m.test_mae, baseline_mae: m.baseline_mae, seconds: secs, epochs: m.epochs }
+    Row { label: label.into(), m: a.meta.metrics.clone(), seconds: secs }
+}
+
+fn opt(v: Option<f64>, digits: usize) -> String {
+    v.map_or("-".into(), |x| format!("{x:.digits$}"))
+}
+
+/// The honest columns, in the order of every table here.
+const METRIC_HEADER: &str = "test MAE | zero MAE | mean MAE | ratio to better | active MAE | false act. | mean r | key r";
+
+fn metric_cells(m: &Metrics) -> String {
+    format!(
+        "{:.4} | {:.4} | {:.4} | **{:.2}** | {} | {} | {} | {}",
+        m.test_mae, m.zero_mae, m.baseline_mae, m.ratio, opt(m.active_mae, 3), opt(m.false_activation, 3), opt(m.mean_r, 2), opt(m.key_r, 2)
+    )
 }
 
 fn table(rows: &[Row], first: &str) -> String {
-    let columns = first.matches('|').count() + 6;
-    let mut s = format!("| {first} | test MAE | constant-mean MAE | ratio | epochs | training s |\n|{}\n", "---|".repeat(columns));
+    let columns = first.matches('|').count() + 11;
+    let mut s = format!("| {first} | {METRIC_HEADER} | epochs | training s |\n|{}\n", "---|".repeat(columns));
     for r in rows {
-        s.push_str(&format!(
-            "| {} | {:.4} | {:.4} | {:.3} | {} | {:.1} |\n",
-            r.label,
-            r.test_mae,
-            r.baseline_mae,
-            r.test_mae / r.baseline_mae,
-            r.epochs,
-            r.seconds
-        ));
+        s.push_str(&format!("| {} | {} | {} | {:.1} |\n", r.label, metric_cells(&r.m), r.m.epochs, r.seconds));
     }
     s
 }
@@ -98,6 +101,9 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
         data.insert(name, dataset_for(common, &a.work, name, &chars.join(format!("{name}.glb")), &spec)?);
     }
     let paper = dataset_for(common, &a.work, "astronaut_arkit52_paper_mix", &chars.join("astronaut_arkit52.glb"), &paper_spec)?;
+    let mut sparse_spec = Spec::new(a.n, 3);
+    sparse_spec.sampler = Sampler::Sparse { mean_active: 5.0 };
+    let sparse = dataset_for(common, &a.work, "astronaut_arkit52_sparse", &chars.join("astronaut_arkit52.glb"), &sparse_spec)?;
     let base = TrainConfig::default();
     let d52 = &data["astronaut_arkit52"];
 
@@ -122,7 +128,7 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
     t1b.push(row("no head-pose inputs", &ad, s));
     let (default_52, s) = run_training(d52, base.clone())?;
     t1b.push(row("our default (L1, PCA 160 shared scale, pose inputs)", &default_52, s));
-    let ridge = train::ridge_test_mae(d52, base.normalization, true, 1)?;
+    let ridge = train::ridge_test_mae(d52, base.normalization, base.inputs, true, 1)?;
 
     // Table 2: the four topologies
     eprintln!("experiments: table 2 ...");
@@ -131,33 +137,50 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
     for (name, n, paper_mae) in topologies {
         let (ad, s) = run_training(&data[name], base.clone())?;
         let m = &ad.meta.metrics;
-        t2.push(format!("| {n} | {name} | {:.4} | {:.4} | {:.3} | {paper_mae} | {:.1} |\n", m.test_mae, m.baseline_mae, m.test_mae / m.baseline_mae, s));
-        t2json.push(json!({"blendshapes": n, "character": name, "test_mae": m.test_mae, "baseline_mae": m.baseline_mae, "paper_mae": paper_mae, "per_blendshape": m.per_blendshape, "names": ad.meta.topology}));
+        t2.push(format!("| {n} | {name} | {} | {paper_mae} | {s:.1} |\n", metric_cells(m)));
+        t2json.push(json!({"blendshapes": n, "character": name, "test_mae": m.test_mae, "zero_mae": m.zero_mae, "baseline_mae": m.baseline_mae, "ratio": m.ratio, "paper_mae": paper_mae, "per_blendshape": m.per_blendshape, "names": ad.meta.topology}));
     }
 
     // Sampler comparison: train on each sampler's data, test on both test sets
     eprintln!("experiments: samplers ...");
     let (paper_adapter, _) = run_training(&paper, base.clone())?;
-    let cross = |ad: &Adapter, d: &Dataset| train::evaluate(ad, d).map(|m| (m.test_mae, m.baseline_mae));
-    let s_rows = [("paper mix", &paper_adapter), ("ours (sparse, 5 active on average)", &default_52)];
-    let mut samplers = String::from("| trained on | test: paper mix (MAE / const.) | test: ours (MAE / const.) |\n|---|---|---|\n");
+    let (sparse_adapter, _) = run_training(&sparse, base.clone())?;
+    let cross = |ad: &Adapter, d: &Dataset| train::evaluate(ad, d);
+    let cell = |m: &Metrics| format!("{:.4}: {:.2} of {}, r {}", m.test_mae, m.ratio, if m.zero_mae <= m.baseline_mae { "zero" } else { "mean" }, opt(m.mean_r, 2));
+    let s_rows = [("paper mix", &paper_adapter), ("sparse (layout 1's default, 5 active on average)", &sparse_adapter), ("expressions (the default)", &default_52)];
+    let mut samplers = String::from("| trained on | test: paper mix | test: sparse | test: expressions |\n|---|---|---|---|\n");
     for (label, ad) in s_rows {
-        let (p, pb) = cross(ad, &paper)?;
-        let (o, ob) = cross(ad, d52)?;
-        samplers.push_str(&format!("| {label} | {p:.4} / {pb:.4} | {o:.4} / {ob:.4} |\n"));
+        samplers.push_str(&format!("| {label} | {} | {} | {} |\n", cell(&cross(ad, &paper)?), cell(&cross(ad, &sparse)?), cell(&cross(ad, d52)?)));
     }
 
-    // Same topology, different appearance: train on one face, test on the others
+    // Same topology, different appearance: train on one face, test on the others, for
+    // each choice of inputs (what transfers across faces)
     eprintln!("experiments: appearances ...");
-    let mut app = String::from("| trained on | test: astronaut | test: obama | test: obama2 |\n|---|---|---|---|\n");
-    for train_on in ["astronaut_arkit52", "obama_arkit52", "obama2_arkit52"] {
-        let (ad, _) = if train_on == "astronaut_arkit52" { (default_52.clone(), 0.0) } else { run_training(&data[train_on], base.clone())? };
-        let mut cells = Vec::new();
-        for test_on in ["astronaut_arkit52", "obama_arkit52", "obama2_arkit52"] {
-            let (m, b) = cross(&ad, &data[test_on])?;
-            cells.push(format!("{m:.4} ({:.2})", m / b));
+    let faces = ["astronaut_arkit52", "obama_arkit52", "obama2_arkit52"];
+    let mut app = String::new();
+    for (inputs, label) in [(Inputs::Offsets, "landmark offsets only (layout 1's input)"), (Inputs::Scores, "MediaPipe's blendshape scores only (the default)"), (Inputs::All, "both")] {
+        app.push_str(&format!("\n### Inputs: {label}\n\n| trained on | test: astronaut | test: obama | test: obama2 |\n|---|---|---|---|\n"));
+        let cfg = TrainConfig { inputs, ..base.clone() };
+        let (mut off, mut off_r, mut cells_n) = (0.0, 0.0, 0);
+        for train_on in faces {
+            let (ad, _) = if cfg == base && train_on == "astronaut_arkit52" { (default_52.clone(), 0.0) } else { run_training(&data[train_on], cfg.clone())? };
+            let mut cells = Vec::new();
+            for test_on in faces {
+                let m = cross(&ad, &data[test_on])?;
+                if test_on != train_on {
+                    off += m.ratio;
+                    off_r += m.mean_r.unwrap_or(0.0);
+                    cells_n += 1;
+                }
+                cells.push(cell(&m));
+            }
+            app.push_str(&format!("| {train_on} | {} |\n", cells.join(" | ")));
         }
-        app.push_str(&format!("| {train_on} | {} |\n", cells.join(" | ")));
+        if inputs == Inputs::Scores {
+            let peer: Vec<String> = faces.iter().map(|f| cell(&train::mediapipe_peer(&data[f]))).collect();
+            app.push_str(&format!("| MediaPipe's scores, no adapter | {} |\n", peer.join(" | ")));
+        }
+        app.push_str(&format!("\nOff-diagonal mean: ratio {:.2}, r {:.2}.\n", off / cells_n as f64, off_r / cells_n as f64));
     }
 
     // report
@@ -172,8 +195,12 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
     md.push_str(&format!(
         "Made by `byoc experiments` (`make experiments`) in {:.0} s on this 2-core machine. Every dataset: {} samples of the sample character, \
          split 80/10/10, our default sampler unless stated, head/light/background augmentation, tracked by the base model. \
-         MAE is over all blendshapes of the test split; beside it the MAE of always predicting the training labels' mean, \
-         and their ratio (lower is better; 1 means nothing learned).\n\n",
+         MAE is over all blendshapes of the test split. Beside it, the two trivial predictors: always 0 (zero MAE) and always the \
+         training labels' mean (mean MAE); **ratio to better** is test MAE over the better of the two (below 1 the adapter \
+         carries information; labels are sparse, so 0 is usually the one to beat). Active MAE: entries whose label is >= 0.1; \
+         false activation: mean output where the label is 0; mean r: per-channel Pearson r averaged; key r: over jawOpen, \
+         blinks, smiles, browInnerUp, funnel, pucker, eyeWide and mouthClose. Features: layout 2 (landmark offsets and \
+         MediaPipe's blendshape scores, both relative to the rest pose).\n\n",
         started.elapsed().as_secs_f64(),
         a.n
     ));
@@ -182,16 +209,16 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
     md.push_str("\nAnd the choices we made, each changed alone from our default:\n\n");
     md.push_str(&table(&t1b, "variant"));
     md.push_str(&format!("\nRidge regression on the same inputs (λ picked on validation): test MAE {ridge:.4}.\n\n"));
-    md.push_str("## Table 2: topologies\n\nThe paper reports MAE 0.0805 / 0.07 / 0.1063 / 0.1076 for 25 / 50 / 66 / 113 blendshapes on its own characters and data; ours are other characters, samplers and base model, so compare ratios to the constant predictor rather than raw MAE.\n\n| blendshapes | character | test MAE | constant-mean MAE | ratio | paper MAE | training s |\n|---|---|---|---|---|---|---|\n");
+    md.push_str("## Table 2: topologies\n\nThe paper reports MAE 0.0805 / 0.07 / 0.1063 / 0.1076 for 25 / 50 / 66 / 113 blendshapes on its own characters and data; ours are other characters, samplers and base model, so compare ratios to the trivial predictors rather than raw MAE. (The paper reports no trivial predictor.)\n\n| blendshapes | character | test MAE | zero MAE | mean MAE | ratio to better | active MAE | false act. | mean r | key r | paper MAE | training s |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for r in &t2 {
         md.push_str(r);
     }
     if plotted {
         md.push_str("\n![ratio to the constant predictor per topology](experiments/topologies.png)\n\n![per-blendshape test MAE, ARKit-52](experiments/per_blendshape_52.png)\n");
     }
-    md.push_str("\n## Samplers: the paper's mix against ours\n\nEach adapter tested on both test sets (same character; MAE / constant-mean MAE of that test set).\n\n");
+    md.push_str("\n## Samplers: the paper's mix against ours\n\nThe paper's mix; layout 1's sparse sampler; the expressions sampler (mixes of expression atoms such as a smile, a viseme or a blink over a dense low-level base, src/expressions.rs), the default. Each adapter tested on every test set (same character): test MAE, its ratio to the better trivial predictor of that test set, mean r.\n\n");
     md.push_str(&samplers);
-    md.push_str("\n## Same topology, different appearance\n\nARKit-52 on three faces. Each cell: test MAE (ratio to that test set's constant predictor). Features are relative to each character's own rest pose.\n\n");
+    md.push_str("\n## Same topology, different appearance: what transfers\n\nARKit-52 on three faces; an adapter trained on one face is tested on the others' renders. Each cell: test MAE, its ratio to the better trivial predictor of that test set, mean r. Features are relative to each character's own rest pose. The sample faces' rest poses are their photos' expressions (obama smiles, obama2 speaks), which is part of what an adapter must see through.\n");
     md.push_str(&app);
     byoc::fsutil::write_atomic(&a.out.join("experiments.md"), md.as_bytes())?;
     println!("wrote {} ({:.0} s)", a.out.join("experiments.md").display(), started.elapsed().as_secs_f64());

@@ -11,6 +11,7 @@ mod bench;
 mod character;
 mod dataset;
 mod experiments;
+mod transfer;
 mod progress;
 mod reference;
 mod track;
@@ -65,6 +66,8 @@ enum Command {
     Bench(bench::Args),
     /// Repeat the paper's adapter experiments on the sample characters (docs/experiments.md)
     Experiments(experiments::Args),
+    /// Cross-face transfer: adapters of each character tested on every other one's renders
+    Transfer(transfer::Args),
     /// Time adapter inference per frame
     BenchAdapter(adapt::BenchAdapterArgs),
     /// Build the reference face (assets/reference_face.json) from frontal neutral photos
@@ -98,6 +101,7 @@ fn main() -> ExitCode {
         Command::Bench(a) => bench::run(&common, a),
         Command::BenchAdapter(a) => adapt::bench_adapter(a),
         Command::Experiments(a) => experiments::run(&common, a),
+        Command::Transfer(a) => transfer::run(&common, a),
         Command::Character(c) => character::run(&common, c),
         Command::Render(a) => character::render(a),
         Command::Clip(a) => character::clip(a),

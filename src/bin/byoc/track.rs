@@ -83,7 +83,7 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
     }
 
     // The neutral: needs the whole clip for `auto`, a given frame for calibration.
-    let neutral = a.neutral.resolve(records.iter().map(|r| r.faces.first().map(|f| &f.head_shape[..])))?;
+    let neutral = a.neutral.resolve(records.iter().map(|r| r.faces.first().map(Into::into)))?;
 
     // Pass 2: write.
     let mut buf = Vec::new();
@@ -91,7 +91,7 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
     for r in &records {
         let mut faces = Vec::new();
         for f in &r.faces {
-            faces.push(face_json(f, Some(neutral.features(&f.head_shape)?)));
+            faces.push(face_json(f, Some(neutral.features(f.into())?)));
         }
         let mut obj = json!({
             "frame": r.frame,

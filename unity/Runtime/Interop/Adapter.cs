@@ -68,7 +68,7 @@ namespace Byoc.Interop
             }
         }
 
-        /// <summary>Coefficients from expression features (1404 values) and head pose (yaw, pitch,
+        /// <summary>Coefficients from expression features (ByocNative.FeatureLength values) and head pose (yaw, pitch,
         /// roll degrees; null: straight on) into `output` (at least OutputCount long).</summary>
         public unsafe void Predict(float[] features, float[] pose, float[] output)
         {

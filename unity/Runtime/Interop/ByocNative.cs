@@ -71,6 +71,17 @@ namespace Byoc.Interop
         public double TestMae;
         /// <summary>The same for a predictor that always outputs the training mean.</summary>
         public double BaselineMae;
+        /// <summary>The same for a predictor that always outputs 0 (stronger on sparse labels).</summary>
+        public double ZeroMae;
+        /// <summary>TestMae / min(ZeroMae, BaselineMae): below 1 the adapter beats both trivial predictors.</summary>
+        public double Ratio;
+        /// <summary>MAE over entries whose label is at least 0.1 (NaN when none).</summary>
+        public double ActiveMae;
+        /// <summary>Mean output where the label is 0 (NaN when none).</summary>
+        public double FalseActivation;
+        /// <summary>Mean per-channel Pearson r, and over the key channels (NaN when undefined).</summary>
+        public double MeanR;
+        public double KeyR;
         public double ValMae;
         public uint Epochs;
         public uint TestSamples;
@@ -266,7 +277,7 @@ namespace Byoc.Interop
 #endif
 
         /// <summary>BYOC_ABI_VERSION of the header these declarations follow.</summary>
-        public const uint BYOC_ABI_VERSION = 1;
+        public const uint BYOC_ABI_VERSION = 2;
 
         public const uint BYOC_PIXEL_RGB8 = 0;
         public const uint BYOC_PIXEL_RGBA8 = 1;
@@ -285,8 +296,10 @@ namespace Byoc.Interop
         public const uint BYOC_NEUTRAL_GENERIC = 0;
         public const uint BYOC_NEUTRAL_FIRST_FACE = 1;
 
-        /// <summary>Expression features per frame (468 landmarks x 3).</summary>
-        public const int FeatureLength = 1404;
+        /// <summary>BYOC_FEATURE_LEN: expression features per frame (1404 landmark offsets, then 52 blendshape scores).</summary>
+        public const int FeatureLength = 1456;
+        /// <summary>BYOC_NEUTRAL_LEN: values of a stored neutral face (468 points x xyz, then its 52 blendshape scores).</summary>
+        public const int NeutralLength = 1456;
         /// <summary>Landmark values per frame (468 x xyz).</summary>
         public const int LandmarkLength = 468 * 3;
 

@@ -18,7 +18,7 @@ namespace Byoc.Interop
         /// <summary>Coefficients of the last frame with a face (reused between calls; the adapter's
         /// output count long).</summary>
         public float[] Coefficients { get { return _coefficients; } }
-        /// <summary>Expression features (1404) of the last frame with a face, when WantFeatures.</summary>
+        /// <summary>Expression features (ByocNative.FeatureLength) of the last frame with a face, when WantFeatures.</summary>
         public float[] Features { get { return _features; } }
         /// <summary>Landmarks (468 x xyz image pixels) of the last frame with a face, when WantLandmarks.</summary>
         public float[] Landmarks { get { return _landmarks; } }
@@ -162,7 +162,7 @@ namespace Byoc.Interop
             ByocLibrary.Check(ByocNative.byoc_tracker_reset(_handle), "byoc_tracker_reset");
         }
 
-        /// <summary>Copies the neutral face (1404 values) into `output`; true when it came from
+        /// <summary>Copies the neutral face (ByocNative.NeutralLength values) into `output`; true when it came from
         /// the user's face (calibrated).</summary>
         public unsafe bool GetNeutral(float[] output)
         {
@@ -176,7 +176,7 @@ namespace Byoc.Interop
 
         public float[] GetNeutral(out bool calibrated)
         {
-            var v = new float[ByocNative.FeatureLength];
+            var v = new float[ByocNative.NeutralLength];
             calibrated = GetNeutral(v);
             return v;
         }

@@ -46,7 +46,7 @@ namespace Byoc.Tests
         public void NeutralStoreRoundTrips()
         {
             string path = Path.Combine(Application.temporaryCachePath, "byoc_tests", "neutral_test.bin");
-            var v = new float[ByocNative.FeatureLength];
+            var v = new float[ByocNative.NeutralLength];
             for (int i = 0; i < v.Length; i++) v[i] = i * 0.001f;
             NeutralStore.Save(path, v);
             float[] back = NeutralStore.Load(path);

@@ -1,0 +1,147 @@
+//! Characters people bring, from `../shared/characters/` (made outside this project; CI
+//! has the folder beside the checkout): a compressed, skinned VRoid export, a VRM 0.x
+//! cartoon and a robot with no human face.
+
+mod common;
+
+use std::path::PathBuf;
+
+use byoc::character::{self, TopologyChoice};
+use byoc::dataset::{self, Spec};
+use byoc::render::{Camera, RenderOptions, Renderer};
+use byoc::tracker::{FaceTracker, Mode, TrackerOptions};
+
+fn shared(name: &str) -> PathBuf {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/characters").join(name);
+    assert!(p.is_file(), "{} is missing: the third-party characters live in ../shared/characters beside the checkout", p.display());
+    p
+}
+
+fn tracker(mode: Mode) -> FaceTracker {
+    FaceTracker::open(Some(&common::home()), TrackerOptions { mode, ..Default::default() }).unwrap()
+}
+
+fn rest_render(c: &character::Character) -> byoc::render::Rgba {
+    let o = RenderOptions { width: 256, height: 256, ..Default::default() };
+    Renderer::new().render(c, &vec![0.0; c.blendshapes.len()], &Camera::front_of_face(c, 1.35), &o).unwrap()
+}
+
+/// Mean luminance of the render around some landmarks (0..255).
+fn luminance_around(img: &byoc::render::Rgba, points: &[glam::Vec3], radius: i32) -> f32 {
+    let (mut sum, mut n) = (0.0, 0);
+    for p in points {
+        for dy in -radius..=radius {
+            for dx in -radius..=radius {
+                let (x, y) = (p.x as i32 + dx, p.y as i32 + dy);
+                if x < 0 || y < 0 || x >= img.width as i32 || y >= img.height as i32 {
+                    continue;
+                }
+                let i = (y as usize * img.width as usize + x as usize) * 4;
+                sum += 0.299 * img.data[i] as f32 + 0.587 * img.data[i + 1] as f32 + 0.114 * img.data[i + 2] as f32;
+                n += 1;
+            }
+        }
+    }
+    sum / n.max(1) as f32
+}
+
+/// The VRoid file requires meshopt compression, quantized attributes and WebP textures;
+/// its face is skinned (bind pose differs from rest) and its eyes are alpha-blended.
+#[test]
+fn the_compressed_skinned_vroid_loads_and_shows_its_face() {
+    let all = character::load(&shared("vroid.glb"), None).unwrap();
+    assert_eq!(all.blendshapes.len(), 124);
+    let c = character::load_with(&shared("vroid.glb"), Some(&TopologyChoice::Arkit)).unwrap();
+    assert_eq!(c.blendshapes.len(), 52, "{:?}", c.topology());
+    assert!(!c.textures.is_empty(), "its WebP textures are decoded");
+    let img = rest_render(&c);
+    let faces = tracker(Mode::Still).process(&img.frame()).unwrap();
+    let f = faces.first().expect("the base model finds the face in the front view (hair drawn over it would hide it)");
+    assert!(f.score > 0.9, "presence {}", f.score);
+    assert!(f.pose.yaw.abs() < 15.0 && f.pose.pitch.abs() < 20.0, "faces the camera: {:?}", f.pose);
+    // the eyes are drawn over the face, not as black boxes: blended layers composite
+    let eyes: Vec<glam::Vec3> = [159usize, 145, 386, 374].iter().map(|&i| f.landmarks.points[i]).collect();
+    let lum = luminance_around(&img, &eyes, 2);
+    assert!(lum > 30.0, "eye region luminance {lum}");
+    // blendshapes move the skinned face: eyes 70% closed read as a blink (fully shut
+    // anime eyes, a single line, often lose the landmark model: 1-2% of dataset samples)
+    let blink: Vec<f32> = c.topology().iter().map(|n| if n.starts_with("eyeBlink") { 0.7 } else { 0.0 }).collect();
+    let o = RenderOptions { width: 256, height: 256, ..Default::default() };
+    let closed = Renderer::new().render(&c, &blink, &Camera::front_of_face(&c, 1.35), &o).unwrap();
+    // as video tracking sees a blink: in the region of the open-eyed face before it
+    let g = tracker(Mode::Still).process_in(&closed.frame(), &f.landmarks.next_roi()).unwrap().expect("the closed-eyed face is read");
+    // the landmark model sees the lids close (upper 159/386 to lower 145/374, over the
+    // eye corners' distance)
+    let opening = |f: &byoc::tracker::TrackedFace| {
+        let p = &f.landmarks.points;
+        (p[159].distance(p[145]) + p[386].distance(p[374])) / p[33].distance(p[263])
+    };
+    let (open, shut) = (opening(f), opening(&g));
+    assert!(shut < 0.85 * open, "lids: open {open:.3}, blinking {shut:.3}");
+}
+
+/// VRM 0.x faces -Z and its face is small in a T-posed body: it is turned and framed.
+#[test]
+fn the_vrm0_cartoon_faces_the_camera_and_its_head_is_framed() {
+    let c = character::load(&shared("Godette_vrm_v4.vrm"), None).unwrap();
+    let names = c.topology();
+    assert!(names.iter().any(|n| n.eq_ignore_ascii_case("blink")), "the VRM 0.x blend-shape groups are the topology: {names:?}");
+    let raw = character::load_with(&shared("Godette_vrm_v4.vrm"), Some(&TopologyChoice::Raw)).unwrap();
+    assert!(raw.topology().iter().any(|n| n == "blink_left"), "targetNames on primitives are read: {:?}", raw.topology());
+    // the base model reads the front of the head (its back has no face), framed large
+    let o = RenderOptions { width: 256, height: 256, ..Default::default() };
+    let rest = dataset::read_rest(&c, &mut tracker(Mode::Video), &Camera::front_of_face(&c, 1.35), &o, &Spec::new(10, 1)).unwrap();
+    let f = &rest.face;
+    eprintln!("Godette rest: detector {}, presence {:?} with {:?}, pose {:?}", rest.detected, rest.presence, rest.fit, f.pose);
+    assert!(f.score > 0.5 && f.pose.yaw.abs() < 20.0, "{:?}", f.pose);
+    let (lo, hi) = f.bbox;
+    assert!((hi - lo).max_element() > 256.0 * 0.3, "the face is framed, not a speck in a body: {:?}", f.bbox);
+}
+
+#[test]
+fn non_expression_morphs_are_left_out_by_the_suggested_rules() {
+    let raw = character::load_with(&shared("Godette_vrm_v4.vrm"), Some(&TopologyChoice::Raw)).unwrap();
+    let r = byoc::sampling::suggest(&raw.topology());
+    for n in ["HideHairBalls", "HdieEarRings", "HideBlush"] {
+        assert!(r.left_out.contains_key(n), "{n} is left out: {:?}", r.left_out);
+    }
+    assert!(!r.left_out.contains_key("blink_left"));
+}
+
+/// Datasets of both characters: the landmark model reads nearly every render, and the
+/// detector alone finds the face in most (the figure reported beside it).
+#[test]
+fn datasets_of_third_party_characters_read_their_faces() {
+    for (file, topology) in [("vroid.glb", Some(TopologyChoice::Arkit)), ("Godette_vrm_v4.vrm", None)] {
+        let c = character::load_with(&shared(file), topology.as_ref()).unwrap();
+        let mut spec = Spec::new(150, 3);
+        spec.rules.left_out = byoc::sampling::suggest(&c.topology()).left_out;
+        let d = dataset::generate(&c, &mut tracker(Mode::Video), &spec, |_, _| {}).unwrap();
+        let m = &d.manifest;
+        eprintln!("{file}: presence {:.3}, detector {:.3}", m.presence_rate, m.detection_rate);
+        assert!(m.presence_rate >= 0.98, "{file}: the landmark model read {:.1}% of the renders", m.presence_rate * 100.0);
+        assert!(m.detection_rate >= 0.95, "{file}: the detector found {:.1}% of the faces", m.detection_rate * 100.0);
+    }
+}
+
+/// No human face: refused before any dataset is made, saying what was tried.
+#[test]
+fn the_robot_is_refused_with_a_clear_message_and_nothing_is_written() {
+    let c = character::load(&shared("RobotExpressive.glb"), None).unwrap();
+    let err = dataset::generate(&c, &mut tracker(Mode::Video), &Spec::new(50, 1), |_, _| panic!("no sample may be made")).unwrap_err().to_string();
+    assert!(err.contains("no face the base model can read") && err.contains("presence") && err.contains("detector"), "{err}");
+    let out = common::tmp_dir("robot").join("data");
+    let exe = env!("CARGO_BIN_EXE_byoc");
+    let run = std::process::Command::new(exe)
+        .args(["--home"])
+        .arg(common::home())
+        .args(["dataset", "--n", "50", "--character"])
+        .arg(shared("RobotExpressive.glb"))
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(!run.status.success());
+    assert!(String::from_utf8_lossy(&run.stderr).contains("no face the base model can read"));
+    assert!(!out.exists(), "no dataset folder is left behind");
+}
