@@ -296,10 +296,12 @@ namespace Byoc.Interop
         public const uint BYOC_NEUTRAL_GENERIC = 0;
         public const uint BYOC_NEUTRAL_FIRST_FACE = 1;
 
-        /// <summary>BYOC_FEATURE_LEN: expression features per frame (1404 landmark offsets, then 52 blendshape scores).</summary>
-        public const int FeatureLength = 1456;
-        /// <summary>BYOC_NEUTRAL_LEN: values of a stored neutral face (468 points x xyz, then its 52 blendshape scores).</summary>
-        public const int NeutralLength = 1456;
+        /// <summary>Expression features per frame (feature layout 2: 1404 landmark offsets, then 52 blendshape scores).</summary>
+        public const uint BYOC_FEATURE_LEN = 1456;
+        /// <summary>Values of a stored neutral face (468 points x xyz, then its 52 blendshape scores).</summary>
+        public const uint BYOC_NEUTRAL_LEN = 1456;
+        public const int FeatureLength = (int)BYOC_FEATURE_LEN;
+        public const int NeutralLength = (int)BYOC_NEUTRAL_LEN;
         /// <summary>Landmark values per frame (468 x xyz).</summary>
         public const int LandmarkLength = 468 * 3;
 
