@@ -271,7 +271,8 @@ fn read_render(tracker: &mut FaceTracker, img: &Rgba, known: Option<&crate::roi:
 }
 
 fn settled_frame(tracker: &mut FaceTracker, frame: &Frame) -> Result<Option<crate::tracker::TrackedFace>> {
-    // the first pass only needs landmarks (for the next region), not the whole reading
+    // from a fresh state; the first pass only needs landmarks (for the next region)
+    tracker.reset();
     if tracker.find_landmarks(frame)?.is_empty() {
         return Ok(None);
     }
@@ -491,9 +492,19 @@ pub fn read_rest(c: &Character, tracker: &mut FaceTracker, camera: &Camera, base
 
 /// Generates a dataset. `progress(done, total)` is called after each sample. Rendering
 /// runs on a second thread while this one runs the base model.
-pub fn generate(c: &Character, tracker: &mut FaceTracker, spec: &Spec, mut progress: impl FnMut(usize, usize)) -> Result<Dataset> {
+pub fn generate(c: &Character, tracker: &mut FaceTracker, spec: &Spec, progress: impl FnMut(usize, usize)) -> Result<Dataset> {
+    generate_with(c, std::slice::from_mut(tracker), spec, progress)
+}
+
+/// The same with several trackers, one thread each (the renderer has its own): samples
+/// are independent (every one is read from a fresh tracking state), so the dataset does
+/// not depend on how many there are, only the time does.
+pub fn generate_with(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, mut progress: impl FnMut(usize, usize)) -> Result<Dataset> {
     spec.validate()?;
     c.validate()?;
+    if trackers.is_empty() {
+        return Err(Error::invalid("a dataset needs at least one tracker"));
+    }
     let names = c.topology();
     let rules = spec.rules.compile(&names)?;
     let camera = Camera::front_of_face(c, 1.35);
@@ -501,7 +512,7 @@ pub fn generate(c: &Character, tracker: &mut FaceTracker, spec: &Spec, mut progr
     let start = Instant::now();
 
     // the neutral: the character at rest, straight on
-    let rest = read_rest(c, tracker, &camera, &base, spec)?;
+    let rest = read_rest(c, &mut trackers[0], &camera, &base, spec)?;
     let fit = rest.fit;
     let known = |o: &RenderOptions| fit.and_then(|f| camera.face_roi(c, o, f));
     let rest_face = rest.face;
@@ -514,9 +525,12 @@ pub fn generate(c: &Character, tracker: &mut FaceTracker, spec: &Spec, mut progr
     let mut found = vec![false; n];
     let mut detected = 0usize;
     type Rendered = (usize, Vec<f32>, Rgba, Option<crate::roi::Roi>);
+    type Read = (usize, Vec<f32>, Option<(Vec<f32>, [f32; 3])>, bool);
     let (tx, rx) = std::sync::mpsc::sync_channel::<Result<Rendered>>(8);
+    // shared by the workers; when the last one stops, the renderer's sends fail and it stops
+    let rx = std::sync::Arc::new(std::sync::Mutex::new(rx));
     std::thread::scope(|s| -> Result<()> {
-        let (rules, camera, base, names, known) = (&rules, &camera, &base, &names, &known);
+        let (rules, camera, base, names, known, neutral) = (&rules, &camera, &base, &names, &known, &neutral);
         s.spawn(move || {
             let mut r = Renderer::new();
             for i in 0..n {
@@ -528,17 +542,40 @@ pub fn generate(c: &Character, tracker: &mut FaceTracker, spec: &Spec, mut progr
                 }
             }
         });
-        for _ in 0..n {
-            let (i, coefs, img, roi) = rx.recv().map_err(|_| Error::invalid("renderer stopped"))??;
+        let (rtx, rrx) = std::sync::mpsc::channel::<Result<Read>>();
+        for t in trackers.iter_mut() {
+            let (rx, rtx) = (rx.clone(), rtx.clone());
+            s.spawn(move || loop {
+                let next = match rx.lock() {
+                    Ok(r) => r.recv(),
+                    Err(_) => break,
+                };
+                let Ok(item) = next else { break };
+                let read = item.and_then(|(i, coefs, img, roi)| {
+                    let (face, seen) = read_render(t, &img, roi.as_ref())?;
+                    let f = match face {
+                        Some(f) => Some((neutral.features((&f).into())?, [f.pose.yaw, f.pose.pitch, f.pose.roll])),
+                        None => None,
+                    };
+                    Ok((i, coefs, f, seen))
+                });
+                let failed = read.is_err();
+                if rtx.send(read).is_err() || failed {
+                    break;
+                }
+            });
+        }
+        drop((rx, rtx));
+        for done in 1..=n {
+            let (i, coefs, face, seen) = rrx.recv().map_err(|_| Error::invalid("the base model stopped before the last sample"))??;
             coefficients[i * names.len()..(i + 1) * names.len()].copy_from_slice(&coefs);
-            let (face, seen) = read_render(tracker, &img, roi.as_ref())?;
             detected += seen as usize;
-            if let Some(f) = face {
-                features[i * FEATURE_LEN..(i + 1) * FEATURE_LEN].copy_from_slice(&neutral.features((&f).into())?);
-                pose[i * 3..i * 3 + 3].copy_from_slice(&[f.pose.yaw, f.pose.pitch, f.pose.roll]);
+            if let Some((x, p)) = face {
+                features[i * FEATURE_LEN..(i + 1) * FEATURE_LEN].copy_from_slice(&x);
+                pose[i * 3..i * 3 + 3].copy_from_slice(&p);
                 found[i] = true;
             }
-            progress(i + 1, n);
+            progress(done, n);
         }
         Ok(())
     })?;

@@ -159,6 +159,10 @@ fn the_same_seed_gives_the_same_dataset_and_another_seed_another() {
         assert!(x.features == a.features, "same seed, different features");
         assert!(x.coefficients == a.coefficients && x.pose == a.pose && x.found == a.found);
     }
+    // several trackers in parallel read every sample from a fresh state: the same data
+    let mut two = [tracker(), tracker()];
+    let p = dataset::generate_with(&c, &mut two, &Spec::new(40, 3), |_, _| {}).unwrap();
+    assert!(p.features == a.features && p.coefficients == a.coefficients && p.pose == a.pose && p.found == a.found, "two trackers changed the data");
     let other = generate(&c, &mut t, &Spec::new(40, 4));
     assert!(other.coefficients != a.coefficients, "another seed gave the same labels");
     let differing = (0..40).filter(|&i| other.feature_row(i) != a.feature_row(i)).count();

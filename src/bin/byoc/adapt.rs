@@ -151,10 +151,10 @@ pub fn adapt(common: &crate::Common, a: AdaptArgs) -> byoc::Result<()> {
     let c = a.data.character()?;
     let spec = a.data.spec_for(&c)?;
     let cfg = a.model.config()?;
-    let mut tracker = FaceTracker::open(common.home.as_deref(), common.tracker_options(Mode::Video, 1))?;
+    let mut trackers = common.dataset_trackers()?;
     let t_load = t0.elapsed().as_secs_f64();
     let pb = crate::progress::bar(spec.n, "dataset");
-    let d = dataset::generate(&c, &mut tracker, &spec, |done, _| pb.set_position(done as u64))?;
+    let d = dataset::generate_with(&c, &mut trackers, &spec, |done, _| pb.set_position(done as u64))?;
     pb.finish_and_clear();
     if let Some(dir) = &a.dataset_out {
         d.save(dir)?;

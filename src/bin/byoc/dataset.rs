@@ -5,7 +5,6 @@ use std::path::PathBuf;
 use byoc::character;
 use byoc::dataset::{self, Spec};
 use byoc::sampling::{self, Rules, Sampler};
-use byoc::tracker::{FaceTracker, Mode};
 use serde_json::json;
 
 /// What a dataset is made of; shared by `byoc dataset` and `byoc adapt`.
@@ -102,9 +101,9 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
     let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
     let render_one = dataset::render_throughput(&c, &spec, 300.min(spec.n), 1)?;
     let render_all = dataset::render_throughput(&c, &spec, 600.min(spec.n.max(2)), cores)?;
-    let mut tracker = FaceTracker::open(common.home.as_deref(), common.tracker_options(Mode::Video, 1))?;
+    let mut trackers = common.dataset_trackers()?;
     let pb = crate::progress::bar(spec.n, "dataset");
-    let d = dataset::generate(&c, &mut tracker, &spec, |done, _| pb.set_position(done as u64))?;
+    let d = dataset::generate_with(&c, &mut trackers, &spec, |done, _| pb.set_position(done as u64))?;
     pb.finish_and_clear();
     d.save(&a.out)?;
     let m = &d.manifest;

@@ -10,7 +10,6 @@ use byoc::adapter::{Activation, Adapter, Inputs, Metrics, NormalizationKind};
 use byoc::character;
 use byoc::dataset::{self, Dataset, Spec};
 use byoc::sampling::Sampler;
-use byoc::tracker::{FaceTracker, Mode};
 use serde_json::json;
 
 #[derive(clap::Args)]
@@ -78,9 +77,9 @@ fn dataset_for(common: &crate::Common, work: &Path, name: &str, glb: &Path, spec
     }
     eprintln!("experiments: dataset {name} ...");
     let c = character::load(glb, None)?;
-    let mut t = FaceTracker::open(common.home.as_deref(), common.tracker_options(Mode::Video, 1))?;
+    let mut trackers = common.dataset_trackers()?;
     let pb = crate::progress::bar(spec.n, name);
-    let d = dataset::generate(&c, &mut t, spec, |i, _| pb.set_position(i as u64))?;
+    let d = dataset::generate_with(&c, &mut trackers, spec, |i, _| pb.set_position(i as u64))?;
     pb.finish_and_clear();
     d.save(&dir)?;
     Ok(d)

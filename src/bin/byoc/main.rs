@@ -81,6 +81,13 @@ pub struct Common {
 }
 
 impl Common {
+    /// One video-mode tracker per core (at most 4): datasets run the base model on all of
+    /// them beside the renderer.
+    pub fn dataset_trackers(&self) -> byoc::Result<Vec<byoc::tracker::FaceTracker>> {
+        let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).clamp(1, 4);
+        (0..cores).map(|_| byoc::tracker::FaceTracker::open(self.home.as_deref(), self.tracker_options(byoc::tracker::Mode::Video, 1))).collect()
+    }
+
     pub fn tracker_options(&self, mode: byoc::tracker::Mode, max_faces: usize) -> byoc::tracker::TrackerOptions {
         byoc::tracker::TrackerOptions {
             mode,

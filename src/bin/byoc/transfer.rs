@@ -12,7 +12,6 @@ use byoc::adapter::Metrics;
 use byoc::character;
 use byoc::dataset::{self, Dataset, Spec};
 use byoc::sampling::Sampler;
-use byoc::tracker::{FaceTracker, Mode};
 use serde_json::json;
 
 #[derive(clap::Args)]
@@ -45,9 +44,9 @@ fn dataset_for(common: &crate::Common, work: &Path, glb: &Path, spec: &Spec) -> 
         }
     }
     let c = character::load(glb, None)?;
-    let mut t = FaceTracker::open(common.home.as_deref(), common.tracker_options(Mode::Video, 1))?;
+    let mut trackers = common.dataset_trackers()?;
     let pb = crate::progress::bar(spec.n, &stem);
-    let d = dataset::generate(&c, &mut t, spec, |i, _| pb.set_position(i as u64))?;
+    let d = dataset::generate_with(&c, &mut trackers, spec, |i, _| pb.set_position(i as u64))?;
     pb.finish_and_clear();
     d.save(&dir)?;
     Ok(d)
