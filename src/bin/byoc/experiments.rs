@@ -157,15 +157,35 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
     eprintln!("experiments: appearances ...");
     let faces = ["astronaut_arkit52", "obama_arkit52", "obama2_arkit52"];
     let mut app = String::new();
+    let mut matrices = Vec::new();
+    // real photos of one person, calibrated on the smiling portrait: the speaking one must
+    // open the jaw (jawOpen of the astronaut adapter, per choice of inputs)
+    let photos = byoc::runtime::find_home(common.home.as_deref())?.join("samples/photos");
+    let mut still = byoc::tracker::FaceTracker::open(common.home.as_deref(), common.tracker_options(byoc::tracker::Mode::Still, 1))?;
+    let mut read = |name: &str| -> byoc::Result<byoc::tracker::TrackedFace> {
+        let img = byoc::frame::RgbImage::load(&photos.join(name))?;
+        still.process(&img.frame())?.into_iter().next().ok_or_else(|| byoc::Error::invalid(format!("no face in {name}")))
+    };
+    let (smiling, speaking) = (read("obama.jpg")?, read("obama2.jpg")?);
+    let calm = byoc::features::Neutral::calibrated((&smiling).into())?;
+    let mut real = String::from("\n### Real photos: jawOpen of the astronaut adapter\n\nobama2.jpg (speaking) with obama.jpg (smiling, mouth closed) as the calibration frame; the last row is MediaPipe's own jawOpen score on each photo. The scores adapter over-reads it (the gain it learned from a face whose procedural jaw MediaPipe under-reads), the offsets adapter does not read it at all.\n\n| inputs | jawOpen, calibration frame | jawOpen, speaking |\n|---|---|---|\n");
     for (inputs, label) in [(Inputs::Offsets, "landmark offsets only (layout 1's input)"), (Inputs::Scores, "MediaPipe's blendshape scores only (the default)"), (Inputs::All, "both")] {
         app.push_str(&format!("\n### Inputs: {label}\n\n| trained on | test: astronaut | test: obama | test: obama2 |\n|---|---|---|---|\n"));
         let cfg = TrainConfig { inputs, ..base.clone() };
         let (mut off, mut off_r, mut cells_n) = (0.0, 0.0, 0);
+        let mut matrix = Vec::new();
         for train_on in faces {
             let (ad, _) = if cfg == base && train_on == "astronaut_arkit52" { (default_52.clone(), 0.0) } else { run_training(&data[train_on], cfg.clone())? };
+            if train_on == "astronaut_arkit52" {
+                let jaw = ad.meta.topology.iter().position(|n| n == "jawOpen").expect("ARKit");
+                let at = |f: &byoc::tracker::TrackedFace| -> byoc::Result<f32> { Ok(ad.predict(&calm.features(f.into())?, [f.pose.yaw, f.pose.pitch, f.pose.roll])?[jaw]) };
+                real.push_str(&format!("| {label} | {:.2} | {:.2} |\n", at(&smiling)?, at(&speaking)?));
+            }
+            let mut row = Vec::new();
             let mut cells = Vec::new();
             for test_on in faces {
                 let m = cross(&ad, &data[test_on])?;
+                row.push(m.ratio);
                 if test_on != train_on {
                     off += m.ratio;
                     off_r += m.mean_r.unwrap_or(0.0);
@@ -174,16 +194,24 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
                 cells.push(cell(&m));
             }
             app.push_str(&format!("| {train_on} | {} |\n", cells.join(" | ")));
+            matrix.push(row);
         }
+        matrices.push(json!({"inputs": label, "faces": faces, "ratio": matrix}));
         if inputs == Inputs::Scores {
             let peer: Vec<String> = faces.iter().map(|f| cell(&train::mediapipe_peer(&data[f]))).collect();
             app.push_str(&format!("| MediaPipe's scores, no adapter | {} |\n", peer.join(" | ")));
         }
         app.push_str(&format!("\nOff-diagonal mean: ratio {:.2}, r {:.2}.\n", off / cells_n as f64, off_r / cells_n as f64));
     }
+    real.push_str(&format!(
+        "| MediaPipe's own score (no adapter) | {:.2} | {:.2} |\n\nOn these photo-warp faces the offsets transfer best between renders, but they are the renders' own construction: on a real face only the scores read the open mouth. The default follows the real face; the sample faces, whose procedural shapes MediaPipe reads poorly (blink r 0.1-0.5 on their renders, 0.8 on real faces), are what has to improve.\n",
+        smiling.scores[25],
+        speaking.scores[25]
+    ));
+    app.push_str(&real);
 
     // report
-    let results = json!({"table2": t2json, "default_52_per_blendshape": default_52.meta.metrics.per_blendshape, "names_52": default_52.meta.topology});
+    let results = json!({"table2": t2json, "default_52_per_blendshape": default_52.meta.metrics.per_blendshape, "names_52": default_52.meta.topology, "transfer": matrices});
     let plots = a.out.join("experiments");
     std::fs::create_dir_all(&plots).map_err(|e| byoc::Error::io(&plots, e))?;
     let results_path = plots.join("results.json");
@@ -213,12 +241,15 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
         md.push_str(r);
     }
     if plotted {
-        md.push_str("\n![ratio to the constant predictor per topology](experiments/topologies.png)\n\n![per-blendshape test MAE, ARKit-52](experiments/per_blendshape_52.png)\n");
+        md.push_str("\n![test MAE per topology beside the trivial predictors](experiments/topologies.png)\n\n![per-blendshape test MAE, ARKit-52](experiments/per_blendshape_52.png)\n");
     }
     md.push_str("\n## Samplers: the paper's mix against ours\n\nThe paper's mix; layout 1's sparse sampler; the expressions sampler (mixes of expression atoms such as a smile, a viseme or a blink over a dense low-level base, src/expressions.rs), the default. Each adapter tested on every test set (same character): test MAE, its ratio to the better trivial predictor of that test set, mean r.\n\n");
     md.push_str(&samplers);
     md.push_str("\n## Same topology, different appearance: what transfers\n\nARKit-52 on three faces; an adapter trained on one face is tested on the others' renders. Each cell: test MAE, its ratio to the better trivial predictor of that test set, mean r. Features are relative to each character's own rest pose. The sample faces' rest poses are their photos' expressions (obama smiles, obama2 speaks), which is part of what an adapter must see through.\n");
     md.push_str(&app);
+    if plotted {
+        md.push_str("\n![cross-face ratio to the better trivial predictor, per choice of inputs](experiments/transfer.png)\n");
+    }
     byoc::fsutil::write_atomic(&a.out.join("experiments.md"), md.as_bytes())?;
     println!("wrote {} ({:.0} s)", a.out.join("experiments.md").display(), started.elapsed().as_secs_f64());
     Ok(())
