@@ -109,17 +109,19 @@ fn non_expression_morphs_are_left_out_by_the_suggested_rules() {
 }
 
 /// Datasets of both characters: the landmark model reads nearly every render, and the
-/// detector alone finds the face in most (the figure reported beside it).
+/// detector alone finds the face in most (the figure reported beside it). At 10,000
+/// samples `byoc dataset` reads 98.9% (VRoid) and 98.2% (Godette); 400 samples bound that
+/// to about ±0.7%, hence 97% here.
 #[test]
 fn datasets_of_third_party_characters_read_their_faces() {
     for (file, topology) in [("vroid.glb", Some(TopologyChoice::Arkit)), ("Godette_vrm_v4.vrm", None)] {
         let c = character::load_with(&shared(file), topology.as_ref()).unwrap();
-        let mut spec = Spec::new(150, 3);
+        let mut spec = Spec::new(400, 3);
         spec.rules.left_out = byoc::sampling::suggest(&c.topology()).left_out;
-        let d = dataset::generate(&c, &mut tracker(Mode::Video), &spec, |_, _| {}).unwrap();
+        let d = dataset::generate_with(&c, &mut [tracker(Mode::Video), tracker(Mode::Video)], &spec, |_, _| {}).unwrap();
         let m = &d.manifest;
         eprintln!("{file}: presence {:.3}, detector {:.3}", m.presence_rate, m.detection_rate);
-        assert!(m.presence_rate >= 0.98, "{file}: the landmark model read {:.1}% of the renders", m.presence_rate * 100.0);
+        assert!(m.presence_rate >= 0.97, "{file}: the landmark model read {:.1}% of the renders", m.presence_rate * 100.0);
         assert!(m.detection_rate >= 0.95, "{file}: the detector found {:.1}% of the faces", m.detection_rate * 100.0);
     }
 }
