@@ -1,6 +1,7 @@
 //! The .glb files we write pass the Khronos glTF validator (pinned in
 //! tools/gltf-validator, installed by `make test`): the sample characters, and animated
-//! copies of a sample and of a foreign file.
+//! copies of a sample, of a foreign file and of a skinned VRM 0.x character from
+//! `../shared/characters/`.
 
 mod common;
 
@@ -56,7 +57,10 @@ fn sample_characters_and_animated_exports_are_valid_gltf() {
         .iter()
         .map(|c| common::home().join("samples").join(c["file"].as_str().unwrap()))
         .collect();
-    for (k, src) in [common::sample_character("astronaut_arkit52")].iter().chain(&foreign).enumerate() {
+    // a skinned VRM 0.x made elsewhere (its copy keeps the skin, adds morph animation)
+    let godette = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/characters/Godette_vrm_v4.vrm");
+    assert!(godette.is_file(), "{} is missing: ../shared/characters beside the checkout", godette.display());
+    for (k, src) in [common::sample_character("astronaut_arkit52"), godette].iter().chain(&foreign).enumerate() {
         let c = character::load(src, None).unwrap();
         let out = dir.join(format!("animated_{k}.glb"));
         let report = export::animated_glb(src, &c, &sweep(&c), &out).unwrap();
