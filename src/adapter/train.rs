@@ -213,11 +213,6 @@ fn mae(pred: &Array2<f32>, y: &Array2<f32>) -> (f64, Vec<f64>) {
     (per.iter().sum::<f64>() / per.len() as f64, per)
 }
 
-/// MAE of always predicting `mean` (the training labels' mean).
-pub fn constant_mae(mean: &Array1<f32>, y: &Array2<f32>) -> f64 {
-    let pred = Array2::from_shape_fn(y.dim(), |(_, j)| mean[j]);
-    mae(&pred, y).0
-}
 
 pub struct Trainer {
     config: TrainConfig,

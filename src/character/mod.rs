@@ -60,14 +60,7 @@ impl Texture {
         if level == 0 || self.mips.is_empty() { self } else { &self.mips[(level - 1).min(self.mips.len() - 1)] }
     }
 
-    /// Bilinear sample with wrap-around, (u, v) in glTF convention (v down), RGB in 0..1.
-    #[inline]
-    pub fn sample(&self, u: f32, v: f32) -> [f32; 3] {
-        let [r, g, b, _] = self.sample_rgba(u, v);
-        [r, g, b]
-    }
-
-    /// The same with alpha.
+    /// Bilinear sample with wrap-around, (u, v) in glTF convention (v down), RGBA in 0..1.
     #[inline]
     pub fn sample_rgba(&self, u: f32, v: f32) -> [f32; 4] {
         let (w, h) = (self.width as usize, self.height as usize);
