@@ -17,7 +17,7 @@
 #include <stdint.h>
 
 // Bumped whenever a signature, a struct layout or a meaning changes.
-#define BYOC_ABI_VERSION 3
+#define BYOC_ABI_VERSION 4
 
 // Values in one frame's expression features (feature layout 3: 1404 landmark offsets,
 // then MediaPipe's 52 blendshape scores).

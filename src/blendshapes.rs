@@ -89,7 +89,7 @@ impl BlendshapeModel {
     /// Scores for a face: its 468 landmarks and 10 iris points, image pixels.
     pub fn run(&mut self, points: &[Vec3], iris: &[Vec3]) -> Result<[f32; NUM_SCORES]> {
         let n = crate::landmarker::NUM_LANDMARKS;
-        if points.len() != n || iris.len() != crate::iris::NUM_IRIS {
+        if points.len() != n || iris.len() != crate::landmarker::NUM_IRIS {
             return Err(Error::invalid("the blendshape model needs 468 landmarks and 10 iris points"));
         }
         for (k, &i) in SUBSET.iter().enumerate() {

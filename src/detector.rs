@@ -187,6 +187,12 @@ impl FaceDetector {
         Ok(weighted_nms(all, self.iou_threshold))
     }
 
+    /// The best detection score inside one square region (0 when nothing passes the
+    /// minimum score).
+    pub fn best_score_in(&mut self, frame: &Frame, region: &Roi) -> Result<f32> {
+        Ok(self.detect_in(frame, region)?.iter().map(|d| d.score).fold(0.0, f32::max))
+    }
+
     /// Runs the model on one square region (letterboxed or a tile) and returns raw
     /// detections in image pixels, not yet merged.
     fn detect_in(&mut self, frame: &Frame, region: &Roi) -> Result<Vec<Detection>> {

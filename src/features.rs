@@ -2,7 +2,7 @@
 //! the reference fit) as displacements from a neutral face, followed by MediaPipe's
 //! blendshape scores of the same face.
 //!
-//! Layout version 3 ([`FEATURE_VERSION`]), [`FEATURE_LEN`] = 1456 values:
+//! Layout version 4 ([`FEATURE_VERSION`]), [`FEATURE_LEN`] = 1456 values:
 //! - 0..1404 ([`SHAPE_LEN`]): 468 landmarks × (x, y, z) in landmark order minus the
 //!   neutral's, in reference units (one outer inter-ocular distance), head-frame axes as
 //!   documented in `pose`;
@@ -11,10 +11,12 @@
 //!   sample character made from a smiling photo) must not drive a smile. Measured: raw
 //!   scores made cross-face transfer 2-4x worse than predicting 0 (docs/experiments.md).
 //!
-//! Version 1 was the offsets alone; version 2 read the scores from the face mesh's own
-//! eyelids, version 3 from the iris model's sharper ones (a closed eye on a render read as
-//! eyeBlink 0.04 in v2, 0.4 in v3). Anything trained on features records the version and
-//! the reference fingerprint, and refuses features of another layout.
+//! Version 1 was the offsets alone. Versions 2 and 3 came from the legacy 468-point
+//! landmark model and a separate iris model (3 with the iris model's eyelids); version 4
+//! comes from FaceLandmarker's v2 landmark model, whose points the blendshape model was
+//! trained on (our scores moved from a median 0.047 away from FaceLandmarker's to 0.017).
+//! Anything trained on features records the version and the reference fingerprint, and
+//! refuses features of another layout.
 
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
@@ -25,7 +27,7 @@ use crate::landmarker::NUM_LANDMARKS;
 use crate::pose::{to_camera, Similarity};
 use crate::reference::ReferenceFace;
 
-pub const FEATURE_VERSION: u32 = 3;
+pub const FEATURE_VERSION: u32 = 4;
 /// Values of a face shape: 468 points × xyz.
 pub const SHAPE_LEN: usize = NUM_LANDMARKS * 3;
 pub const FEATURE_LEN: usize = SHAPE_LEN + NUM_SCORES;

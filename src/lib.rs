@@ -2,7 +2,7 @@
 //!
 //! The core knows nothing of C; `ffi` is a thin layer over it.
 //! Pipeline: [`frame`] -> [`tracker`] ([`detector`], [`roi`], [`landmarker`], [`pose`])
-//! ([`iris`], [`blendshapes`]) -> [`features`] -> [`adapter`] (per character) -> [`live`] driving, or a [`clip`]
+//! ([`blendshapes`]) -> [`features`] -> [`adapter`] (per character) -> [`live`] driving, or a [`clip`]
 //! (keyframes, [`smoothing`], adjustments, [`feedback`]) -> [`binding`] to a mesh, [`export`].
 
 /// cbindgen:ignore
@@ -38,8 +38,6 @@ pub mod fsutil;
 pub mod indices;
 /// cbindgen:ignore
 pub mod input;
-/// cbindgen:ignore
-pub mod iris;
 /// cbindgen:ignore
 pub mod landmarker;
 /// cbindgen:ignore

@@ -9,10 +9,9 @@ use glam::{Vec2, Vec3};
 
 use crate::blendshapes::{BlendshapeModel, NUM_SCORES};
 use crate::detector::FaceDetector;
-use crate::iris::{IrisModel, NUM_IRIS};
 use crate::error::Result;
 use crate::frame::Frame;
-use crate::landmarker::{FaceLandmarker, Landmarks};
+use crate::landmarker::{FaceLandmarker, Landmarks, NUM_IRIS};
 use crate::model::SessionOptions;
 use crate::pose::{to_camera, HeadPose};
 use crate::reference::ReferenceFace;
@@ -74,7 +73,7 @@ pub struct TrackedFace {
 pub struct Timings {
     pub detect_ms: f64,
     pub landmarks_ms: f64,
-    /// Iris and blendshape models.
+    /// The blendshape model, pose and head-frame shape.
     pub blendshapes_ms: f64,
     pub total_ms: f64,
     pub detector_ran: bool,
@@ -83,7 +82,6 @@ pub struct Timings {
 pub struct FaceTracker {
     detector: FaceDetector,
     landmarker: FaceLandmarker,
-    iris: IrisModel,
     blendshapes: BlendshapeModel,
     options: TrackerOptions,
     tracked: Vec<Roi>,
@@ -102,9 +100,8 @@ impl FaceTracker {
         let mut detector = FaceDetector::open(&env, &models.join(FaceDetector::FILE), options.session)?;
         detector.min_score = options.min_detection_score;
         let landmarker = FaceLandmarker::open(&env, &models.join(FaceLandmarker::FILE), options.session)?;
-        let iris = IrisModel::open(&env, &models.join(IrisModel::FILE), options.session)?;
         let blendshapes = BlendshapeModel::open(&env, &models.join(BlendshapeModel::FILE), options.session)?;
-        Ok(FaceTracker { detector, landmarker, iris, blendshapes, options, tracked: Vec::new(), last: Timings::default() })
+        Ok(FaceTracker { detector, landmarker, blendshapes, options, tracked: Vec::new(), last: Timings::default() })
     }
 
     pub fn options(&self) -> &TrackerOptions {
@@ -127,18 +124,17 @@ impl FaceTracker {
         let mut faces = Vec::with_capacity(found.len());
         let t0 = Instant::now();
         for lm in found {
-            faces.push(self.read_face(frame, lm, reference)?);
+            faces.push(self.read_face(lm, reference)?);
         }
         self.last.blendshapes_ms = ms(t0);
         self.last.total_ms = ms(start);
         Ok(faces)
     }
 
-    /// Iris, blendshape scores, pose and head-frame shape of landmarks found in `frame`.
-    fn read_face(&mut self, frame: &Frame, lm: Landmarks, reference: &ReferenceFace) -> Result<TrackedFace> {
-        let (iris, contours) = self.iris.run(frame, &lm.points)?;
-        // the blendshape model reads the eyelids of the iris model (MediaPipe's refinement)
-        let scores = self.blendshapes.run(&contours.apply(&lm.points), &iris)?;
+    /// Blendshape scores, pose and head-frame shape of landmarks found in a frame.
+    fn read_face(&mut self, lm: Landmarks, reference: &ReferenceFace) -> Result<TrackedFace> {
+        let iris = lm.iris;
+        let scores = self.blendshapes.run(&lm.points, &iris)?;
         let camera: Vec<Vec3> = lm.points.iter().map(|&p| to_camera(p)).collect();
         let fit = reference.fit(&camera)?;
         let head_shape = crate::features::head_shape(&lm.points, &fit);
@@ -164,7 +160,7 @@ impl FaceTracker {
             self.tracked.push(lm.next_roi());
         }
         let t0 = Instant::now();
-        let face = self.read_face(frame, lm, ReferenceFace::builtin())?;
+        let face = self.read_face(lm, ReferenceFace::builtin())?;
         t.blendshapes_ms = ms(t0);
         t.total_ms = ms(start);
         self.last = t;
@@ -210,11 +206,13 @@ impl FaceTracker {
             // Small faces need the tiled search: always when several faces are asked
             // for, and for stills when the whole-frame pass found nothing. Video keeps
             // to the single pass so a lost face never costs a frame 40 detector runs.
-            let mut dets = if self.options.max_faces > 1 {
+            let mut tiled = self.options.max_faces > 1;
+            let mut dets = if tiled {
                 self.detector.detect_multiscale(frame)?
             } else {
                 let d = self.detector.detect(frame)?;
-                if d.is_empty() && self.options.mode == Mode::Still { self.detector.detect_multiscale(frame)? } else { d }
+                tiled = d.is_empty() && self.options.mode == Mode::Still;
+                if tiled { self.detector.detect_multiscale(frame)? } else { d }
             };
             t.detect_ms = ms(t0);
             t.detector_ran = true;
@@ -233,9 +231,16 @@ impl FaceTracker {
                     continue;
                 }
                 let lm = self.landmarker.run(frame, &d.roi())?;
-                if lm.presence >= self.options.min_presence {
-                    found.push(lm);
+                if lm.presence < self.options.min_presence {
+                    continue;
                 }
+                // The landmark model's presence head says "face" for nearly any face-like
+                // crop, and the tiled search looks at ~40 windows: a face it found must
+                // also be found again by the detector in the face's own region.
+                if tiled && self.detector.best_score_in(frame, &lm.next_roi())? < CONFIRM_SCORE {
+                    continue;
+                }
+                found.push(lm);
             }
             t.landmarks_ms += ms(t0);
         }
@@ -247,6 +252,11 @@ impl FaceTracker {
         Ok(found)
     }
 }
+
+/// The detector's score a face from the tiled search needs in its own region. Measured:
+/// the faces of the sample photos score 0.89-0.95 there; the group photo's one false
+/// find (a glass on the table, landmark presence 0.9999) 0.56.
+const CONFIRM_SCORE: f32 = 0.75;
 
 fn ms(t: Instant) -> f64 {
     t.elapsed().as_secs_f64() * 1000.0

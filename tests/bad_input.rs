@@ -71,20 +71,20 @@ fn missing_corrupt_and_wrong_models_are_clear_errors() {
     let lib = common::home().join("lib/libonnxruntime.so");
     let opts = || TrackerOptions { ort_library: Some(lib.clone()), ..Default::default() };
     let h = home_copy("nomodel");
-    std::fs::remove_file(h.join("models/face_landmark.onnx")).unwrap();
+    std::fs::remove_file(h.join("models/face_landmarks_v2.onnx")).unwrap();
     let e = FaceTracker::open(Some(&h), opts()).err().expect("missing model accepted").to_string();
-    assert!(e.contains("face_landmark.onnx") && e.contains("not found"), "{e}");
+    assert!(e.contains("face_landmarks_v2.onnx") && e.contains("not found"), "{e}");
 
     let h = home_copy("corrupt");
-    let bytes = std::fs::read(h.join("models/face_landmark.onnx")).unwrap();
-    std::fs::write(h.join("models/face_landmark.onnx"), &bytes[..bytes.len() / 2]).unwrap();
+    let bytes = std::fs::read(h.join("models/face_landmarks_v2.onnx")).unwrap();
+    std::fs::write(h.join("models/face_landmarks_v2.onnx"), &bytes[..bytes.len() / 2]).unwrap();
     let e = FaceTracker::open(Some(&h), opts()).err().expect("truncated model accepted").to_string();
-    assert!(e.contains("face_landmark.onnx") && e.contains("cannot load"), "{e}");
+    assert!(e.contains("face_landmarks_v2.onnx") && e.contains("cannot load"), "{e}");
 
     let h = home_copy("wrongshape");
-    std::fs::copy(h.join("models/iris_landmark.onnx"), h.join("models/face_landmark.onnx")).unwrap();
+    std::fs::copy(h.join("models/face_detector.onnx"), h.join("models/face_landmarks_v2.onnx")).unwrap();
     let e = FaceTracker::open(Some(&h), opts()).err().expect("wrong model accepted").to_string();
-    assert!(e.contains("wrong input tensors") && e.contains("192"), "{e}");
+    assert!(e.contains("wrong input tensors") && e.contains("256"), "{e}");
 
     let e = FaceTracker::open(Some(std::path::Path::new("/no/such/home")), opts()).err().unwrap().to_string();
     assert!(e.contains("make models") && e.contains("/no/such/home"), "{e}");

@@ -76,6 +76,9 @@ def main():
                                data=np.ascontiguousarray(np.asarray(Image.open(path).convert("RGB"))))
                 r = lm.detect(img)
                 s["blendshapes"] = [c.score for c in r.face_blendshapes[0]] if r.face_blendshapes else None
+                w, h = img.width, img.height
+                s["landmarker_landmarks"] = ([[p.x * w, p.y * h, p.z * w] for p in r.face_landmarks[0]]
+                                             if r.face_landmarks else None)
     json.dump(out, sys.stdout)
 
 

@@ -39,7 +39,7 @@ pub mod clip;
 pub mod tracker;
 
 /// Bumped whenever a signature, a struct layout or a meaning changes.
-pub const BYOC_ABI_VERSION: u32 = 3;
+pub const BYOC_ABI_VERSION: u32 = 4;
 
 /// Values in one frame's expression features (feature layout 3: 1404 landmark offsets,
 /// then MediaPipe's 52 blendshape scores).

@@ -22,8 +22,8 @@ namespace Byoc
             "manifest.json",
             "face_indices.json",
             "models/face_detector.onnx",
-            "models/face_landmark.onnx",
-            "models/iris_landmark.onnx",
+            "models/face_landmarks_v2.onnx",
+            "models/face_blendshapes.onnx",
         };
 
         /// <summary>What the library itself requires of a model folder.</summary>

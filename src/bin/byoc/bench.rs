@@ -125,7 +125,8 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
     for s in mp["stills"].as_array().into_iter().flatten() {
         let file = PathBuf::from(s["file"].as_str().unwrap_or_default());
         let name = file.file_name().unwrap_or_default().to_string_lossy().into_owned();
-        let Some(theirs) = s["landmarks"].as_array() else {
+        // FaceLandmarker's landmarks (the model we run), else face_mesh's (the legacy one)
+        let Some(theirs) = s["landmarker_landmarks"].as_array().or(s["landmarks"].as_array()) else {
             parity_rows.push(json!({"file": name, "error": "MediaPipe found no face"}));
             continue;
         };
@@ -139,7 +140,7 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
         let d: Vec<f64> = (0..468).map(|i| ours.landmarks.points[i].truncate().distance(pt(i)) as f64 / iod).collect();
         let m = mean(&d);
         parity.push(m);
-        // our blendshape scores (v1 landmarks + iris model) against FaceLandmarker's own
+        // our blendshape scores against FaceLandmarker's own
         let scores_mae = s["blendshapes"].as_array().map(|theirs| {
             let gap: Vec<f64> = ours.scores.iter().zip(theirs).skip(1).map(|(o, t)| (*o as f64 - t.as_f64().unwrap_or(f64::NAN)).abs()).collect();
             mean(&gap)
@@ -184,7 +185,7 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
     let rows = [
         Row { stage: "ours: detect", ms: det.clone() },
         Row { stage: "ours: landmarks", ms: lm.clone() },
-        Row { stage: "ours: iris+blendshapes", ms: bs.clone() },
+        Row { stage: "ours: blendshapes+pose", ms: bs.clone() },
         Row { stage: "ours: total", ms: total.clone() },
         Row { stage: "MediaPipe face_mesh", ms: mp_ms.clone() },
         Row { stage: "MediaPipe FaceLandmarker+blendshapes", ms: mpl_ms.clone() },
@@ -200,7 +201,7 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
     println!("  ratio ours/face_mesh per frame: p50 {:.3}, mean {:.3}", ratio_p50, ratio_mean);
     println!("  ratio ours/FaceLandmarker+blendshapes per frame (the peer with scores): p50 {:.3}, mean {:.3}", ratio_landmarker, mean(&total) / mean(&mpl_ms));
     println!("  faces found: ours {}/{}, face_mesh {}/{}, FaceLandmarker {}/{}", found, frames.len(), mp["frames_found"], mp_ms.len(), mp["landmarker_found"], mpl_ms.len());
-    println!("landmark parity on {} stills (mean |ours - MediaPipe| / inter-ocular distance):", parity_rows.len());
+    println!("landmark parity on {} stills (mean |ours - FaceLandmarker| / inter-ocular distance, first 468 points):", parity_rows.len());
     for r in &parity_rows {
         match r["mean_over_iod"].as_f64() {
             Some(m) => println!("  {:<20} mean {:.4}  max {:.4}", r["file"].as_str().unwrap_or(""), m, r["max_over_iod"].as_f64().unwrap_or(0.0)),

@@ -54,6 +54,12 @@ namespace Byoc.Tests
             CollectionAssert.AreEqual(v, back);
             File.WriteAllText(path, "junk");
             Assert.IsNull(NeutralStore.Load(path), "a file that is not a neutral is ignored");
+            // a neutral of another ABI version (another landmark model) is not loaded
+            NeutralStore.Save(path, v);
+            byte[] bytes = File.ReadAllBytes(path);
+            BitConverter.GetBytes(ByocNative.BYOC_ABI_VERSION + 1).CopyTo(bytes, 8);
+            File.WriteAllBytes(path, bytes);
+            Assert.IsNull(NeutralStore.Load(path), "a neutral of another version is ignored");
             NeutralStore.Delete(path);
             Assert.IsNull(NeutralStore.Load(path));
         }
