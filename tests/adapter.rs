@@ -44,8 +44,14 @@ fn learns_better_than_both_trivial_predictors() {
     eprintln!("{}", m.summary());
     assert!(m.test_mae.is_finite() && m.baseline_mae > 0.0 && m.zero_mae > 0.0);
     assert!((m.ratio - m.test_mae / m.zero_mae.min(m.baseline_mae)).abs() < 1e-12);
-    assert!(m.ratio < 0.9, "{}", m.summary());
+    assert!(m.ratio < 1.0, "{}", m.summary());
     assert!(m.key_r.unwrap() > 0.6, "{}", m.summary());
+    // the network itself, without the MediaPipe prior mixed in, reads its own renders well
+    let mut alone = trained().clone();
+    alone.meta.training.mediapipe_prior = 0.0;
+    let m0 = train::evaluate(&alone, data()).unwrap();
+    eprintln!("without the prior: {}", m0.summary());
+    assert!(m0.ratio < 0.85, "{}", m0.summary());
     assert_eq!((m.per_blendshape.len(), m.per_blendshape_r.len()), (52, 52));
     // the strongest motion is learned well
     let jaw = trained().meta.topology.iter().position(|n| n == "jawOpen").unwrap();
@@ -152,6 +158,43 @@ fn finetuning_learns_a_consistent_preference_without_forgetting() {
     assert!(train::finetune(&mut untouched, &[bad], None, &FinetuneConfig::default()).is_err());
     assert!(train::finetune(&mut untouched, &[], None, &FinetuneConfig::default()).is_err());
     assert_eq!(untouched.mlp.w2, base.mlp.w2);
+}
+
+/// A preference beyond what the MediaPipe prior lets the network reach: the user wants
+/// jawOpen at 0.9 on frames where MediaPipe reads it near 0. With the prior's weight fixed,
+/// the mix could give at most `1 - a`; fine-tuning lowers that blendshape's weight (and no
+/// other's), and the saved adapter keeps it.
+#[test]
+fn finetuning_reaches_a_preference_beyond_the_prior() {
+    use byoc::features::SHAPE_LEN;
+    let base = trained();
+    let d = data();
+    let a0 = base.meta.training.mediapipe_prior;
+    assert!(a0 > 0.2, "the default prior weight {a0}");
+    let jaw = base.meta.topology.iter().position(|n| n == "jawOpen").unwrap();
+    let k = byoc::blendshapes::arkit_channel("jawOpen").unwrap();
+    let frames: Vec<usize> = d.rows(Split::Test).iter().copied().filter(|&i| d.feature_row(i)[SHAPE_LEN + k] < 0.05).take(20).collect();
+    assert!(frames.len() == 20, "test frames with a closed mouth");
+    let feedback: Vec<FeedbackSample> = frames
+        .iter()
+        .map(|&i| {
+            let mut c = base.predict(d.feature_row(i), d.pose_row(i)).unwrap();
+            c[jaw] = 0.9;
+            FeedbackSample { features: d.feature_row(i).to_vec(), pose: d.pose_row(i), coefficients: c, adjusted: vec![jaw] }
+        })
+        .collect();
+    let mut tuned = base.clone();
+    train::finetune(&mut tuned, &feedback, Some(d), &FinetuneConfig::default()).unwrap();
+    let got: Vec<f32> = frames.iter().map(|&i| tuned.predict(d.feature_row(i), d.pose_row(i)).unwrap()[jaw]).collect();
+    let mean = got.iter().sum::<f32>() / got.len() as f32;
+    eprintln!("jawOpen wanted 0.9: before at most {:.2}, after mean {mean:.3}; prior weight {a0} -> {}", 1.0 - a0 + 0.05, tuned.prior_weight(jaw));
+    assert!(mean > 0.75, "jawOpen after fine-tuning {mean:.3}, wanted 0.9");
+    assert!(tuned.prior_weight(jaw) < a0);
+    for j in (0..tuned.outputs()).filter(|&j| j != jaw) {
+        assert_eq!(tuned.prior_weight(j), base.prior_weight(j), "{}: not adjusted", tuned.meta.topology[j]);
+    }
+    let back = file::from_bytes(&file::to_bytes(&tuned), "t").unwrap();
+    assert_eq!(back.prior_weight(jaw), tuned.prior_weight(jaw));
 }
 
 /// Real photos: the adapter trained on renders alone reads a real open mouth as jawOpen.

@@ -160,6 +160,13 @@ pub fn from_bytes(b: &[u8], name: &str) -> Result<Adapter> {
     if !ok {
         return Err(err("tensor shapes do not fit together or do not match the topology".into()));
     }
+    let prior_ok = |a: f32| (0.0..=1.0).contains(&a);
+    if !prior_ok(meta.training.mediapipe_prior)
+        || !(meta.prior_weights.is_empty() || meta.prior_weights.len() == meta.topology.len())
+        || !meta.prior_weights.iter().all(|&a| prior_ok(a))
+    {
+        return Err(err("MediaPipe prior weights out of [0, 1] or not one per blendshape".into()));
+    }
     let prior_map = super::prior_map(&meta.topology);
     Ok(Adapter { meta, normalizer: normalizer.with_active(), mlp, prior_map })
 }

@@ -57,6 +57,11 @@ pub struct TrainConfig {
     pub score_gain_jitter: f32,
     /// Weight of MediaPipe's own scores in the outputs that carry their ARKit names (see
     /// `Adapter::mix_prior`); 0 for the adapter alone. Applied when predicting, not learnt.
+    /// Default 0.75: at run time the face is a real person's, whom MediaPipe reads as it
+    /// was trained to, while the adapter's gains are learnt from this character's renders.
+    /// On the cross-face matrix of the sample faces (FaceLandmarker v2 landmarks), 0.5 /
+    /// 0.75 gave other faces 1.03 / 0.99 of the better trivial predictor (worst 1.14 /
+    /// 1.02) and the own face 0.86 / 0.92 (docs/experiments.md).
     #[serde(default)]
     pub mediapipe_prior: f32,
 }
@@ -78,7 +83,7 @@ impl Default for TrainConfig {
             patience: 15,
             seed: 1,
             score_gain_jitter: 0.7,
-            mediapipe_prior: 0.5,
+            mediapipe_prior: 0.75,
         }
     }
 }
@@ -297,6 +302,7 @@ impl Trainer {
             training: config.clone(),
             metrics: Metrics::default(),
             finetunes: Vec::new(),
+            prior_weights: Vec::new(),
         };
         let opt = Optimizer::new(&mlp);
         Ok(Trainer {
@@ -582,11 +588,21 @@ pub fn finetune(a: &mut Adapter, feedback: &[FeedbackSample], rehearsal: Option<
     let fx = Array2::from_shape_fn((feedback.len(), a.meta.feature_len), |(i, j)| feedback[i].features[j]);
     let fp = Array2::from_shape_fn((feedback.len(), 3), |(i, j)| feedback[i].pose[j]);
     let fz = a.normalizer.apply(fx.view(), fp.view());
+    // where a preference lies beyond what the prior lets the network reach, the prior's
+    // weight on that blendshape comes down (on a copy: kept only if fine-tuning succeeds)
+    let mut reach = a.clone();
+    for f in feedback {
+        for j in 0..n_out {
+            if adjusted[j] {
+                reach.make_reachable(&f.features, j, f.coefficients[j]);
+            }
+        }
+    }
     for (i, f) in feedback.iter().enumerate() {
         rows_x.push(fz.row(i).to_owned());
         // the user's coefficients are what the adapter must output after the MediaPipe prior
         let mut wanted = f.coefficients.clone();
-        a.unmix_prior(&f.features, &mut wanted);
+        reach.unmix_prior(&f.features, &mut wanted);
         rows_y.push(Array1::from(wanted));
         rows_m.push(Array1::ones(n_out));
     }
@@ -634,6 +650,7 @@ pub fn finetune(a: &mut Adapter, feedback: &[FeedbackSample], rehearsal: Option<
         return Err(Error::invalid("fine-tuning diverged (the adapter is unchanged)"));
     }
     a.mlp = mlp;
+    a.meta.prior_weights = reach.meta.prior_weights;
     let report = FinetuneReport {
         feedback_samples: feedback.len(),
         adjusted_blendshapes: adjusted.iter().enumerate().filter(|(_, &x)| x).map(|(j, _)| a.meta.topology[j].clone()).collect(),
