@@ -170,11 +170,12 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
     let calm = byoc::features::Neutral::calibrated((&smiling).into())?;
     let mut real = String::from("\n### Real photos: jawOpen of the astronaut adapter\n\nobama2.jpg (speaking) with obama.jpg (smiling, mouth closed) as the calibration frame; the last row is MediaPipe's own jawOpen score on each photo.\n\n| adapter | jawOpen, calibration frame | jawOpen, speaking |\n|---|---|---|\n");
     let alone = TrainConfig { mediapipe_prior: 0.0, score_gain_jitter: 0.0, ..base.clone() };
+    let default_label = format!("the default (scores, gain jitter {}, MediaPipe prior {})", base.score_gain_jitter, base.mediapipe_prior);
     let variants = [
         (TrainConfig { inputs: Inputs::Offsets, ..alone.clone() }, "landmark offsets only (layout 1's input; no prior, no jitter)"),
         (TrainConfig { inputs: Inputs::Scores, ..alone.clone() }, "MediaPipe's scores, the adapter alone (no prior, no gain jitter)"),
         (TrainConfig { inputs: Inputs::All, ..alone.clone() }, "offsets and scores (no prior, no jitter)"),
-        (base.clone(), "the default (scores, gain jitter 0.7, MediaPipe prior 0.5)"),
+        (base.clone(), default_label.as_str()),
     ];
     let mut default_faces = Vec::new();
     for (cfg, label) in variants {
@@ -255,10 +256,11 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
          training labels' mean (mean MAE); **ratio to better** is test MAE over the better of the two (below 1 the adapter \
          carries information; labels are sparse, so 0 is usually the one to beat). Active MAE: entries whose label is >= 0.1; \
          false activation: mean output where the label is 0; mean r: per-channel Pearson r averaged; key r: over jawOpen, \
-         blinks, smiles, browInnerUp, funnel, pucker, eyeWide and mouthClose. Features: layout 3 (landmark offsets and \
+         blinks, smiles, browInnerUp, funnel, pucker, eyeWide and mouthClose. Features: layout {} (FaceLandmarker v2 landmark offsets and \
          MediaPipe's blendshape scores, both relative to the rest pose).\n\n",
         started.elapsed().as_secs_f64(),
-        a.n
+        a.n,
+        byoc::features::FEATURE_VERSION
     ));
     md.push_str("## Table 1: model variants (ARKit-52 character)\n\nThe paper's ablation: hidden size, activation, clamp. Our default otherwise (L1 loss, PCA 160 with one shared scale, head-pose inputs).\n\n");
     md.push_str(&table(&t1, "hidden | activation | clamp"));
@@ -274,7 +276,7 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
     }
     md.push_str("\n## Samplers: the paper's mix against ours\n\nThe paper's mix; layout 1's sparse sampler; the expressions sampler (mixes of expression atoms such as a smile, a viseme or a blink over a dense low-level base, src/expressions.rs), the default. Each adapter tested on every test set (same character): test MAE, its ratio to the better trivial predictor of that test set, mean r.\n\n");
     md.push_str(&samplers);
-    md.push_str("\n## Same topology, different appearance: what transfers\n\nARKit-52 on three faces; an adapter trained on one face is tested on the others' renders. Each cell: test MAE, its ratio to the better trivial predictor of that test set, mean r. Features are relative to each character's own rest pose. The rest poses are neutral (`shapes::neutralize` closes the photos' lips and brings the mouth corners to the lip line); cheeks and eyes keep the photos' expressions. The first three tables are the adapter alone with each choice of inputs; the last is the default, which adds identity augmentation in score space (each training sample's scores scaled by random per-channel gains in [e^-0.7, e^0.7]) and mixes MediaPipe's own score into every output of the same name (`(1 - 0.5) * adapter + 0.5 * score`).\n");
+    md.push_str(&format!("\n## Same topology, different appearance: what transfers\n\nARKit-52 on three faces; an adapter trained on one face is tested on the others' renders. Each cell: test MAE, its ratio to the better trivial predictor of that test set, mean r. Features are relative to each character's own rest pose. The rest poses are neutral (`shapes::neutralize` closes the photos' lips and brings the mouth corners to the lip line); cheeks and eyes keep the photos' expressions. The first three tables are the adapter alone with each choice of inputs; the last is the default, which adds identity augmentation in score space (each training sample's scores scaled by random per-channel gains in [e^-{g}, e^{g}]) and mixes MediaPipe's own score into every output of the same name (`(1 - {a}) * adapter + {a} * score`).\n", g = TrainConfig::default().score_gain_jitter, a = TrainConfig::default().mediapipe_prior));
     md.push_str(&app);
     if plotted {
         md.push_str("\n![cross-face ratio to the better trivial predictor, per choice of inputs](experiments/transfer.png)\n");
