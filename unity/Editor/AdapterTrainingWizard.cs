@@ -151,7 +151,7 @@ namespace Byoc.EditorTools
                 _render = new CharacterStage(character, resolution, resolution, framing, null, 1f);
                 string[] names = _render.MeshBlendshapeNames;
                 if (names.Length == 0) throw new InvalidOperationException(character.name + " has no blendshapes.");
-                _dataset = DatasetBuilder.Create(character.name, names, samples, (ulong)seed, ByocEditorUtil.ModelsFolder());
+                _dataset = DatasetBuilder.Create(character.name, names, samples, (ulong)seed, ByocEditorUtil.ModelsFolder(), ByocPlugins.OnnxRuntimePath());
                 _coefficients = new float[names.Length];
                 // the rest pose: every weight 0, the samples' neutral
                 _render.SetCoefficients(_coefficients);
@@ -276,7 +276,7 @@ namespace Byoc.EditorTools
                 EditorUtility.DisplayProgressBar("BYOC", "Fine-tuning " + finetuneAdapter.name + " from " + Path.GetFileName(feedbackLog), 0.5f);
                 string saved = ByocEditorUtil.DatasetPath(finetuneAdapter);
                 using (var a = Adapter.Load(file))
-                using (var stored = _dataset == null && Directory.Exists(saved) ? DatasetBuilder.Load(saved) : null)
+                using (var stored = _dataset == null && Directory.Exists(saved) ? DatasetBuilder.Load(saved, ByocEditorUtil.ModelsFolder(), ByocPlugins.OnnxRuntimePath()) : null)
                 {
                     // rehearse on this session's dataset, else on the one saved with the adapter
                     DatasetBuilder candidate = _dataset ?? stored;

@@ -8,13 +8,16 @@ using UnityEngine;
 namespace Byoc.EditorTools
 {
     /// <summary>Imports .byoc adapter files as ByocAdapterAsset (the bytes plus names and metrics,
-    /// read through the native library when it loads).</summary>
-    [ScriptedImporter(1, "byoc")]
+    /// read through the native library). The import depends on the custom dependency
+    /// ByocNativeState.DependencyName, whose value is the library's state: an adapter imported
+    /// while the library could not load is imported again once it loads.</summary>
+    [ScriptedImporter(2, "byoc")]
     public sealed class ByocAdapterImporter : ScriptedImporter
     {
         public override void OnImportAsset(AssetImportContext ctx)
         {
-            string full = Path.GetFullPath(ctx.assetPath); // resolves Packages/... too
+            ctx.DependsOnCustomDependency(ByocNativeState.DependencyName);
+            string full = Path.GetFullPath(ctx.assetPath); // Unity maps relative Packages/... paths
             byte[] bytes = File.ReadAllBytes(full);
             var asset = ScriptableObject.CreateInstance<ByocAdapterAsset>();
             asset.name = Path.GetFileNameWithoutExtension(ctx.assetPath);
@@ -34,8 +37,10 @@ namespace Byoc.EditorTools
             }
             catch (Exception e)
             {
-                // the native library may be missing for this editor platform: keep the bytes
-                ctx.LogImportWarning("BYOC adapter imported without reading it (" + e.Message + ")");
+                // the native library is missing for this editor platform: keep the bytes (players
+                // load them), and import again when the library loads (the custom dependency)
+                ctx.LogImportWarning("BYOC adapter imported without reading its names and metrics, because the native library did not load (" +
+                    e.Message + "). It is imported again once the library loads.");
             }
             asset.SetData(bytes, names, metrics);
             ctx.AddObjectToAsset("adapter", asset);
@@ -50,6 +55,12 @@ namespace Byoc.EditorTools
         {
             var a = (ByocAdapterAsset)target;
             EditorGUILayout.LabelField("Size", (a.Data.Length / 1024) + " KiB");
+            if (a.BlendshapeNames.Length == 0 && a.Data.Length > 0)
+            {
+                EditorGUILayout.HelpBox("Imported while the BYOC native library could not load: names and metrics are unknown. " +
+                    "It is imported again when the library loads (" + ByocNativeState.Describe() + ").", MessageType.Warning);
+                return;
+            }
             EditorGUILayout.LabelField("Blendshapes", a.BlendshapeNames.Length.ToString());
             EditorGUILayout.LabelField("Test MAE", a.TestMae.ToString("0.0000") + "   (predicting 0: " + a.ZeroMae.ToString("0.0000") + ", the mean: " + a.BaselineMae.ToString("0.0000") + ")");
             EditorGUILayout.LabelField("Ratio to the better trivial predictor", a.Ratio.ToString("0.00"));

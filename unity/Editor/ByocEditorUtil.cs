@@ -11,10 +11,38 @@ namespace Byoc.EditorTools
     {
         public static string ProjectRoot { get { return Path.GetDirectoryName(Path.GetFullPath(Application.dataPath)); } }
 
-        /// <summary>The absolute path of an asset path ("Assets/..." or "Packages/...").</summary>
+        /// <summary>The absolute path of an asset path ("Assets/..." or "Packages/..."). Packages
+        /// from a registry, git or a tarball live in Library/PackageCache (or anywhere, for disk
+        /// installs), not under the project's Packages/ folder: their paths are mapped through
+        /// the Package Manager, and otherwise left relative for Unity to map (it maps only
+        /// relative "Packages/..." paths, never ones joined to the project root).</summary>
         public static string FullPath(string assetPath)
         {
-            return Path.GetFullPath(Path.IsPathRooted(assetPath) ? assetPath : Path.Combine(ProjectRoot, assetPath));
+            if (string.IsNullOrEmpty(assetPath)) return assetPath;
+            if (Path.IsPathRooted(assetPath)) return Path.GetFullPath(assetPath);
+            string mapped = MapPackagePath(assetPath, PackageFolder);
+            return Path.GetFullPath(mapped ?? assetPath);
+        }
+
+        static string PackageFolder(string packageName)
+        {
+            var info = UnityEditor.PackageManager.PackageInfo.FindForAssetPath("Packages/" + packageName);
+            return info != null ? info.resolvedPath : null;
+        }
+
+        /// <summary>"Packages/NAME/REST" as packageFolder(NAME)/REST, or null (not a package path,
+        /// or an unknown package). Pure, for the tests.</summary>
+        public static string MapPackagePath(string assetPath, Func<string, string> packageFolder)
+        {
+            string p = assetPath.Replace('\\', '/');
+            if (!p.StartsWith("Packages/", StringComparison.Ordinal)) return null;
+            int slash = p.IndexOf('/', "Packages/".Length);
+            string name = slash < 0 ? p.Substring("Packages/".Length) : p.Substring("Packages/".Length, slash - "Packages/".Length);
+            if (name.Length == 0) return null;
+            string root = packageFolder(name);
+            if (string.IsNullOrEmpty(root)) return null;
+            string rest = slash < 0 ? "" : p.Substring(slash + 1);
+            return rest.Length == 0 ? root : Path.Combine(root, rest);
         }
 
         /// <summary>The model folder the editor tools use (StreamingAssets/BYOC, the package's
@@ -51,11 +79,18 @@ namespace Byoc.EditorTools
             return Path.Combine(dir, name + ".dataset");
         }
 
-        /// <summary>A path inside the project as an asset path ("Assets/..."), or null.</summary>
+        /// <summary>A path inside the project, or inside this package wherever it is installed,
+        /// as an asset path ("Assets/...", "Packages/com.byoc.facial-animation/..."), or null.</summary>
         public static string ToAssetPath(string fullPath)
         {
-            string root = ProjectRoot.Replace('\\', '/').TrimEnd('/') + "/";
             string p = Path.GetFullPath(fullPath).Replace('\\', '/');
+            string pkg = ByocPlugins.PackageRoot();
+            if (pkg != null)
+            {
+                string pr = Path.GetFullPath(pkg).Replace('\\', '/').TrimEnd('/') + "/";
+                if (p.StartsWith(pr, StringComparison.Ordinal)) return "Packages/" + ByocModels.PackageName + "/" + p.Substring(pr.Length);
+            }
+            string root = ProjectRoot.Replace('\\', '/').TrimEnd('/') + "/";
             return p.StartsWith(root, StringComparison.Ordinal) ? p.Substring(root.Length) : null;
         }
 
@@ -74,20 +109,38 @@ namespace Byoc.EditorTools
             Debug.Log("BYOC: models copied to " + dst);
         }
 
+        /// <summary>Copies a model folder; manifest.json goes last, so a folder with the new
+        /// manifest is complete (ByocModels.SameModels compares manifests).</summary>
         public static void CopyModels(string src, string dst)
         {
             foreach (string f in ByocModels.Files)
             {
-                string from = Path.Combine(src, f), to = Path.Combine(dst, f);
+                string from = Path.Combine(src, f);
                 if (!File.Exists(from)) throw new FileNotFoundException("BYOC model file missing: " + from, from);
-                Directory.CreateDirectory(Path.GetDirectoryName(to));
-                File.Copy(from, to, true);
             }
+            string manifest = Path.Combine(dst, "manifest.json");
+            if (File.Exists(manifest)) File.Delete(manifest);
+            foreach (string f in ByocModels.Files)
+            {
+                if (f == "manifest.json") continue;
+                CopyFileAtomically(Path.Combine(src, f), Path.Combine(dst, f));
+            }
+            CopyFileAtomically(Path.Combine(src, "manifest.json"), manifest);
+        }
+
+        static void CopyFileAtomically(string from, string to)
+        {
+            Directory.CreateDirectory(Path.GetDirectoryName(to));
+            string tmp = to + ".tmp";
+            File.Copy(from, tmp, true);
+            if (File.Exists(to)) File.Delete(to);
+            File.Move(tmp, to);
         }
     }
 
     /// <summary>Players load the base model from StreamingAssets/BYOC: copies it there before a
-    /// build when the package carries it and the project does not yet.</summary>
+    /// build when the package carries it and the project has none, or an older one (the
+    /// manifests differ: the package was upgraded).</summary>
     sealed class ByocBuildPreprocessor : IPreprocessBuildWithReport
     {
         public int callbackOrder { get { return 0; } }
@@ -95,16 +148,18 @@ namespace Byoc.EditorTools
         public void OnPreprocessBuild(BuildReport report)
         {
             string dst = Path.Combine(Application.streamingAssetsPath, ByocModels.FolderName);
-            if (ByocModels.IsModelFolder(dst)) return;
             string src = ByocModels.PackageModelsFolder();
             if (src == null)
             {
-                Debug.LogWarning("BYOC: no base model in Assets/StreamingAssets/BYOC and none in the package: FaceAnimator will not start in this player unless you set its models folder.");
+                if (!ByocModels.IsModelFolder(dst))
+                    Debug.LogWarning("BYOC: no base model in Assets/StreamingAssets/BYOC and none in the package: FaceAnimator will not start in this player unless you set its models folder.");
                 return;
             }
+            if (ByocModels.SameModels(src, dst)) return;
+            bool upgrade = ByocModels.IsModelFolder(dst);
             ByocEditorUtil.CopyModels(src, dst);
             AssetDatabase.Refresh();
-            Debug.Log("BYOC: copied the base model to " + dst + " for the build.");
+            Debug.Log("BYOC: " + (upgrade ? "replaced the base model in " + dst + " with the package's (its manifest differs)" : "copied the base model to " + dst) + " for the build.");
         }
     }
 }

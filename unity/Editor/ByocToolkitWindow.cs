@@ -207,7 +207,7 @@ namespace Byoc.EditorTools
                 _values = new float[_names.Length];
                 var options = Tracker.DefaultOptions();
                 options.Still = inputVideo == null ? 1u : 0u;
-                _tracker = Tracker.Open(ByocEditorUtil.ModelsFolder(), null, options);
+                _tracker = Tracker.Open(ByocEditorUtil.ModelsFolder(), ByocPlugins.OnnxRuntimePath(), options);
                 _tracker.SetAdapter(_adapter);
                 _tracker.WantFeatures = true;
                 if (inputVideo == null)

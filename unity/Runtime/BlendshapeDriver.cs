@@ -41,6 +41,8 @@ namespace Byoc
 
         [Header("Head")]
         public bool driveHead = true;
+        [Tooltip("Also rotate the head while an XR headset is active. Off (the default): in XR the headset or an IK rig drives an avatar's head, and the driver leaves the bones alone.")]
+        public bool driveHeadInXR = false;
         [Tooltip("The character's root (its forward is the face's forward); default: this transform.")]
         public Transform characterRoot;
         public Transform headBone;
@@ -67,6 +69,7 @@ namespace Byoc
         readonly List<BoundRenderer> _bound = new List<BoundRenderer>();
         string[] _sourceNames;
         bool _restCaptured;
+        bool _headDriven;
         Quaternion _headRestInRoot, _neckRestInRoot, _headParentRestInRoot, _neckParentRestInRoot;
         Quaternion _headLocalRest, _neckLocalRest;
 
@@ -96,7 +99,8 @@ namespace Byoc
             if (!a.HasFace || a.Coefficients == null) return;
             if (!IsBound || !SameNames(_sourceNames, a.BlendshapeNames)) Bind(a.BlendshapeNames);
             Apply(a.Coefficients);
-            if (driveHead) ApplyHeadRotation(a.HeadRotation);
+            if (DrivesHeadNow) ApplyHeadRotation(a.HeadRotation);
+            else if (_headDriven) RestorePose(); // XR started: hand the head back once
         }
 
         static bool SameNames(string[] a, string[] b)
@@ -226,7 +230,9 @@ namespace Byoc
 
         void RestorePose()
         {
-            if (!_restCaptured) return;
+            // bones this driver never turned are left to whoever drives them (XR, IK)
+            if (!_restCaptured || !_headDriven) return;
+            _headDriven = false;
             if (headBone != null) headBone.localRotation = _headLocalRest;
             if (neckBone != null) neckBone.localRotation = _neckLocalRest;
         }
@@ -258,10 +264,14 @@ namespace Byoc
             }
         }
 
+        /// <summary>driveHead, unless an XR headset is active and driveHeadInXR is off.</summary>
+        public bool DrivesHeadNow { get { return driveHead && (driveHeadInXR || !ByocXR.IsHeadsetActive); } }
+
         /// <summary>Turns the head (and neck) bone by a rotation in Unity's convention.</summary>
         public void ApplyHeadRotation(Quaternion unityRotation)
         {
             if (headBone == null && neckBone == null) return;
+            _headDriven = true;
             Quaternion neckLocal, headLocal;
             ComputeHeadLocalRotations(unityRotation, out neckLocal, out headLocal);
             if (neckBone != null) neckBone.localRotation = neckLocal;

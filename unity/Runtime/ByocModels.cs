@@ -21,6 +21,7 @@ namespace Byoc
         {
             "manifest.json",
             "face_indices.json",
+            "models/face_blendshapes.onnx",
             "models/face_detector.onnx",
             "models/face_landmark.onnx",
             "models/iris_landmark.onnx",
@@ -30,6 +31,16 @@ namespace Byoc
         public static bool IsModelFolder(string dir)
         {
             return !string.IsNullOrEmpty(dir) && Directory.Exists(Path.Combine(dir, "models")) && File.Exists(Path.Combine(dir, "manifest.json"));
+        }
+
+        /// <summary>True when dst holds every model file and the same manifest.json as src (the
+        /// manifest records the models' versions and hashes). Pure System.IO.</summary>
+        public static bool SameModels(string src, string dst)
+        {
+            if (!IsModelFolder(src) || !IsModelFolder(dst)) return false;
+            foreach (string f in Files)
+                if (!File.Exists(Path.Combine(dst, f))) return false;
+            return File.ReadAllText(Path.Combine(src, "manifest.json")) == File.ReadAllText(Path.Combine(dst, "manifest.json"));
         }
 
         /// <summary>The package's Models~ folder (Editor only; null elsewhere or when absent).</summary>

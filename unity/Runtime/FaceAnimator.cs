@@ -12,10 +12,12 @@ namespace Byoc
     /// character. Owns its native handles: opened in OnEnable, freed in OnDisable (Unity never
     /// unloads native plugins and keeps static state across play sessions).
     ///
-    /// Threads: with processOnWorkerThread the tracker runs on one worker thread (frames are
-    /// copied once into a reused buffer; the newest frame wins), and every other use of the
-    /// tracker (Calibrate, ClearCalibration) takes the same lock, so the handle is never used by
-    /// two threads at once. Results are published to the main thread in Update.</summary>
+    /// Threads: OnEnable opens the base model (ONNX sessions: a visible hitch in VR) on a
+    /// background thread and starts driving when it is ready (IsOpening meanwhile). With
+    /// processOnWorkerThread the tracker runs on one worker thread (frames are copied once into
+    /// a reused buffer; the newest frame wins); Calibrate and ClearCalibration are then queued
+    /// to that thread, so the main thread never waits on an inference. The handle is never used
+    /// by two threads at once. Results are published to the main thread in LateUpdate.</summary>
     [AddComponentMenu("BYOC/Face Animator")]
     [DefaultExecutionOrder(-50)]
     public class FaceAnimator : MonoBehaviour
@@ -54,15 +56,24 @@ namespace Byoc
         [Tooltip("Calibrated neutral faces are saved per user id under persistentDataPath/BYOC.")]
         public string userId = "default";
         public bool persistNeutral = true;
-        [Tooltip("Key that calibrates the neutral (None: call Calibrate() from your UI).")]
+        [Tooltip("Key that calibrates the neutral (None: call Calibrate() from your UI). Read through the Input System or the legacy Input Manager, whichever is active.")]
         public KeyCode calibrateKey = KeyCode.None;
+        [Tooltip("Open the base model on a background thread (no main-thread hitch); off: in OnEnable.")]
+        public bool openInBackground = true;
 
         /// <summary>Raised on the main thread after new results were published (in LateUpdate,
         /// after animation, so drivers win over an Animator).</summary>
         public event Action<FaceAnimator> Updated;
 
+        /// <summary>Raised on the main thread when a calibration finished (true) or failed (false).</summary>
+        public event Action<FaceAnimator, bool> CalibrationFinished;
+
         // results (main thread)
         public bool IsRunning { get { return _tracker != null; } }
+        /// <summary>True while the base model is being opened in the background.</summary>
+        public bool IsOpening { get { return _opening != null; } }
+        /// <summary>True from Calibrate() until the worker thread has calibrated.</summary>
+        public bool CalibrationPending { get; private set; }
         public bool HasFace { get; private set; }
         public ByocFace LastFace { get; private set; }
         public string[] BlendshapeNames { get; private set; }
@@ -97,6 +108,11 @@ namespace Byoc
         byte[] _pendingBuf = new byte[0], _workBuf = new byte[0];
         FaceFrame _pendingMeta;
         bool _hasPending;
+        // queued for the worker: 0 none, 1 calibrate, 2 reset (the last request wins)
+        int _request;
+        bool _calibrationDone;
+        string _calibrationError;
+        OpenJob _opening;
 
         public ByocTrackerOptions BuildOptions()
         {
@@ -124,51 +140,92 @@ namespace Byoc
             if (ByocModels.NeedsPreparation && string.IsNullOrEmpty(modelsFolder))
                 yield return ByocModels.Prepare(e => LastError = e);
             if (!isActiveAndEnabled) yield break;
+            OpenJob job;
             try
             {
-                Open();
+                Close();
+                job = PrepareOpen();
             }
             catch (Exception e)
             {
-                LastError = e.Message;
-                Debug.LogError("BYOC: " + e.Message, this);
-                Close();
+                Fail(e);
+                yield break;
             }
+            if (openInBackground && Application.platform != RuntimePlatform.WebGLPlayer)
+            {
+                _opening = job;
+                var t = new Thread(job.Run) { IsBackground = true, Name = "BYOC open" };
+                t.Start();
+                while (!job.Done) yield return null;
+                _opening = null;
+            }
+            else
+            {
+                job.Run();
+            }
+            if (!isActiveAndEnabled)
+            {
+                job.Abandon();
+                yield break;
+            }
+            if (job.Error != null)
+            {
+                Fail(job.Error);
+                yield break;
+            }
+            Finish(job);
         }
 
-        /// <summary>Opens the tracker and the adapter (OnEnable does it; call again after changing settings).</summary>
+        void Fail(Exception e)
+        {
+            LastError = e.Message;
+            Debug.LogError("BYOC: " + e.Message, this);
+            Close();
+        }
+
+        /// <summary>Opens the tracker and the adapter on the calling thread (OnEnable does it in
+        /// the background; call this after changing settings).</summary>
         public void Open()
         {
             Close();
-            _adapter = LoadAdapter();
-            _tracker = Tracker.Open(ByocModels.Resolve(modelsFolder), null, BuildOptions());
-            _tracker.SetAdapter(_adapter);
+            OpenJob job = PrepareOpen();
+            job.Run();
+            if (job.Error != null) throw job.Error;
+            Finish(job);
+        }
+
+        /// <summary>Everything that needs the main thread (Application paths, the adapter asset's
+        /// file), gathered for the opening thread.</summary>
+        OpenJob PrepareOpen()
+        {
+            return new OpenJob
+            {
+                AdapterFile = AdapterFile(),
+                ModelsDir = ByocModels.Resolve(modelsFolder),
+                OrtLibrary = ByocPlugins.OnnxRuntimePath(),
+                Options = BuildOptions(),
+                NeutralPath = NeutralStore.PathFor(userId),
+                PersistNeutral = persistNeutral,
+            };
+        }
+
+        /// <summary>Takes over what the opening thread made (main thread).</summary>
+        void Finish(OpenJob job)
+        {
+            _adapter = job.Adapter;
+            _tracker = job.Tracker;
             BlendshapeNames = _adapter.Names;
             Coefficients = new float[BlendshapeNames.Length];
             _resultCoefs = new float[BlendshapeNames.Length];
             HeadRotation = Quaternion.identity;
             _lastTime = double.NegativeInfinity;
-            _neutralPath = NeutralStore.PathFor(userId);
-            IsCalibrated = false;
-            if (persistNeutral)
-            {
-                float[] saved = NeutralStore.Load(_neutralPath);
-                if (saved != null)
-                {
-                    try
-                    {
-                        _tracker.SetNeutral(saved);
-                        IsCalibrated = true;
-                    }
-                    catch (ByocException e)
-                    {
-                        Debug.LogWarning("BYOC: ignoring the saved neutral " + _neutralPath + ": " + e.NativeMessage, this);
-                    }
-                }
-            }
+            _neutralPath = job.NeutralPath;
+            IsCalibrated = job.NeutralRestored;
+            if (job.NeutralWarning != null) Debug.LogWarning("BYOC: " + job.NeutralWarning, this);
             if (processOnWorkerThread && Application.platform != RuntimePlatform.WebGLPlayer)
             {
                 _stop = false;
+                _request = 0;
                 _signal = new AutoResetEvent(false);
                 _worker = new Thread(WorkerLoop) { IsBackground = true, Name = "BYOC tracker" };
                 _worker.Start();
@@ -177,18 +234,98 @@ namespace Byoc
             LastError = null;
         }
 
-        Adapter LoadAdapter()
+        /// <summary>The .byoc file to load (an adapter asset is written to a file first).</summary>
+        string AdapterFile()
         {
-            if (adapterAsset != null) return adapterAsset.Load();
+            if (adapterAsset != null) return adapterAsset.MaterializePath();
             if (string.IsNullOrEmpty(adapterPath))
                 throw new InvalidOperationException("FaceAnimator " + name + " has no adapter: set adapterAsset or adapterPath.");
-            string p = System.IO.Path.IsPathRooted(adapterPath) ? adapterPath : System.IO.Path.Combine(Application.streamingAssetsPath, adapterPath);
-            return Adapter.Load(p);
+            return System.IO.Path.IsPathRooted(adapterPath) ? adapterPath : System.IO.Path.Combine(Application.streamingAssetsPath, adapterPath);
+        }
+
+        /// <summary>Opening the base model, the adapter and the saved neutral: the slow part
+        /// (ONNX Runtime sessions), run off the main thread. Whoever finishes last, the job or
+        /// an abandoning component, frees the handles.</summary>
+        sealed class OpenJob
+        {
+            public string AdapterFile, ModelsDir, OrtLibrary, NeutralPath;
+            public ByocTrackerOptions Options;
+            public bool PersistNeutral;
+            public Tracker Tracker;
+            public Adapter Adapter;
+            public bool NeutralRestored;
+            public string NeutralWarning;
+            public Exception Error;
+            readonly object _lock = new object();
+            bool _done, _abandoned;
+
+            public bool Done { get { lock (_lock) return _done; } }
+
+            public void Run()
+            {
+                Adapter a = null;
+                Tracker t = null;
+                try
+                {
+                    a = Interop.Adapter.Load(AdapterFile);
+                    t = Interop.Tracker.Open(ModelsDir, OrtLibrary, Options);
+                    t.SetAdapter(a);
+                    float[] saved = PersistNeutral ? NeutralStore.Load(NeutralPath) : null;
+                    if (saved != null)
+                    {
+                        try
+                        {
+                            t.SetNeutral(saved);
+                            NeutralRestored = true;
+                        }
+                        catch (ByocException e)
+                        {
+                            NeutralWarning = "ignoring the saved neutral " + NeutralPath + ": " + e.NativeMessage;
+                        }
+                    }
+                }
+                catch (Exception e)
+                {
+                    Error = e;
+                }
+                lock (_lock)
+                {
+                    _done = true;
+                    if (Error != null || _abandoned)
+                    {
+                        if (t != null) t.Dispose();
+                        if (a != null) a.Dispose();
+                        t = null;
+                        a = null;
+                    }
+                    Tracker = t;
+                    Adapter = a;
+                }
+            }
+
+            /// <summary>The component was disabled while opening: nobody takes the handles.</summary>
+            public void Abandon()
+            {
+                lock (_lock)
+                {
+                    _abandoned = true;
+                    if (!_done) return;
+                    if (Tracker != null) Tracker.Dispose();
+                    if (Adapter != null) Adapter.Dispose();
+                    Tracker = null;
+                    Adapter = null;
+                }
+            }
         }
 
         /// <summary>Stops the worker and frees every native handle (OnDisable / OnDestroy do it).</summary>
         public void Close()
         {
+            if (_opening != null)
+            {
+                _opening.Abandon();
+                _opening = null;
+            }
             if (source != null) source.FrameReady -= OnFrame;
             if (_worker != null)
             {
@@ -210,6 +347,7 @@ namespace Byoc
             if (_adapter != null) _adapter.Dispose();
             _adapter = null;
             HasFace = false;
+            CalibrationPending = false;
         }
 
         void OnDisable()
@@ -258,6 +396,9 @@ namespace Byoc
             {
                 _signal.WaitOne();
                 if (_stop) break;
+                int request = Interlocked.Exchange(ref _request, 0);
+                if (request == 1) CalibrateOnWorker();
+                else if (request == 2) ResetOnWorker();
                 FaceFrame meta;
                 lock (_gate)
                 {
@@ -318,12 +459,14 @@ namespace Byoc
 
         void Update()
         {
-            if (calibrateKey != KeyCode.None && Input.GetKeyDown(calibrateKey)) Calibrate();
+            if (calibrateKey != KeyCode.None && ByocInput.GetKeyDown(calibrateKey)) Calibrate();
         }
 
         void LateUpdate()
         {
             bool fresh = false;
+            bool calibrationFinished = false;
+            string calibrationError = null;
             lock (_resultLock)
             {
                 if (_resultError != null)
@@ -331,6 +474,13 @@ namespace Byoc
                     LastError = _resultError;
                     Debug.LogWarning("BYOC: " + _resultError, this);
                     _resultError = null;
+                }
+                if (_calibrationDone)
+                {
+                    _calibrationDone = false;
+                    calibrationFinished = true;
+                    calibrationError = _calibrationError;
+                    _calibrationError = null;
                 }
                 if (_resultFresh)
                 {
@@ -345,6 +495,7 @@ namespace Byoc
                     }
                 }
             }
+            if (calibrationFinished) EndCalibration(calibrationError);
             if (!fresh) return;
             HasFace = LastFace.HasFace;
             if (HasFace) HeadRotation = HeadPose.ToUnity(LastFace);
@@ -353,42 +504,111 @@ namespace Byoc
         }
 
         /// <summary>Makes the current face the neutral (ask the user to relax and look at the
-        /// camera first) and saves it for this user. False when no face was seen yet.</summary>
+        /// camera first) and saves it for this user. With the worker thread the calibration is
+        /// queued to it (CalibrationPending until done; CalibrationFinished tells the outcome) and
+        /// this returns at once; without it, it runs now. False when not running or no face was
+        /// seen yet.</summary>
         public bool Calibrate()
         {
             if (_tracker == null) return false;
+            if (_worker != null)
+            {
+                if (!HasFace) return false;
+                CalibrationPending = true;
+                Interlocked.Exchange(ref _request, 1);
+                _signal.Set();
+                return true;
+            }
+            string error = CalibrateNow();
+            EndCalibration(error);
+            return error == null;
+        }
+
+        /// <summary>Calibrates and saves the neutral on the thread that owns the tracker; the
+        /// error message, or null.</summary>
+        string CalibrateNow()
+        {
             var neutral = new float[ByocNative.NeutralLength];
             try
             {
                 lock (_trackerLock)
                 {
+                    if (_tracker == null) return "the tracker was closed";
                     _tracker.Calibrate();
                     _tracker.GetNeutral(neutral);
                 }
             }
             catch (ByocException e)
             {
-                LastError = e.NativeMessage;
-                Debug.LogWarning("BYOC: calibration failed: " + e.NativeMessage, this);
-                return false;
+                return e.NativeMessage;
             }
-            IsCalibrated = true;
-            if (persistNeutral)
+            if (persistNeutral && _neutralPath != null)
             {
-                try { NeutralStore.Save(_neutralPath ?? NeutralStore.PathFor(userId), neutral); }
-                catch (Exception e) { Debug.LogWarning("BYOC: could not save the neutral: " + e.Message, this); }
+                try { NeutralStore.Save(_neutralPath, neutral); }
+                catch (Exception e) { lock (_resultLock) _resultError = "could not save the neutral: " + e.Message; }
             }
-            return true;
+            return null;
         }
 
-        /// <summary>Back to the generic neutral; forgets the saved one.</summary>
+        void CalibrateOnWorker()
+        {
+            string error = CalibrateNow();
+            lock (_resultLock)
+            {
+                _calibrationDone = true;
+                _calibrationError = error;
+            }
+        }
+
+        void ResetOnWorker()
+        {
+            try
+            {
+                lock (_trackerLock)
+                {
+                    if (_tracker != null) _tracker.Reset();
+                }
+            }
+            catch (ByocException e)
+            {
+                lock (_resultLock) _resultError = e.NativeMessage;
+            }
+        }
+
+        void EndCalibration(string error)
+        {
+            CalibrationPending = false;
+            if (error != null)
+            {
+                LastError = error;
+                Debug.LogWarning("BYOC: calibration failed: " + error, this);
+            }
+            else
+            {
+                IsCalibrated = true;
+            }
+            var handler = CalibrationFinished;
+            if (handler != null) handler(this, error == null);
+        }
+
+        /// <summary>Back to the generic neutral; forgets the saved one (queued to the worker
+        /// thread when there is one).</summary>
         public void ClearCalibration()
         {
             if (_tracker != null)
             {
-                lock (_trackerLock) _tracker.Reset();
+                if (_worker != null)
+                {
+                    Interlocked.Exchange(ref _request, 2);
+                    _signal.Set();
+                }
+                else
+                {
+                    ResetOnWorker();
+                }
             }
             IsCalibrated = false;
+            CalibrationPending = false;
             NeutralStore.Delete(_neutralPath ?? NeutralStore.PathFor(userId));
         }
     }

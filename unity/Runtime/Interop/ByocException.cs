@@ -79,7 +79,8 @@ namespace Byoc.Interop
                 {
                     throw new ByocLibraryException(
                         "The BYOC native library (\"" + ByocNative.Lib + "\": libbyoc.so, byoc.dll or libbyoc.dylib) could not be loaded. " +
-                        "Put it in the package's Plugins/<platform>/ folder (see the package README), with ONNX Runtime next to it. " +
+                        "Install the package's tarball (make unity-package; Plugins/platforms.json lists its platforms), or put the library in Plugins/<platform>/ " +
+                        "with ONNX Runtime next to it (see the package README; for a git install on Linux: Window > BYOC > Set Up Native Library from Source). " +
                         "(" + e.Message + ")", e);
                 }
                 catch (EntryPointNotFoundException e)

@@ -7,9 +7,10 @@ using System.Runtime.InteropServices;
 namespace Byoc.Interop
 {
     /// <summary>Keeps IL2CPP's linker from stripping members the marshaller or native code needs
-    /// (Unity honours any attribute named PreserveAttribute).</summary>
+    /// (Unity honours any attribute named PreserveAttribute). Internal: a public one would
+    /// make [Preserve] ambiguous (CS0104) in every script that also uses UnityEngine.Scripting.</summary>
     [AttributeUsage(AttributeTargets.All, Inherited = false)]
-    public sealed class PreserveAttribute : Attribute { }
+    internal sealed class PreserveAttribute : Attribute { }
 
     /// <summary>Base of the handle types: zero is invalid, the library owns the memory.</summary>
     public abstract class ByocHandle : SafeHandle

@@ -327,10 +327,6 @@ namespace Byoc.Interop
         [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
         public static extern UIntPtr byoc_last_error(byte* buf, UIntPtr len);
 
-        /// <summary>Exists only in builds with the debug-exports feature (EntryPointNotFoundException otherwise).</summary>
-        [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
-        public static extern ByocStatus byoc_debug_panic();
-
         // ---- adapter -------------------------------------------------------------------
         [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
         public static extern ByocStatus byoc_adapter_load(byte[] path, out IntPtr adapter);
