@@ -74,9 +74,13 @@ fuzz: models build $(ADAPTER)
 unity-check: models tools build $(ADAPTER) $(PHOTO_RGB)
 	bash tools/unity_check.sh target/release/libbyoc.so $(BYOC_HOME) $(ADAPTER) $(PHOTO_RGB)
 
-# A distributable package: out/unity/com.byoc.facial-animation/ and its .tgz
+# A distributable package: out/unity/com.byoc.facial-animation/ and its .tgz, assembled from
+# the per-platform builds in $(NATIVE) (out/native/<platform>/, see unity/Plugins/README.md);
+# this machine's Linux x86_64 build is staged there first. Missing platforms are listed (and
+# left out); REQUIRE_PLATFORMS=all makes them an error.
+NATIVE ?= out/native
 unity-package: models build $(ADAPTER)
-	bash tools/unity_package.sh out/unity target/release/libbyoc.so $(BYOC_HOME) $(ADAPTER)
+	bash tools/unity_package.sh --linux-lib target/release/libbyoc.so out/unity $(NATIVE) $(BYOC_HOME) $(ADAPTER)
 
 bench: models build $(ADAPTER)
 	$(BIN) bench
