@@ -52,11 +52,13 @@ $(PHOTO_RGB): | models
 	.cache/venv/bin/python -c "import struct,sys;from PIL import Image;im=Image.open(sys.argv[1]).convert('RGB');w,h=im.size;open(sys.argv[2],'wb').write(struct.pack('<III',w,h,w*3)+im.tobytes())" $(BYOC_HOME)/samples/photos/obama.jpg $@
 
 # debug-exports adds the deliberate-panic export that tests the ABI's panic boundary.
-# The Unity package's C# check runs on the cdylib this cargo test built (in deps/, with
-# the same features); the build and the adapter it needs come first.
+# The Unity package's checks run on the library as the package ships it, the plain
+# `cargo build --release` of `build` (target/release/libbyoc.so: its export table must match
+# every DllImport); only the panic-boundary test runs on the debug-exports cdylib that this
+# cargo test builds (target/release/deps/libbyoc.so).
 test: models tools build $(ADAPTER) $(PHOTO_RGB)
 	$(CARGO) test --release --locked --features debug-exports
-	bash tools/unity_check.sh target/release/deps/libbyoc.so $(BYOC_HOME) $(ADAPTER) $(PHOTO_RGB)
+	bash tools/unity_check.sh target/release/libbyoc.so $(BYOC_HOME) $(ADAPTER) $(PHOTO_RGB) target/release/deps/libbyoc.so
 
 # The seeded random-sequence ABI test of `make test` (tests/abi_fuzz.rs), as long as asked:
 # FUZZ_CALLS calls in all (or FUZZ_SECONDS seconds) on FUZZ_THREADS threads from FUZZ_SEED.

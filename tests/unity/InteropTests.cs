@@ -4,7 +4,13 @@
 //
 //   mono InteropTests.exe --home BYOC_HOME --adapter A.byoc --photo obama.rgb
 //                         [--header include/byoc.h] [--character C.glb] [--tmp DIR]
-//                         [--only TEST1,TEST2]
+//                         [--only TEST1,TEST2] [--debug-exports yes|no]
+//
+// --debug-exports says which library this is: "no" for the release build the package ships
+// (PanicBoundary then checks that byoc_debug_panic is NOT exported: an iOS/IL2CPP build links
+// every declared entry point), "yes" for the debug-exports build of `cargo test`, where
+// PanicBoundary calls it. byoc_debug_panic is declared here, in DebugNative, never in the
+// package's ByocNative.
 //
 // The photo is raw: uint32 LE width, height, stride, then RGB8 rows (top row first).
 using System;
@@ -99,9 +105,16 @@ namespace Byoc.Tests
     [StructLayout(LayoutKind.Sequential)]
     struct Rgba32 { public byte R, G, B, A; }
 
+    /// <summary>Test-only exports (the debug-exports feature), not in the shipped ByocNative.</summary>
+    static class DebugNative
+    {
+        [DllImport(ByocNative.Lib, CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern ByocStatus byoc_debug_panic();
+    }
+
     static class Program
     {
-        static string Home, AdapterPath, PhotoPath, HeaderPath, CharacterPath, Tmp, Only;
+        static string Home, AdapterPath, PhotoPath, HeaderPath, CharacterPath, Tmp, Only, DebugExports;
         static Photo s_photo;
         static Photo ThePhoto { get { return s_photo ?? (s_photo = Photo.Load(PhotoPath)); } }
 
@@ -119,6 +132,7 @@ namespace Byoc.Tests
                     case "--character": CharacterPath = v; break;
                     case "--tmp": Tmp = v; break;
                     case "--only": Only = v; break;
+                    case "--debug-exports": DebugExports = v; break;
                     default: Console.Error.WriteLine("unknown option " + args[i]); return 2;
                 }
             }
@@ -280,8 +294,16 @@ namespace Byoc.Tests
         {
             if (HeaderPath == null || !File.Exists(HeaderPath)) throw new SkipException("no --header");
             string h = File.ReadAllText(HeaderPath);
+            // exports under #if defined(BYOC_DEBUG_EXPORTS) exist only in debug-exports builds:
+            // declared by the tests (DebugNative), never by the package
+            string debugBlocks = string.Join("\n", Regex.Matches(h, @"#if defined\(BYOC_DEBUG_EXPORTS\)(.*?)#endif", RegexOptions.Singleline).Cast<Match>().Select(m => m.Groups[1].Value));
+            var debugOnly = Regex.Matches(debugBlocks, @"^(?:byoc_status|void|uint32_t|size_t)\s+(byoc_\w+)\(", RegexOptions.Multiline).Cast<Match>().Select(m => m.Groups[1].Value).ToList();
+            Assert.True(debugOnly.Contains("byoc_debug_panic"), "the header marks byoc_debug_panic as debug-only");
             var exports = Regex.Matches(h, @"^(?:byoc_status|void|uint32_t|size_t)\s+(byoc_\w+)\(", RegexOptions.Multiline)
-                .Cast<Match>().Select(m => m.Groups[1].Value).ToList();
+                .Cast<Match>().Select(m => m.Groups[1].Value).Where(e => !debugOnly.Contains(e)).ToList();
+            var testDeclared = typeof(DebugNative).GetMethods(BindingFlags.Static | BindingFlags.Public).Select(m => m.Name).ToList();
+            var undeclaredDebug = debugOnly.Where(e => !testDeclared.Contains(e)).ToList();
+            Assert.True(undeclaredDebug.Count == 0, "debug-only exports without a test declaration: " + string.Join(", ", undeclaredDebug));
             Assert.True(exports.Count > 60, "found the header's exports (" + exports.Count + ")");
             var declared = typeof(ByocNative).GetMethods(BindingFlags.Static | BindingFlags.Public)
                 .Where(m => (m.Attributes & MethodAttributes.PinvokeImpl) != 0).Select(m => m.Name).ToList();
@@ -294,7 +316,7 @@ namespace Byoc.Tests
             {
                 string ps = Regex.Replace(m.Groups[2].Value, @"\s+", " ").Trim();
                 int count = ps == "void" || ps == "" ? 0 : ps.Split(',').Length;
-                var mi = typeof(ByocNative).GetMethod(m.Groups[1].Value);
+                var mi = typeof(ByocNative).GetMethod(m.Groups[1].Value) ?? typeof(DebugNative).GetMethod(m.Groups[1].Value);
                 Assert.Equal(count, mi.GetParameters().Length, m.Groups[1].Value + " parameter count");
             }
         }
@@ -868,9 +890,16 @@ namespace Byoc.Tests
         [Test]
         static void PanicBoundary()
         {
-            ByocStatus s;
-            try { s = ByocNative.byoc_debug_panic(); }
-            catch (EntryPointNotFoundException) { throw new SkipException("library built without the debug-exports feature"); }
+            if (DebugExports == null) throw new SkipException("no --debug-exports yes|no");
+            ByocLibrary.EnsureCompatible();
+            if (DebugExports == "no")
+            {
+                // the release library, as the package ships it: the export must not exist
+                Assert.Throws<EntryPointNotFoundException>(() => DebugNative.byoc_debug_panic(), "byoc_debug_panic in a release build");
+                return;
+            }
+            Assert.Equal("yes", DebugExports, "--debug-exports");
+            ByocStatus s = DebugNative.byoc_debug_panic();
             Assert.Equal(ByocStatus.Panic, s, "a panic inside an export");
             Assert.True(ByocLibrary.LastError().Contains("internal error"), "the panic's message");
         }

@@ -27,12 +27,28 @@ namespace UnityEditor
     public sealed class CustomEditor : Attribute { public CustomEditor(Type inspectedType) { } }
 
     [AttributeUsage(AttributeTargets.Method)]
-    public sealed class MenuItem : Attribute { public MenuItem(string itemName) { } }
+    public sealed class MenuItem : Attribute
+    {
+        public MenuItem(string itemName) { }
+        public MenuItem(string itemName, bool isValidateFunction) { }
+    }
+
+    [AttributeUsage(AttributeTargets.Class)]
+    public class InitializeOnLoadAttribute : Attribute { }
+
+    public static class SessionState
+    {
+        public static bool GetBool(string key, bool defaultValue) { throw new NotImplementedException(); }
+        public static void SetBool(string key, bool value) { }
+        public static string GetString(string key, string defaultValue) { throw new NotImplementedException(); }
+        public static void SetString(string key, string value) { }
+    }
 
     public static class EditorApplication
     {
         public delegate void CallbackFunction();
         public static CallbackFunction update;
+        public static CallbackFunction delayCall;
         public static double timeSinceStartup { get { throw new NotImplementedException(); } }
         public static void QueuePlayerLoopUpdate() { }
     }
@@ -43,6 +59,7 @@ namespace UnityEditor
         public static bool DisplayCancelableProgressBar(string title, string info, float progress) { throw new NotImplementedException(); }
         public static void ClearProgressBar() { }
         public static bool DisplayDialog(string title, string message, string ok) { throw new NotImplementedException(); }
+        public static bool DisplayDialog(string title, string message, string ok, string cancel) { throw new NotImplementedException(); }
         public static string SaveFilePanel(string title, string directory, string defaultName, string extension) { throw new NotImplementedException(); }
         public static string SaveFilePanelInProject(string title, string defaultName, string extension, string message) { throw new NotImplementedException(); }
         public static string OpenFilePanel(string title, string directory, string extension) { throw new NotImplementedException(); }
@@ -58,6 +75,7 @@ namespace UnityEditor
         public static string GUIDToAssetPath(string guid) { throw new NotImplementedException(); }
         public static void ImportAsset(string path) { }
         public static void Refresh() { }
+        public static void RegisterCustomDependency(string dependency, Hash128 hashOfValue) { }
         public static void SaveAssets() { }
         public static void CreateAsset(UnityEngine.Object asset, string path) { }
         public static T LoadAssetAtPath<T>(string assetPath) where T : UnityEngine.Object { throw new NotImplementedException(); }
@@ -175,6 +193,7 @@ namespace UnityEditor.AssetImporters
         public void SetMainObject(UnityEngine.Object obj) { }
         public void LogImportError(string msg, UnityEngine.Object obj = null) { }
         public void LogImportWarning(string msg, UnityEngine.Object obj = null) { }
+        public void DependsOnCustomDependency(string dependency) { }
     }
 
     public abstract class ScriptedImporter : UnityEngine.Object
@@ -207,4 +226,26 @@ namespace UnityEditor.Build
 namespace UnityEditor.Build.Reporting
 {
     public sealed class BuildReport : UnityEngine.Object { }
+}
+
+namespace UnityEditor.PackageManager
+{
+    public enum PackageSource { Unknown = 0, Registry = 1, BuiltIn = 2, Embedded = 3, Local = 4, Git = 5, LocalTarball = 6 }
+
+    public sealed class GitInfo
+    {
+        public string hash { get { throw new NotImplementedException(); } }
+        public string revision { get { throw new NotImplementedException(); } }
+    }
+
+    public sealed class PackageInfo
+    {
+        public string name { get { throw new NotImplementedException(); } }
+        public string packageId { get { throw new NotImplementedException(); } }
+        public string resolvedPath { get { throw new NotImplementedException(); } }
+        public PackageSource source { get { throw new NotImplementedException(); } }
+        public GitInfo git { get { throw new NotImplementedException(); } }
+        public static PackageInfo FindForAssetPath(string assetPath) { throw new NotImplementedException(); }
+        public static PackageInfo FindForAssembly(System.Reflection.Assembly assembly) { throw new NotImplementedException(); }
+    }
 }

@@ -5,6 +5,12 @@
 // with Mono's mcs (catching C# 8+ syntax, typos and API misuse against these signatures).
 // Members mirror Unity 2021.3's signatures; bodies are empty or throw NotImplementedException.
 // Nothing here is ever run. Add members as the scripts start using them.
+//
+// Compiled twice by tools/unity_check.sh: as Unity 2021.3 (no defines) and with
+// UNITY_2023_1_OR_NEWER, where members Unity made obsolete carry [Obsolete] (warnings are
+// errors there) and members it added exist. Pure enums and value types (KeyCode,
+// RuntimePlatform) hold Unity's real values: tests/unity/RuntimeLogicTests.cs runs package
+// code that only touches those.
 using System;
 using System.Collections;
 using System.Collections.Generic;
@@ -19,7 +25,13 @@ namespace UnityEngine
         public static void DestroyImmediate(Object obj) { }
         public static T Instantiate<T>(T original) where T : Object { throw new NotImplementedException(); }
         public static T Instantiate<T>(T original, Transform parent) where T : Object { throw new NotImplementedException(); }
+#if UNITY_2023_1_OR_NEWER
+        [Obsolete("Object.FindObjectOfType has been deprecated. Use Object.FindFirstObjectByType instead or if finding any instance is acceptable the faster Object.FindAnyObjectByType")]
+#endif
         public static T FindObjectOfType<T>() where T : Object { throw new NotImplementedException(); }
+#if UNITY_2023_1_OR_NEWER
+        public static T FindFirstObjectByType<T>() where T : Object { throw new NotImplementedException(); }
+#endif
         public static bool operator ==(Object a, Object b) { return ReferenceEquals(a, b); }
         public static bool operator !=(Object a, Object b) { return !ReferenceEquals(a, b); }
         public static implicit operator bool(Object o) { return !ReferenceEquals(o, null); }
@@ -104,6 +116,9 @@ namespace UnityEngine
         public static Vector3 right { get { return new Vector3(1, 0, 0); } }
         public static Vector3 up { get { return new Vector3(0, 1, 0); } }
         public static Vector3 down { get { return new Vector3(0, -1, 0); } }
+        public static Vector3 forward { get { return new Vector3(0, 0, 1); } }
+        public Vector3 normalized { get { throw new NotImplementedException(); } }
+        public static Vector3 Cross(Vector3 lhs, Vector3 rhs) { throw new NotImplementedException(); }
         public float sqrMagnitude { get { return x * x + y * y + z * z; } }
         public static Vector3 operator +(Vector3 a, Vector3 b) { return new Vector3(a.x + b.x, a.y + b.y, a.z + b.z); }
         public static Vector3 operator -(Vector3 a, Vector3 b) { return new Vector3(a.x - b.x, a.y - b.y, a.z - b.z); }
@@ -161,6 +176,7 @@ namespace UnityEngine
         public Vector3 center { get; set; }
         public Vector3 size { get; set; }
         public Vector3 max { get { throw new NotImplementedException(); } }
+        public Vector3 extents { get { throw new NotImplementedException(); } set { } }
         public void Encapsulate(Vector3 point) { }
         public void Encapsulate(Bounds bounds) { }
     }
@@ -169,6 +185,7 @@ namespace UnityEngine
     {
         public const float Deg2Rad = 0.0174532924f;
         public static float Max(float a, float b) { return Math.Max(a, b); }
+        public static float Clamp01(float value) { return value < 0f ? 0f : value > 1f ? 1f : value; }
         public static float Max(params float[] values) { throw new NotImplementedException(); }
         public static int Max(int a, int b) { return Math.Max(a, b); }
         public static float Min(float a, float b) { return Math.Min(a, b); }
@@ -187,6 +204,7 @@ namespace UnityEngine
         public static void Log(object message) { }
         public static void LogWarning(object message) { }
         public static void LogWarning(object message, Object context) { }
+        public static void LogError(object message) { }
         public static void LogError(object message, Object context) { }
         public static void LogException(Exception exception) { }
     }
@@ -213,10 +231,20 @@ namespace UnityEngine
     public static class Time
     {
         public static double realtimeSinceStartupAsDouble { get { throw new NotImplementedException(); } }
+        public static double timeAsDouble { get { throw new NotImplementedException(); } }
         public static float unscaledDeltaTime { get { throw new NotImplementedException(); } }
     }
 
-    public enum KeyCode { None = 0, N = 110 }
+    public enum KeyCode
+    {
+        None = 0, Backspace = 8, Tab = 9, Return = 13, Escape = 27, Space = 32, Comma = 44, Minus = 45, Period = 46, Slash = 47,
+        Alpha0 = 48, Alpha1 = 49, Alpha2 = 50, Alpha9 = 57, BackQuote = 96,
+        A = 97, M = 109, N = 110, Z = 122, Delete = 127,
+        Keypad0 = 256, Keypad5 = 261, Keypad9 = 265, KeypadPeriod = 266, KeypadEnter = 271,
+        UpArrow = 273, DownArrow = 274, F1 = 282, F5 = 286, F12 = 293,
+        RightShift = 303, LeftShift = 304, RightControl = 305, LeftControl = 306,
+        Mouse0 = 323, Mouse1 = 324, JoystickButton0 = 330,
+    }
 
     public static class Input
     {
@@ -296,16 +324,54 @@ namespace UnityEngine
         public void GetBlendShapeFrameVertices(int shapeIndex, int frameIndex, Vector3[] deltaVertices, Vector3[] deltaNormals, Vector3[] deltaTangents) { }
         public void MarkDynamic() { }
         public int[] triangles { get; set; }
+        public Vector2[] uv { get; set; }
+        public void RecalculateBounds() { }
         public void AddBlendShapeFrame(string shapeName, float frameWeight, Vector3[] deltaVertices, Vector3[] deltaNormals, Vector3[] deltaTangents) { }
     }
 
-    public class Material : Object { }
+    public class Material : Object
+    {
+        public Material(Shader shader) { }
+        public Material(Material source) { }
+        public Texture mainTexture { get; set; }
+    }
+
+    public sealed class Shader : Object
+    {
+        public static Shader Find(string name) { throw new NotImplementedException(); }
+    }
+
+    public sealed class Font : Object
+    {
+        public Material material { get; set; }
+    }
+
+    public sealed class TextMesh : Component
+    {
+        public string text { get; set; }
+        public Font font { get; set; }
+        public int fontSize { get; set; }
+        public float characterSize { get; set; }
+        public TextAnchor anchor { get; set; }
+        public Color color { get; set; }
+    }
+
+    public static class Resources
+    {
+        public static T GetBuiltinResource<T>(string path) where T : Object { throw new NotImplementedException(); }
+    }
+
+    public struct Hash128
+    {
+        public static Hash128 Compute(string data) { throw new NotImplementedException(); }
+    }
 
     public class Renderer : Component
     {
         public bool enabled { get; set; }
         public Bounds bounds { get { throw new NotImplementedException(); } }
         public Material[] sharedMaterials { get; set; }
+        public Material sharedMaterial { get; set; }
     }
 
     public sealed class MeshRenderer : Renderer { }
@@ -345,6 +411,7 @@ namespace UnityEngine
         public Color backgroundColor { get; set; }
         public RenderTexture targetTexture { get; set; }
         public CameraType cameraType { get; set; }
+        public bool stereoEnabled { get { throw new NotImplementedException(); } }
         public SceneManagement.Scene scene { get; set; }
         public void Render() { }
     }
@@ -563,4 +630,18 @@ namespace Unity.Collections.LowLevel.Unsafe
         public static unsafe void* GetUnsafeReadOnlyPtr<T>(NativeArray<T> nativeArray) where T : struct { throw new NotImplementedException(); }
         public static unsafe void* GetUnsafePtr<T>(NativeArray<T> nativeArray) where T : struct { throw new NotImplementedException(); }
     }
+}
+
+namespace UnityEngine.XR
+{
+    public static class XRSettings
+    {
+        public static bool isDeviceActive { get { throw new NotImplementedException(); } }
+    }
+}
+
+namespace UnityEngine.Scripting
+{
+    [AttributeUsage(AttributeTargets.Assembly | AttributeTargets.Class | AttributeTargets.Struct | AttributeTargets.Enum | AttributeTargets.Constructor | AttributeTargets.Method | AttributeTargets.Property | AttributeTargets.Field | AttributeTargets.Event | AttributeTargets.Interface | AttributeTargets.Delegate, Inherited = false)]
+    public class PreserveAttribute : Attribute { }
 }

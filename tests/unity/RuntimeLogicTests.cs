@@ -1,0 +1,149 @@
+// Tests of the package's Unity-independent logic, run with Mono by tools/unity_check.sh against
+// the Runtime and Editor assemblies compiled on tests/unity/UnityStandIn. Only code that touches
+// no Unity member at run time is called (the stand-in's members throw); what it checks:
+// ONNX Runtime's location per platform (ByocPlugins), the Input System key names (ByocInput),
+// the model file list and manifest comparison (ByocModels), the Packages/ path mapping
+// (ByocEditorUtil) and the git package id parsing (ByocNativeSetup).
+//
+//   mono RuntimeLogicTests.exe --home BYOC_HOME --tmp DIR
+using System;
+using System.Collections.Generic;
+using System.IO;
+using System.Linq;
+using System.Reflection;
+using Byoc;
+using Byoc.EditorTools;
+using UnityEngine;
+
+namespace Byoc.Tests
+{
+    [AttributeUsage(AttributeTargets.Method)]
+    sealed class TestAttribute : Attribute { }
+
+    static class Program
+    {
+        static string Home, Tmp;
+        static int s_failures;
+
+        static void Check(bool ok, string what)
+        {
+            if (!ok) throw new Exception(what);
+        }
+
+        static void Equal(object expected, object actual, string what)
+        {
+            if (!Equals(expected, actual)) throw new Exception(what + ": expected " + (expected ?? "null") + ", got " + (actual ?? "null"));
+        }
+
+        static int Main(string[] args)
+        {
+            for (int i = 0; i + 1 < args.Length; i += 2)
+            {
+                if (args[i] == "--home") Home = args[i + 1];
+                else if (args[i] == "--tmp") Tmp = args[i + 1];
+            }
+            if (Home == null || Tmp == null) { Console.Error.WriteLine("usage: RuntimeLogicTests.exe --home BYOC_HOME --tmp DIR"); return 2; }
+            int passed = 0;
+            foreach (var m in typeof(Program).GetMethods(BindingFlags.Static | BindingFlags.NonPublic).Where(x => x.GetCustomAttributes(typeof(TestAttribute), false).Length > 0).OrderBy(x => x.MetadataToken))
+            {
+                try { m.Invoke(null, null); Console.WriteLine("PASS " + m.Name); passed++; }
+                catch (TargetInvocationException e) { Console.WriteLine("FAIL " + m.Name + ": " + e.InnerException.Message); s_failures++; }
+            }
+            Console.WriteLine("runtime logic tests: " + passed + " passed, " + s_failures + " failed");
+            return s_failures == 0 && passed > 0 ? 0 : 1;
+        }
+
+        [Test]
+        static void OnnxRuntimeIsLookedForWhereEachPlatformPutsPlugins()
+        {
+            var c = ByocPlugins.OnnxRuntimeCandidates(RuntimePlatform.WindowsEditor, "C:/P/Assets", "C:/P/Library/PackageCache/com.byoc.facial-animation@1");
+            Equal("C:/P/Library/PackageCache/com.byoc.facial-animation@1/Plugins/Windows/x86_64/onnxruntime.dll", c[0], "Windows Editor: the package's plugin first");
+            Equal("C:/P/Assets/Plugins/BYOC/Windows/x86_64/onnxruntime.dll", c[1], "Windows Editor: then the project's");
+            c = ByocPlugins.OnnxRuntimeCandidates(RuntimePlatform.WindowsPlayer, "D:/Game/Game_Data", null);
+            Equal("D:/Game/Game_Data/Plugins/x86_64/onnxruntime.dll", c[0], "Windows player");
+            c = ByocPlugins.OnnxRuntimeCandidates(RuntimePlatform.LinuxEditor, "/p/Assets", "/p/Packages/com.byoc.facial-animation");
+            Equal("/p/Packages/com.byoc.facial-animation/Plugins/Linux/x86_64/libonnxruntime.so", c[0], "Linux Editor");
+            c = ByocPlugins.OnnxRuntimeCandidates(RuntimePlatform.LinuxPlayer, "/g/G_Data", null);
+            Equal("/g/G_Data/Plugins/x86_64/libonnxruntime.so", c[0], "Linux player");
+            c = ByocPlugins.OnnxRuntimeCandidates(RuntimePlatform.OSXPlayer, "/Applications/G.app/Contents", null);
+            Equal("/Applications/G.app/Contents/PlugIns/libonnxruntime.dylib", c[0], "macOS player");
+            c = ByocPlugins.OnnxRuntimeCandidates(RuntimePlatform.OSXEditor, "/u/p/Assets", "/u/pkg");
+            Equal("/u/pkg/Plugins/macOS/libonnxruntime.dylib", c[0], "macOS Editor");
+            c = ByocPlugins.OnnxRuntimeCandidates(RuntimePlatform.IPhonePlayer, "/var/app/G.app/Data", null);
+            Equal("/var/app/G.app/Frameworks/onnxruntime.framework/onnxruntime", c[0], "iOS: the embedded framework");
+            Equal(0, ByocPlugins.OnnxRuntimeCandidates(RuntimePlatform.Android, "/data/app/base.apk", null).Count, "Android: by name, in the library");
+        }
+
+        [Test]
+        static void KeyCodesMapToInputSystemKeyNames()
+        {
+            Equal("N", ByocInput.InputSystemKeyName(KeyCode.N), "letters");
+            Equal("Digit1", ByocInput.InputSystemKeyName(KeyCode.Alpha1), "digits");
+            Equal("Enter", ByocInput.InputSystemKeyName(KeyCode.Return), "Return");
+            Equal("LeftCtrl", ByocInput.InputSystemKeyName(KeyCode.LeftControl), "Control");
+            Equal("Numpad5", ByocInput.InputSystemKeyName(KeyCode.Keypad5), "keypad digits");
+            Equal("NumpadEnter", ByocInput.InputSystemKeyName(KeyCode.KeypadEnter), "keypad enter");
+            Equal("Backquote", ByocInput.InputSystemKeyName(KeyCode.BackQuote), "back quote");
+            Equal(null, ByocInput.InputSystemKeyName(KeyCode.Mouse0), "mouse buttons are no keys");
+            Equal(null, ByocInput.InputSystemKeyName(KeyCode.JoystickButton0), "joystick buttons are no keys");
+            Equal(false, ByocInput.GetKeyDown(KeyCode.None), "None is never down");
+        }
+
+        [Test]
+        static void ModelFilesAreTheProvisionedOnes()
+        {
+            var provisioned = new HashSet<string>(Directory.GetFiles(Path.Combine(Home, "models"), "*.onnx").Select(f => "models/" + Path.GetFileName(f)));
+            provisioned.Add("manifest.json");
+            provisioned.Add("face_indices.json");
+            var listed = new HashSet<string>(ByocModels.Files);
+            Check(listed.SetEquals(provisioned), "ByocModels.Files (copied to StreamingAssets and out of Android APKs) is {" + string.Join(", ", listed.OrderBy(x => x)) +
+                "}, the provisioned model folder has {" + string.Join(", ", provisioned.OrderBy(x => x)) + "}");
+        }
+
+        [Test]
+        static void ModelsAreCopiedAgainWhenTheManifestChanges()
+        {
+            string a = Path.Combine(Tmp, "models_a"), b = Path.Combine(Tmp, "models_b");
+            foreach (string d in new[] { a, b })
+                foreach (string f in ByocModels.Files)
+                {
+                    string p = Path.Combine(d, f);
+                    Directory.CreateDirectory(Path.GetDirectoryName(p));
+                    File.WriteAllText(p, f == "manifest.json" ? "{\"stamp\": 1}" : "model");
+                }
+            Check(ByocModels.SameModels(a, b), "same manifest and files: nothing to copy");
+            File.WriteAllText(Path.Combine(b, "manifest.json"), "{\"stamp\": 2}");
+            Check(!ByocModels.SameModels(a, b), "another manifest (an upgrade): copy again");
+            File.WriteAllText(Path.Combine(b, "manifest.json"), "{\"stamp\": 1}");
+            File.Delete(Path.Combine(b, "models/face_blendshapes.onnx"));
+            Check(!ByocModels.SameModels(a, b), "a model file missing: copy again");
+            Check(!ByocModels.SameModels(a, Path.Combine(Tmp, "nothing")), "no folder: copy");
+        }
+
+        [Test]
+        static void PackagePathsMapThroughThePackageManager()
+        {
+            Func<string, string> roots = n => n == "com.byoc.facial-animation" ? "/p/Library/PackageCache/com.byoc.facial-animation@abc" : null;
+            Equal("/p/Library/PackageCache/com.byoc.facial-animation@abc/Samples~/x.byoc".Replace('/', Path.DirectorySeparatorChar),
+                ByocEditorUtil.MapPackagePath("Packages/com.byoc.facial-animation/Samples~/x.byoc", roots).Replace('/', Path.DirectorySeparatorChar), "a package asset");
+            Equal("/p/Library/PackageCache/com.byoc.facial-animation@abc", ByocEditorUtil.MapPackagePath("Packages/com.byoc.facial-animation", roots), "the package folder");
+            Equal(null, ByocEditorUtil.MapPackagePath("Assets/x.byoc", roots), "project assets are not package paths");
+            Equal(null, ByocEditorUtil.MapPackagePath("Packages/com.other/x", roots), "an unknown package is left to Unity");
+        }
+
+        [Test]
+        static void GitPackageIdsGiveTheUrlAndRevision()
+        {
+            string url, rev;
+            Check(ByocNativeSetup.ParseGitPackageId("com.byoc.facial-animation@https://example.org/org/byoc.git?path=unity#v0.1.0", out url, out rev), "https with path and revision");
+            Equal("https://example.org/org/byoc.git", url, "url");
+            Equal("v0.1.0", rev, "revision");
+            Check(ByocNativeSetup.ParseGitPackageId("com.byoc.facial-animation@git@example.org:org/byoc.git?path=unity", out url, out rev), "ssh");
+            Equal("git@example.org:org/byoc.git", url, "ssh url");
+            Equal("", rev, "no revision");
+            Check(ByocNativeSetup.ParseGitPackageId("com.byoc.facial-animation@git+file:///srv/byoc.git#main", out url, out rev), "git+file");
+            Equal("file:///srv/byoc.git", url, "file url");
+            Check(!ByocNativeSetup.ParseGitPackageId("com.byoc.facial-animation", out url, out rev), "no @: not a git id");
+        }
+    }
+}
