@@ -9,9 +9,8 @@
 #   windows-x86_64     Windows x64 host (MSVC): cargo build --release --locked --target x86_64-pc-windows-msvc
 #   macos-universal    macOS host: both apple-darwin targets, then lipo -create into one libbyoc.dylib
 #   android-arm64-v8a  Android NDK + cargo-ndk: cargo ndk -t arm64-v8a build --release --locked
-#   ios                macOS + Xcode: cargo rustc --release --locked --lib --crate-type staticlib
-#                      --target aarch64-apple-ios (libbyoc.a; the crate-type stays cdylib+rlib so
-#                      the everyday Linux build does not also archive a static library)
+#   ios                macOS + Xcode: cargo build --release --locked --target aarch64-apple-ios
+#                      (libbyoc.a: the crate types include staticlib)
 # ONNX Runtime: desktop platforms from the onnxruntime wheels on PyPI
 # (tools/unity_fetch_onnxruntime.sh); Android from the onnxruntime-android AAR on Maven Central
 # (jni/arm64-v8a/libonnxruntime.so: put it in NATIVE_DIR/android-arm64-v8a/ yourself); iOS from
@@ -48,7 +47,7 @@ case "$PLATFORM" in
     put target/aarch64-linux-android/release/libbyoc.so libbyoc.so
     [ -f "$DST/libonnxruntime.so" ] || echo "unity_build_native: now put jni/arm64-v8a/libonnxruntime.so of the onnxruntime-android AAR (Maven Central, com.microsoft.onnxruntime:onnxruntime-android) in $DST/" ;;
   ios)
-    cargo rustc --release --locked --lib --crate-type staticlib --target aarch64-apple-ios
+    cargo build --release --locked --lib --target aarch64-apple-ios
     put target/aarch64-apple-ios/release/libbyoc.a libbyoc.a
     echo "unity_build_native: ONNX Runtime for iOS is not put in the package: add onnxruntime.xcframework (onnxruntime's iOS release) to the Xcode project as an embedded framework" ;;
   *) fail "unknown platform $PLATFORM (linux-x86_64, windows-x86_64, macos-universal, android-arm64-v8a, ios)" ;;

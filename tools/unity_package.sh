@@ -59,7 +59,7 @@ how_of() {
     windows-x86_64) echo "on Windows x64: tools/unity_build_native.sh windows-x86_64 NATIVE_DIR (cargo build --release --target x86_64-pc-windows-msvc; ONNX Runtime from the PyPI win_amd64 wheel: tools/unity_fetch_onnxruntime.sh windows-x86_64 NATIVE_DIR works anywhere)" ;;
     macos-universal) echo "on macOS: tools/unity_build_native.sh macos-universal NATIVE_DIR (cargo build for aarch64- and x86_64-apple-darwin, lipo; ONNX Runtime from the PyPI macosx arm64 wheel)" ;;
     android-arm64-v8a) echo "with the Android NDK: tools/unity_build_native.sh android-arm64-v8a NATIVE_DIR (cargo ndk -t arm64-v8a; ONNX Runtime: jni/arm64-v8a/libonnxruntime.so of the onnxruntime-android AAR on Maven Central)" ;;
-    ios) echo "on macOS with Xcode: tools/unity_build_native.sh ios NATIVE_DIR (cargo rustc --crate-type staticlib --target aarch64-apple-ios; ONNX Runtime: onnxruntime.xcframework, embedded in the Xcode project)" ;;
+    ios) echo "on macOS with Xcode: tools/unity_build_native.sh ios NATIVE_DIR (cargo build --release --target aarch64-apple-ios gives libbyoc.a; ONNX Runtime: onnxruntime.xcframework, embedded in the Xcode project)" ;;
   esac
 }
 format_ok() { # FILE PLATFORM
