@@ -193,7 +193,9 @@ L="$WORK/logic"; mkdir -p "$L" "$WORK/tmp_logic"
 cp "$WORK/standin2021"/UnityEngine.dll "$WORK/standin2021"/UnityEditor.dll "$WORK/standin2021"/Unity.InputSystem.dll "$L/"
 cp "$WORK/bin/Byoc.Interop.dll" "$WORK/c/editor/Byoc.Runtime.dll" "$WORK/c/editor/Byoc.Editor.dll" "$L/"
 "${MCS[@]}" -warnaserror+ -target:exe -out:"$L/RuntimeLogicTests.exe" -r:"$L/UnityEngine.dll" -r:"$L/UnityEditor.dll" -r:"$L/Byoc.Interop.dll" -r:"$L/Byoc.Runtime.dll" -r:"$L/Byoc.Editor.dll" "$ROOT/tests/unity/RuntimeLogicTests.cs"
-(cd "$L" && mono --debug RuntimeLogicTests.exe --home "$HOME_DIR" --tmp "$WORK/tmp_logic") || fail "runtime logic tests failed (above)"
+printf '<configuration>\n  <dllmap dll="byoc" target="%s" />\n</configuration>\n' "$WORK/lib/libbyoc.so" > "$L/Byoc.Interop.dll.config"
+(cd "$L" && unset BYOC_ORT_LIB && LD_LIBRARY_PATH="$WORK/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}" \
+  mono --debug RuntimeLogicTests.exe --home "$HOME_DIR" --tmp "$WORK/tmp_logic" --adapter "$ADAPTER") || fail "runtime logic tests failed (above)"
 
 # ---- (d) --------------------------------------------------------------------------------
 step "(d) package metadata and static checks"

@@ -13,6 +13,9 @@ against tests/unity/UnityStandIn cannot see:
               a script is provided by a module declared in package.json's dependencies
               (com.unity.modules.*); namespaces of optional packages (Input System, glTFast)
               are used only under #if of a versionDefines symbol of the script's asmdef.
+  [input]     the legacy Input class (which throws on every call when only the Input System is
+              active, as in XR Interaction Toolkit projects) is used only under
+              #if ENABLE_LEGACY_INPUT_MANAGER.
   [deps]      package.json does not hard-depend on a package only a sample uses.
   [asmdef]    asmdef references resolve (to an asmdef of the package, Unity's test runner,
               or a declared or versionDefines-guarded package assembly); versionDefines name
@@ -322,6 +325,9 @@ def check_modules(pkg, manifest, asmdefs):
                 for mod in NAMESPACE_MODULES[ns] or []:
                     if mod not in deps:
                         fail("modules", "%s uses %s: package.json must depend on the built-in module %s" % (where, ns, mod), (path, ns, mod))
+            if re.search(r"(?<![\w.])(?:UnityEngine\.)?Input\.(?:Get\w+|mousePosition|mouseScrollDelta|touches|touchCount|anyKey\w*|inputString|acceleration)\b", line) \
+                    and "ENABLE_LEGACY_INPUT_MANAGER" not in symbols_in(conds):
+                fail("input", "%s uses the legacy Input class outside #if ENABLE_LEGACY_INPUT_MANAGER: it throws on every call when only the Input System is active (use ByocInput)" % where)
             for t, mod in TYPE_MODULES.items():
                 if mod not in deps and re.search(r"(?<![\w.])%s\b" % re.escape(t), line):
                     if re.search(r"(?<![\w.])(?:UnityEngine\.|UnityEditor\.)?%s\b" % re.escape(t), line):

@@ -51,6 +51,8 @@ fresh; json_edit "$WORK/pkg/package.json" 'del d["dependencies"]["com.unity.modu
 expect_fail "WebCamTexture is in the audio module" '\[modules\] .*WebCamTexture.*com\.unity\.modules\.audio'
 fresh; sed -i 's|^#if BYOC_INPUT_SYSTEM && ENABLE_INPUT_SYSTEM$|#if true|' "$WORK/pkg/Runtime/ByocInput.cs"
 expect_fail "an optional package's namespace outside #if of its versionDefines symbol" '\[modules\] Runtime/ByocInput\.cs:[0-9]+ uses UnityEngine\.InputSystem'
+fresh; sed -i 's/ByocInput\.GetKeyDown(calibrateKey)/Input.GetKeyDown(calibrateKey)/' "$WORK/pkg/Runtime/FaceAnimator.cs"
+expect_fail "the legacy Input class outside #if ENABLE_LEGACY_INPUT_MANAGER (threw every frame with the Input System)" '\[input\] Runtime/FaceAnimator\.cs:[0-9]+ uses the legacy Input class'
 fresh; json_edit "$WORK/pkg/package.json" 'd["dependencies"]["com.unity.cloud.gltfast"] = "6.0.1"'
 expect_fail "a hard dependency only the sample needs (glTFast)" '\[deps\] .*com\.unity\.cloud\.gltfast.*only a sample'
 fresh; json_edit "$WORK/pkg/Samples~/FaceDemo/Byoc.Samples.FaceDemo.asmdef" 'd["versionDefines"] = []'
@@ -142,10 +144,10 @@ if git -C "$ROOT" rev-parse -q --verify "$OLD^{commit}" >/dev/null 2>&1; then
   git -C "$ROOT" archive "$OLD" unity | tar x -C "$WORK/old"
   rm -rf "$WORK/pkg" && mv "$WORK/old/unity" "$WORK/pkg"
   out="$("${CHECK[@]}" "$WORK/pkg" --lib "$LIB" 2>&1 || true)"
-  for c in modules deps asmdef dllimport samples; do
+  for c in modules input deps asmdef dllimport samples; do
     grep -q "FAILED \[$c\]" <<<"$out" || { echo "$out"; die "the package of $OLD passes the [$c] check"; }
   done
-  echo "unity_static_check_test: ok: the package of $OLD fails [modules] [deps] [asmdef] [dllimport] [samples] ($(grep -c FAILED <<<"$out") problems)"
+  echo "unity_static_check_test: ok: the package of $OLD fails [modules] [input] [deps] [asmdef] [dllimport] [samples] ($(grep -c FAILED <<<"$out") problems)"
   passed=$((passed + 1))
 else
   echo "unity_static_check_test: commit $OLD is not in this clone: the historical package was not checked (the cases above cover each of its defects)"

@@ -3,16 +3,19 @@
 // no Unity member at run time is called (the stand-in's members throw); what it checks:
 // ONNX Runtime's location per platform (ByocPlugins), the Input System key names (ByocInput),
 // the model file list and manifest comparison (ByocModels), the Packages/ path mapping
-// (ByocEditorUtil) and the git package id parsing (ByocNativeSetup).
+// (ByocEditorUtil), the git package id parsing (ByocNativeSetup), and -- against the real
+// libbyoc -- FaceAnimator's background opening job handing over or freeing its handles.
 //
-//   mono RuntimeLogicTests.exe --home BYOC_HOME --tmp DIR
+//   mono RuntimeLogicTests.exe --home BYOC_HOME --tmp DIR --adapter A.byoc
 using System;
 using System.Collections.Generic;
 using System.IO;
 using System.Linq;
 using System.Reflection;
 using Byoc;
+using System.Threading;
 using Byoc.EditorTools;
+using Byoc.Interop;
 using UnityEngine;
 
 namespace Byoc.Tests
@@ -22,7 +25,7 @@ namespace Byoc.Tests
 
     static class Program
     {
-        static string Home, Tmp;
+        static string Home, Tmp, AdapterPath;
         static int s_failures;
 
         static void Check(bool ok, string what)
@@ -41,8 +44,9 @@ namespace Byoc.Tests
             {
                 if (args[i] == "--home") Home = args[i + 1];
                 else if (args[i] == "--tmp") Tmp = args[i + 1];
+                else if (args[i] == "--adapter") AdapterPath = args[i + 1];
             }
-            if (Home == null || Tmp == null) { Console.Error.WriteLine("usage: RuntimeLogicTests.exe --home BYOC_HOME --tmp DIR"); return 2; }
+            if (Home == null || Tmp == null || AdapterPath == null) { Console.Error.WriteLine("usage: RuntimeLogicTests.exe --home BYOC_HOME --tmp DIR --adapter A.byoc"); return 2; }
             int passed = 0;
             foreach (var m in typeof(Program).GetMethods(BindingFlags.Static | BindingFlags.NonPublic).Where(x => x.GetCustomAttributes(typeof(TestAttribute), false).Length > 0).OrderBy(x => x.MetadataToken))
             {
@@ -144,6 +148,58 @@ namespace Byoc.Tests
             Check(ByocNativeSetup.ParseGitPackageId("com.byoc.facial-animation@git+file:///srv/byoc.git#main", out url, out rev), "git+file");
             Equal("file:///srv/byoc.git", url, "file url");
             Check(!ByocNativeSetup.ParseGitPackageId("com.byoc.facial-animation", out url, out rev), "no @: not a git id");
+        }
+
+        // ---- FaceAnimator.OpenJob (private: reached by reflection) ----------------------------
+
+        static readonly Type JobType = typeof(FaceAnimator).GetNestedType("OpenJob", BindingFlags.NonPublic);
+
+        static object NewJob(string adapter, string models)
+        {
+            object job = Activator.CreateInstance(JobType, true);
+            Set(job, "AdapterFile", adapter);
+            Set(job, "ModelsDir", models);
+            Set(job, "Options", Tracker.DefaultOptions());
+            Set(job, "NeutralPath", Path.Combine(Tmp, "no_neutral.bin"));
+            Set(job, "PersistNeutral", false);
+            return job;
+        }
+
+        static void Set(object o, string field, object value) { JobType.GetField(field).SetValue(o, value); }
+        static T Get<T>(object o, string field) { return (T)JobType.GetField(field).GetValue(o); }
+        static void Call(object o, string method) { JobType.GetMethod(method).Invoke(o, null); }
+
+        [Test]
+        static void OpeningInTheBackgroundHandsOverOrFreesTheHandles()
+        {
+            Check(JobType != null, "FaceAnimator has its OpenJob");
+            // opened on another thread, the handles work on this one
+            object job = NewJob(AdapterPath, Home);
+            var t = new Thread(() => Call(job, "Run"));
+            t.Start();
+            t.Join();
+            Check((bool)JobType.GetProperty("Done").GetValue(job), "done after Run");
+            Check(Get<Exception>(job, "Error") == null, "no error: " + Get<Exception>(job, "Error"));
+            Tracker tracker = Get<Tracker>(job, "Tracker");
+            Adapter adapter = Get<Adapter>(job, "Adapter");
+            Check(tracker != null && !tracker.IsDisposed && adapter != null, "the tracker and the adapter are handed over");
+            Equal(adapter.Names.Length, tracker.OutputCount, "the tracker has the adapter loaded");
+            // the component went away after the job finished: Abandon frees what it made
+            Call(job, "Abandon");
+            Check(tracker.IsDisposed, "Abandon after Run frees the tracker");
+            Check(Get<Tracker>(job, "Tracker") == null, "and forgets it");
+
+            // the component went away while the job ran: the job frees them itself
+            job = NewJob(AdapterPath, Home);
+            Call(job, "Abandon");
+            Call(job, "Run");
+            Check(Get<Tracker>(job, "Tracker") == null && Get<Adapter>(job, "Adapter") == null, "an abandoned job hands nothing over");
+
+            // a failure leaves no handles and keeps the error for the main thread
+            job = NewJob(AdapterPath, Path.Combine(Tmp, "no_models_here"));
+            Call(job, "Run");
+            Check(Get<Exception>(job, "Error") is ByocException, "a missing model folder is a ByocException (" + Get<Exception>(job, "Error") + ")");
+            Check(Get<Tracker>(job, "Tracker") == null && Get<Adapter>(job, "Adapter") == null, "the adapter loaded before the failure is freed");
         }
     }
 }

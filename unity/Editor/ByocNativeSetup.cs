@@ -49,7 +49,8 @@ namespace Byoc.EditorTools
             AssetDatabase.RegisterCustomDependency(DependencyName, Hash128.Compute(value));
             string previous = SessionState.GetString(SessionKey, "");
             SessionState.SetString(SessionKey, value);
-            if (reimport || (previous.Length > 0 && previous != value)) AssetDatabase.Refresh();
+            // adapters imported before this registration (or with another state) import again
+            if (reimport || previous != value) AssetDatabase.Refresh();
             if (!loaded && previous != value) Debug.LogWarning(ByocNativeSetup.Instructions(state));
         }
     }
