@@ -16,6 +16,9 @@ against tests/unity/UnityStandIn cannot see:
   [input]     the legacy Input class (which throws on every call when only the Input System is
               active, as in XR Interaction Toolkit projects) is used only under
               #if ENABLE_LEGACY_INPUT_MANAGER.
+  [usage]     rules for APIs that compile but misbehave: a script that sets a camera's
+              fieldOfView asks whether XR drives that camera; one that creates a glTFast
+              GltfImport disposes it; one that turns a head bone asks whether a headset is active.
   [deps]      package.json does not hard-depend on a package only a sample uses.
   [asmdef]    asmdef references resolve (to an asmdef of the package, Unity's test runner,
               or a declared or versionDefines-guarded package assembly); versionDefines name
@@ -334,6 +337,27 @@ def check_modules(pkg, manifest, asmdefs):
                         fail("modules", "%s uses %s: package.json must depend on the built-in module %s" % (where, t, mod), (path, t))
 
 
+# (what triggers the rule, what the same file must also contain, why)
+USAGE_RULES = [
+    # (a camera rendering into a texture, like the editor's offscreen stage, is not the headset's)
+    (r"\.fieldOfView\s*=(?!=)", r"ByocXR\.DrivesCamera|\.stereoEnabled|XRSettings\.|\.targetTexture\s*=(?!=)",
+     "sets a camera's fieldOfView without asking whether an XR device drives that camera (ByocXR.DrivesCamera): the headset owns it"),
+    (r"new\s+(?:GLTFast\.)?GltfImport\s*\(", r"\.Dispose\s*\(",
+     "creates a glTFast GltfImport and never disposes it: its meshes, materials and textures leak"),
+    (r"\bApplyHeadRotation\s*\(\s*\w+\.HeadRotation", r"ByocXR\.IsHeadsetActive|XRSettings\.isDeviceActive",
+     "turns the head bone every frame without asking whether an XR headset (or IK) drives the head"),
+]
+
+
+def check_usage(pkg):
+    for path in cs_files(pkg):
+        code = strip_code(open(path, encoding="utf-8").read())
+        for trigger, required, why in USAGE_RULES:
+            m = re.search(trigger, code)
+            if m and not re.search(required, code):
+                fail("usage", "%s:%d %s" % (rel(pkg, path), code.count("\n", 0, m.start()) + 1, why))
+
+
 def check_deps(pkg, manifest, asmdefs):
     samples = [os.path.normpath(os.path.join(pkg, s.get("path", ""))) for s in manifest.get("samples", [])]
     for dep in manifest.get("dependencies", {}):
@@ -602,6 +626,7 @@ def main(argv):
         return 1
     asmdefs = find_asmdefs(pkg)
     check_modules(pkg, manifest, asmdefs)
+    check_usage(pkg)
     check_deps(pkg, manifest, asmdefs)
     check_asmdefs(pkg, manifest, asmdefs)
     n = check_dllimports(pkg, lib) if lib else None

@@ -53,6 +53,12 @@ fresh; sed -i 's|^#if BYOC_INPUT_SYSTEM && ENABLE_INPUT_SYSTEM$|#if true|' "$WOR
 expect_fail "an optional package's namespace outside #if of its versionDefines symbol" '\[modules\] Runtime/ByocInput\.cs:[0-9]+ uses UnityEngine\.InputSystem'
 fresh; sed -i 's/ByocInput\.GetKeyDown(calibrateKey)/Input.GetKeyDown(calibrateKey)/' "$WORK/pkg/Runtime/FaceAnimator.cs"
 expect_fail "the legacy Input class outside #if ENABLE_LEGACY_INPUT_MANAGER (threw every frame with the Input System)" '\[input\] Runtime/FaceAnimator\.cs:[0-9]+ uses the legacy Input class'
+fresh; sed -i 's/if (ByocXR.DrivesCamera(cam))/if (false)/' "$WORK/pkg/Samples~/FaceDemo/FaceDemoSetup.cs"
+expect_fail "the sample setting fieldOfView on a camera an XR headset drives" '\[usage\] Samples~/FaceDemo/FaceDemoSetup\.cs:[0-9]+ sets a camera.s fieldOfView'
+fresh; sed -i '/_gltf.Dispose()/d' "$WORK/pkg/Samples~/FaceDemo/FaceDemoSetup.cs"
+expect_fail "a GltfImport never disposed" '\[usage\] Samples~/FaceDemo/FaceDemoSetup\.cs:[0-9]+ creates a glTFast GltfImport and never disposes it'
+fresh; sed -i 's/ByocXR.IsHeadsetActive/false/' "$WORK/pkg/Runtime/BlendshapeDriver.cs"
+expect_fail "driveHead fighting the headset in XR" '\[usage\] Runtime/BlendshapeDriver\.cs:[0-9]+ turns the head bone'
 fresh; json_edit "$WORK/pkg/package.json" 'd["dependencies"]["com.unity.cloud.gltfast"] = "6.0.1"'
 expect_fail "a hard dependency only the sample needs (glTFast)" '\[deps\] .*com\.unity\.cloud\.gltfast.*only a sample'
 fresh; json_edit "$WORK/pkg/Samples~/FaceDemo/Byoc.Samples.FaceDemo.asmdef" 'd["versionDefines"] = []'
@@ -148,6 +154,16 @@ if git -C "$ROOT" rev-parse -q --verify "$OLD^{commit}" >/dev/null 2>&1; then
     grep -q "FAILED \[$c\]" <<<"$out" || { echo "$out"; die "the package of $OLD passes the [$c] check"; }
   done
   echo "unity_static_check_test: ok: the package of $OLD fails [modules] [input] [deps] [asmdef] [dllimport] [samples] ($(grep -c FAILED <<<"$out") problems)"
+  passed=$((passed + 1))
+  # its sample (then outside the package), put where Package Manager would have needed it
+  fresh; rm -rf "$WORK/pkg/Samples~/FaceDemo"; mkdir -p "$WORK/old2"
+  git -C "$ROOT" archive "$OLD" Samples~/FaceDemo | tar x -C "$WORK/old2"
+  mv "$WORK/old2/Samples~/FaceDemo" "$WORK/pkg/Samples~/FaceDemo"
+  out="$("${CHECK[@]}" "$WORK/pkg" --lib "$LIB" 2>&1 || true)"
+  for w in "sets a camera.s fieldOfView" "never disposes it" "\\[modules\\] Samples~/FaceDemo/FaceDemoSetup.cs:[0-9]+ uses (OnGUI|GUI|GUILayout)|\\[asmdef\\] Samples~/FaceDemo/Byoc.Samples.FaceDemo.asmdef references glTFast"; do
+    grep -qE "$w" <<<"$out" || { echo "$out"; die "the sample of $OLD passes: /$w/"; }
+  done
+  echo "unity_static_check_test: ok: the sample of $OLD fails [usage] (fieldOfView in XR, GltfImport not disposed) and its glTFast reference"
   passed=$((passed + 1))
 else
   echo "unity_static_check_test: commit $OLD is not in this clone: the historical package was not checked (the cases above cover each of its defects)"
