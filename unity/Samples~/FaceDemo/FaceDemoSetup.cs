@@ -244,7 +244,7 @@ namespace Byoc.Samples
         void PlacePanel(Transform root, Bounds bounds, Vector3 towards)
         {
             float size = Mathf.Max(bounds.size.x, bounds.size.y, 0.1f);
-            Vector3 side = Vector3.Cross(Vector3.up, towards).normalized; // the viewer's right
+            Vector3 side = Vector3.Cross(Vector3.up, towards).normalized; // beside the character, horizontally
             Quaternion facing = Quaternion.LookRotation(-towards, Vector3.up);
             _panel.transform.SetPositionAndRotation(
                 new Vector3(bounds.center.x, bounds.max.y, bounds.center.z) + side * (bounds.extents.x + size * 0.1f), facing);
