@@ -100,7 +100,7 @@ namespace Byoc.EditorTools
             string src = ByocModels.PackageModelsFolder();
             if (src == null)
             {
-                EditorUtility.DisplayDialog("BYOC", "The package has no Models~ folder. Build the package with tools/unity_package.sh, or copy a provisioned model folder (models/, face_indices.json, manifest.json) to Assets/StreamingAssets/BYOC yourself.", "OK");
+                EditorUtility.DisplayDialog("BYOC", "The package has no Models~ folder (a git install). Install the tarball of make unity-package, run Window > BYOC > Set Up Native Library from Source (Linux), or copy a provisioned model folder (models/, face_indices.json, manifest.json) to Assets/StreamingAssets/BYOC yourself.", "OK");
                 return;
             }
             string dst = Path.Combine(Application.streamingAssetsPath, ByocModels.FolderName);
