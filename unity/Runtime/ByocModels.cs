@@ -24,7 +24,6 @@ namespace Byoc
             "models/face_blendshapes.onnx",
             "models/face_detector.onnx",
             "models/face_landmarks_v2.onnx",
-            "models/face_blendshapes.onnx",
         };
 
         /// <summary>What the library itself requires of a model folder.</summary>
