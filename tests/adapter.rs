@@ -188,7 +188,8 @@ fn finetuning_reaches_a_preference_beyond_the_prior() {
     let got: Vec<f32> = frames.iter().map(|&i| tuned.predict(d.feature_row(i), d.pose_row(i)).unwrap()[jaw]).collect();
     let mean = got.iter().sum::<f32>() / got.len() as f32;
     eprintln!("jawOpen wanted 0.9: before at most {:.2}, after mean {mean:.3}; prior weight {a0} -> {}", 1.0 - a0 + 0.05, tuned.prior_weight(jaw));
-    assert!(mean > 0.75, "jawOpen after fine-tuning {mean:.3}, wanted 0.9");
+    // well beyond what the fixed mix could give (1 - a on these frames)
+    assert!(mean > 1.0 - a0 + 0.3, "jawOpen after fine-tuning {mean:.3}, wanted 0.9, the mix alone reaches {:.2}", 1.0 - a0);
     assert!(tuned.prior_weight(jaw) < a0);
     for j in (0..tuned.outputs()).filter(|&j| j != jaw) {
         assert_eq!(tuned.prior_weight(j), base.prior_weight(j), "{}: not adjusted", tuned.meta.topology[j]);

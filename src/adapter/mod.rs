@@ -60,13 +60,14 @@ fn yes() -> bool {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum Inputs {
-    /// The landmark offsets alone (what layout 1 had).
+    /// The landmark offsets alone: `TrainConfig`'s default since feature layout 4. With
+    /// FaceLandmarker's v2 landmarks and the MediaPipe prior mixed in, they transfer best:
+    /// between the sample faces 0.94 of the better trivial predictor against 0.99 for
+    /// scores, and a real take on another face 0.85-0.90 against 0.89-0.92
+    /// (docs/experiments.md). Under layouts 2-3 (legacy landmarks) scores were better.
     Offsets,
-    /// MediaPipe's blendshape scores alone: the default. On real photos they read what
-    /// the landmark offsets of another face miss (an open mouth: jawOpen 0.64 from scores,
-    /// 0.05 with both blocks, 0.10 from offsets, tests/adapter.rs), at some cost on our
-    /// photo-warp sample faces, whose procedural shapes MediaPipe reads poorly
-    /// (docs/experiments.md).
+    /// MediaPipe's blendshape scores alone (the serde default: what files that predate
+    /// the field were trained with).
     #[default]
     Scores,
     /// Both; each block weighted so that it carries half of the total training variance.
@@ -74,6 +75,15 @@ pub enum Inputs {
 }
 
 impl Inputs {
+    /// The name the command line takes.
+    pub fn name(self) -> &'static str {
+        match self {
+            Inputs::Offsets => "offsets",
+            Inputs::Scores => "scores",
+            Inputs::All => "all",
+        }
+    }
+
     /// Per-column weights for features `x` (rows = samples).
     pub fn weights(self, x: ArrayView2<f32>) -> Vec<f32> {
         use crate::features::{FEATURE_LEN, SCORES, SHAPE_LEN};

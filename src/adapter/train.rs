@@ -74,7 +74,7 @@ impl Default for TrainConfig {
             activation: Activation::LeakyRelu { slope: 0.01 },
             clamp: true,
             normalization: NormalizationKind::Pca { components: 160, whiten: false },
-            inputs: Inputs::Scores,
+            inputs: Inputs::Offsets,
             pose_inputs: true,
             learning_rate: 2e-3,
             weight_decay: 1e-4,

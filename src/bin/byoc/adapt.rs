@@ -41,7 +41,7 @@ pub struct ModelArgs {
     #[arg(long)]
     pub no_pose_inputs: bool,
     /// Feature blocks the model reads: scores (MediaPipe's blendshapes) | offsets (landmarks) | all
-    #[arg(long, default_value = "scores")]
+    #[arg(long, default_value = train::TrainConfig::default().inputs.name())]
     pub inputs: String,
     /// Identity augmentation: scale each sample's scores by random per-channel gains in
     /// [e^-G, e^G] while training (0: off)

@@ -170,7 +170,7 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
     let calm = byoc::features::Neutral::calibrated((&smiling).into())?;
     let mut real = String::from("\n### Real photos: jawOpen of the astronaut adapter\n\nobama2.jpg (speaking) with obama.jpg (smiling, mouth closed) as the calibration frame; the last row is MediaPipe's own jawOpen score on each photo.\n\n| adapter | jawOpen, calibration frame | jawOpen, speaking |\n|---|---|---|\n");
     let alone = TrainConfig { mediapipe_prior: 0.0, score_gain_jitter: 0.0, ..base.clone() };
-    let default_label = format!("the default (scores, gain jitter {}, MediaPipe prior {})", base.score_gain_jitter, base.mediapipe_prior);
+    let default_label = format!("the default ({}, gain jitter {}, MediaPipe prior {})", base.inputs.name(), base.score_gain_jitter, base.mediapipe_prior);
     let variants = [
         (TrainConfig { inputs: Inputs::Offsets, ..alone.clone() }, "landmark offsets only (layout 1's input; no prior, no jitter)"),
         (TrainConfig { inputs: Inputs::Scores, ..alone.clone() }, "MediaPipe's scores, the adapter alone (no prior, no gain jitter)"),

@@ -230,11 +230,14 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
     };
     let peer: Vec<Metrics> = data.iter().map(train::mediapipe_peer).collect();
     println!("cross-face transfer ({} samples per character, sampler {}, inputs {:?}); each cell: ratio to the better trivial predictor, mean r", a.n, a.sampler, cfg.inputs);
-    println!("{:<28} {}", "trained on \\ tested on", names.iter().map(|n| format!("{n:>22}")).collect::<String>());
+    // columns as wide as the longest name, with a gap
+    let wc = names.iter().map(|n| n.len()).max().unwrap_or(0).max(12) + 2;
+    let wr = wc.max(28);
+    println!("{:<wr$}{}", "trained on \\ tested on", names.iter().map(|n| format!("{n:>wc$}")).collect::<String>());
     for (i, row) in matrix.iter().enumerate() {
-        println!("{:<28} {}", names[i], row.iter().map(|s| format!("{:>22}", cell(s))).collect::<String>());
+        println!("{:<wr$}{}", names[i], row.iter().map(|s| format!("{:>wc$}", cell(s))).collect::<String>());
     }
-    println!("{:<28} {}", "MediaPipe's scores (none)", peer.iter().map(|s| format!("{:>22}", cell(s))).collect::<String>());
+    println!("{:<wr$}{}", "MediaPipe's scores (none)", peer.iter().map(|s| format!("{:>wc$}", cell(s))).collect::<String>());
     let off: Vec<&Metrics> = matrix.iter().enumerate().flat_map(|(i, r)| r.iter().enumerate().filter(move |(j, _)| *j != i).map(|(_, s)| s)).collect();
     let diag: Vec<&Metrics> = matrix.iter().enumerate().map(|(i, r)| &r[i]).collect();
     let avg = |v: &[&Metrics], f: &dyn Fn(&Metrics) -> Option<f64>| v.iter().filter_map(|s| f(s)).sum::<f64>() / v.len().max(1) as f64;
