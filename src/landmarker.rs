@@ -3,7 +3,7 @@
 //!
 //! It replaced the legacy 468-point model (192x192) and the separate iris model: the
 //! blendshape model was trained on this model's points, and fed them it gives
-//! FaceLandmarker's own scores (see `docs/experiments.md`, "base model"). The first 468
+//! FaceLandmarker's own scores (`make bench` prints the gap). The first 468
 //! points keep the face mesh's topology, so everything downstream reads them unchanged.
 
 use std::path::Path;

@@ -522,7 +522,7 @@ impl Adapter {
             if self.meta.prior_weights.len() != n {
                 self.meta.prior_weights = (0..n).map(|i| self.prior_weight(i)).collect();
             }
-            // the prior is applied where a > 0 only; keep a hair above 0 out of the way
+            // 0 turns the prior off on this blendshape (the network alone)
             self.meta.prior_weights[j] = limit.max(0.0);
         }
     }

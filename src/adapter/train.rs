@@ -59,9 +59,10 @@ pub struct TrainConfig {
     /// `Adapter::mix_prior`); 0 for the adapter alone. Applied when predicting, not learnt.
     /// Default 0.75: at run time the face is a real person's, whom MediaPipe reads as it
     /// was trained to, while the adapter's gains are learnt from this character's renders.
-    /// On the cross-face matrix of the sample faces (FaceLandmarker v2 landmarks), 0.5 /
-    /// 0.75 gave other faces 1.03 / 0.99 of the better trivial predictor (worst 1.14 /
-    /// 1.02) and the own face 0.86 / 0.92 (docs/experiments.md).
+    /// On the cross-face matrix of the three sample faces (v2 landmarks, score inputs),
+    /// 0.5 / 0.75 gave other faces 1.03 / 0.99 of the better trivial predictor (worst
+    /// 1.14 / 1.02) and the own face 0.86 / 0.92; with offset inputs (the default since)
+    /// 0.75 gives other faces 0.94 (worst 0.98), own face 0.88 (`byoc transfer`).
     #[serde(default)]
     pub mediapipe_prior: f32,
 }
