@@ -173,10 +173,11 @@ fn a_fine_tune_that_diverges_leaves_the_adapter_exactly_as_it_was() {
     let d = synthetic(60, true);
     let base = trained(&d);
     let before = file::to_bytes(&base);
-    // a rehearsal set with one huge but finite score: the gradients overflow
+    // a rehearsal set whose features are huge but finite (offsets and scores alike,
+    // whichever block the adapter reads): the forward pass and the gradients overflow
     let mut rehearsal = d.clone();
     for i in 0..rehearsal.manifest.spec.split[0] {
-        rehearsal.features[i * FEATURE_LEN + SHAPE_LEN] = f32::MAX;
+        rehearsal.features[i * FEATURE_LEN..(i + 1) * FEATURE_LEN].fill(f32::MAX);
     }
     let feedback = vec![FeedbackSample { features: d.feature_row(0).to_vec(), pose: [0.0; 3], coefficients: vec![0.5; NAMES.len()], adjusted: vec![0] }];
     let mut a = base.clone();
