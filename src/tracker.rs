@@ -11,7 +11,7 @@ use crate::blendshapes::{BlendshapeModel, NUM_SCORES};
 use crate::detector::FaceDetector;
 use crate::error::Result;
 use crate::frame::Frame;
-use crate::landmarker::{FaceLandmarker, Landmarks, NUM_IRIS};
+use crate::landmarker::{FaceLandmarker, Landmarks};
 use crate::model::SessionOptions;
 use crate::pose::{to_camera, HeadPose};
 use crate::reference::ReferenceFace;
@@ -63,8 +63,6 @@ pub struct TrackedFace {
     pub pose: HeadPose,
     /// The landmarks in the head frame (input of the expression features).
     pub head_shape: Vec<Vec3>,
-    /// The 10 iris points (image pixels): 468..473 right eye, 473..478 left eye.
-    pub iris: [Vec3; NUM_IRIS],
     /// MediaPipe's blendshape scores for this face (`blendshapes::NAMES` order).
     pub scores: [f32; NUM_SCORES],
 }
@@ -133,12 +131,11 @@ impl FaceTracker {
 
     /// Blendshape scores, pose and head-frame shape of landmarks found in a frame.
     fn read_face(&mut self, lm: Landmarks, reference: &ReferenceFace) -> Result<TrackedFace> {
-        let iris = lm.iris;
-        let scores = self.blendshapes.run(&lm.points, &iris)?;
+        let scores = self.blendshapes.run(&lm.points, &lm.iris)?;
         let camera: Vec<Vec3> = lm.points.iter().map(|&p| to_camera(p)).collect();
         let fit = reference.fit(&camera)?;
         let head_shape = crate::features::head_shape(&lm.points, &fit);
-        Ok(TrackedFace { score: lm.presence, bbox: lm.bounds(), pose: HeadPose::from_fit(&fit), head_shape, iris, scores, landmarks: lm })
+        Ok(TrackedFace { score: lm.presence, bbox: lm.bounds(), pose: HeadPose::from_fit(&fit), head_shape, scores, landmarks: lm })
     }
 
     /// The face inside a region the caller already knows (a render whose head is where
