@@ -1,6 +1,6 @@
 //! The few dense linear-algebra routines the project needs beyond ndarray's products:
 //! orthonormalisation, a symmetric eigen-solver for small matrices, a Cholesky solve,
-//! and a randomised PCA built from them.
+//! and a randomised PCA built from them; and the inline rounding of the renderer's loops.
 
 use ndarray::{s, Array1, Array2, ArrayView2, Axis};
 
@@ -195,4 +195,19 @@ mod tests {
             assert!(proj.dot(&proj) > 0.99, "direction {t} captured {:.3}", proj.dot(&proj));
         }
     }
+}
+
+/// `x.floor()` for |x| < 2^31, inline: baseline x86-64 has no rounding instruction, so
+/// `f32::floor` is a call into libm, and the rasteriser and texture sampler make millions.
+#[inline]
+pub fn floor_small(x: f32) -> f32 {
+    let t = x as i32 as f32;
+    if t > x { t - 1.0 } else { t }
+}
+
+/// `x.ceil()` for |x| < 2^31, inline (see [`floor_small`]).
+#[inline]
+pub fn ceil_small(x: f32) -> f32 {
+    let t = x as i32 as f32;
+    if t < x { t + 1.0 } else { t }
 }

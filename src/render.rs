@@ -6,6 +6,7 @@ use glam::{Mat4, Quat, Vec2, Vec3, Vec4};
 
 use crate::character::{AlphaMode, Character};
 use crate::error::{Error, Result};
+use crate::linalg::{ceil_small, floor_small};
 
 #[derive(Clone, Copy, Debug)]
 pub struct Camera {
@@ -145,6 +146,58 @@ impl Rgba {
 #[derive(Default)]
 pub struct Renderer {
     depth: Vec<f32>,
+    tiles: DepthTiles,
+}
+
+/// The farthest depth in each 8x8 tile of the z-buffer (infinite while any of its pixels
+/// is uncovered), kept lazily: a triangle nearer than none of the tiles under it is
+/// hidden and skipped whole. Layered hair (tens of thousands of cards, most behind the
+/// face or other hair) costs most of a render without it.
+#[derive(Default)]
+struct DepthTiles {
+    across: usize,
+    far: Vec<f32>,
+    stale: Vec<bool>,
+}
+
+const TILE: usize = 8;
+
+impl DepthTiles {
+    fn reset(&mut self, w: usize, h: usize) {
+        self.across = w.div_ceil(TILE);
+        let n = self.across * h.div_ceil(TILE);
+        self.far.clear();
+        self.far.resize(n, f32::INFINITY);
+        self.stale.clear();
+        self.stale.resize(n, false);
+    }
+
+    /// Whether anything at depth `z` could show inside pixels x0..x1, y0..y1.
+    fn may_show(&mut self, depth: &[f32], (w, h): (usize, usize), (x0, x1, y0, y1): (usize, usize, usize, usize), z: f32) -> bool {
+        for ty in y0 / TILE..=(y1 - 1) / TILE {
+            for tx in x0 / TILE..=(x1 - 1) / TILE {
+                let t = ty * self.across + tx;
+                if self.stale[t] {
+                    let mut far = 0f32;
+                    for y in ty * TILE..((ty + 1) * TILE).min(h) {
+                        for &d in &depth[y * w + tx * TILE..y * w + ((tx + 1) * TILE).min(w)] {
+                            far = far.max(d);
+                        }
+                    }
+                    self.far[t] = far;
+                    self.stale[t] = false;
+                }
+                if z < self.far[t] {
+                    return true;
+                }
+            }
+        }
+        false
+    }
+
+    fn written(&mut self, x: usize, y: usize) {
+        self.stale[(y / TILE) * self.across + x / TILE] = true;
+    }
 }
 
 struct ScreenVertex {
@@ -172,6 +225,7 @@ impl Renderer {
         }
         self.depth.clear();
         self.depth.resize(w * h, f32::INFINITY);
+        self.tiles.reset(w, h);
         let view = Mat4::look_at_rh(camera.eye, camera.target, camera.up);
         let proj = Mat4::perspective_rh(camera.fov_y, o.width as f32 / o.height as f32, 0.01, 100.0);
         let vp = proj * view;
@@ -203,9 +257,11 @@ impl Renderer {
         // opaque and cut-out surfaces first, writing depth, near to far (hidden layers of
         // hair then fail the depth test before they are textured); triangles wholly
         // outside the picture are dropped here
-        let mut solid: Vec<(f32, u32, u32)> = Vec::new();
+        let mut solid: Vec<(u32, u32)> = Vec::new();
+        let mut order: Vec<u64> = Vec::new();
         for (pi, p) in prepared.iter().enumerate() {
-            if c.materials[p.primitive.material].alpha == AlphaMode::Blend {
+            let mat = &c.materials[p.primitive.material];
+            if mat.alpha == AlphaMode::Blend {
                 continue;
             }
             for (ti, t) in p.primitive.indices.chunks_exact(3).enumerate() {
@@ -214,11 +270,17 @@ impl Renderer {
                 if a.x.max(b.x).max(cc.x) < 0.0 || a.y.max(b.y).max(cc.y) < 0.0 || a.x.min(b.x).min(cc.x) > w as f32 || a.y.min(b.y).min(cc.y) > h as f32 {
                     continue;
                 }
-                solid.push((a.z.min(b.z).min(cc.z), pi as u32, ti as u32));
+                if !mat.double_sided && !faces_camera(a, b, cc) {
+                    continue;
+                }
+                order.push(depth_key(a.z.min(b.z).min(cc.z)) << 32 | solid.len() as u64);
+                solid.push((pi as u32, ti as u32));
             }
         }
-        solid.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
-        for &(_, pi, ti) in &solid {
+        // by depth, then by where the triangle is in the file: the same bytes every time
+        order.sort_unstable();
+        for &k in &order {
+            let (pi, ti) = solid[(k & u32::MAX as u64) as usize];
             let p = &prepared[pi as usize];
             let ti = ti as usize;
             self.triangle(&mut out, c, p, &p.primitive.indices[ti * 3..ti * 3 + 3], &shading, false);
@@ -226,14 +288,16 @@ impl Renderer {
         // then blended ones, far to near, over them (depth tested, not written)
         let mut blended: Vec<(f32, usize, usize)> = Vec::new();
         for (pi, p) in prepared.iter().enumerate() {
-            if c.materials[p.primitive.material].alpha != AlphaMode::Blend {
+            let mat = &c.materials[p.primitive.material];
+            if mat.alpha != AlphaMode::Blend {
                 continue;
             }
             for (ti, t) in p.primitive.indices.chunks_exact(3).enumerate() {
-                let z: Option<f32> = t.iter().map(|&i| p.screen[i as usize].as_ref().map(|v| v.z)).sum();
-                if let Some(z) = z {
-                    blended.push((z, pi, ti));
+                let [Some(a), Some(b), Some(cc)] = [&p.screen[t[0] as usize], &p.screen[t[1] as usize], &p.screen[t[2] as usize]] else { continue };
+                if !mat.double_sided && !faces_camera(a, b, cc) {
+                    continue;
                 }
+                blended.push((a.z + b.z + cc.z, pi, ti));
             }
         }
         blended.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
@@ -243,6 +307,19 @@ impl Renderer {
         }
         Ok(out)
     }
+}
+
+/// A depth as a key that sorts like it (IEEE bits, sign-folded), in the high half of a
+/// u64 whose low half is the triangle's place in the file.
+fn depth_key(z: f32) -> u64 {
+    let b = z.to_bits();
+    (if b >> 31 == 1 { !b } else { b | 1 << 31 }) as u64
+}
+
+/// Whether a triangle shows its front: glTF's front faces wind counter-clockwise, which
+/// on screen (y down) is a negative signed area.
+fn faces_camera(a: &ScreenVertex, b: &ScreenVertex, c: &ScreenVertex) -> bool {
+    (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x) < 0.0
 }
 
 struct Prepared<'a> {
@@ -279,11 +356,16 @@ impl Renderer {
         if area.abs() < 1e-9 {
             return;
         }
-        let x0 = a.x.min(b.x).min(cc.x).floor().max(0.0) as usize;
-        let x1 = (a.x.max(b.x).max(cc.x).ceil().max(0.0) as usize).min(w);
-        let y0 = a.y.min(b.y).min(cc.y).floor().max(0.0) as usize;
-        let y1 = (a.y.max(b.y).max(cc.y).ceil().max(0.0) as usize).min(h);
+        // clamped to the picture first: the inline rounding needs |x| < 2^31
+        let (fw, fh) = (w as f32, h as f32);
+        let x0 = floor_small(a.x.min(b.x).min(cc.x).clamp(0.0, fw)) as usize;
+        let x1 = (ceil_small(a.x.max(b.x).max(cc.x).clamp(0.0, fw)) as usize).min(w);
+        let y0 = floor_small(a.y.min(b.y).min(cc.y).clamp(0.0, fh)) as usize;
+        let y1 = (ceil_small(a.y.max(b.y).max(cc.y).clamp(0.0, fh)) as usize).min(h);
         if x0 >= x1 || y0 >= y1 {
+            return;
+        }
+        if !self.tiles.may_show(&self.depth, (w, h), (x0, x1, y0, y1), a.z.min(b.z).min(cc.z)) {
             return;
         }
         let inv_area = 1.0 / area;
@@ -306,21 +388,24 @@ impl Renderer {
             }
         };
         let mut st: Option<Setup> = None;
+        // the row's span inside the triangle: each barycentric is linear in px,
+        // (k + px d) / area, so its sign bounds px (thin hair cards would otherwise
+        // cost their whole bounding box); k is linear in py, and 1/d is per triangle
+        let edges = [(b.y - cc.y, b.x * cc.y - b.y * cc.x, cc.x - b.x), (cc.y - a.y, cc.x * a.y - cc.y * a.x, a.x - cc.x)];
+        let d = [edges[0].0, edges[1].0, a.y - b.y];
+        let side = d.map(|d| d * inv_area);
+        let inv_d = d.map(|d| if d != 0.0 { 1.0 / d } else { 0.0 });
         for y in y0..y1 {
             let py = y as f32 + 0.5;
-            // the row's span inside the triangle: each barycentric is linear in px,
-            // (k + px d) / area, so its sign bounds px (thin hair cards would otherwise
-            // cost their whole bounding box)
-            let k0 = b.x * (cc.y - py) - (b.y - py) * cc.x;
-            let k1 = cc.x * (a.y - py) - (cc.y - py) * a.x;
+            let k0 = edges[0].1 + py * edges[0].2;
+            let k1 = edges[1].1 + py * edges[1].2;
             let (mut lo, mut hi) = (x0 as f32 + 0.5, x1 as f32 - 0.5);
-            for (k, d) in [(k0, b.y - cc.y), (k1, cc.y - a.y), (area - k0 - k1, a.y - b.y)] {
-                let (k, d) = (k * inv_area, d * inv_area);
-                if d > 0.0 {
-                    lo = lo.max(-k / d);
-                } else if d < 0.0 {
-                    hi = hi.min(-k / d);
-                } else if k < 0.0 {
+            for (e, k) in [k0, k1, area - k0 - k1].into_iter().enumerate() {
+                if side[e] > 0.0 {
+                    lo = lo.max(-k * inv_d[e]);
+                } else if side[e] < 0.0 {
+                    hi = hi.min(-k * inv_d[e]);
+                } else if k * inv_area < 0.0 {
                     hi = lo - 1.0;
                 }
             }
@@ -329,8 +414,8 @@ impl Renderer {
             }
             // pixel centres x + 0.5 in [lo, hi], with a hair of slack for rounding; the
             // exact test below decides
-            let xs = ((lo - 0.5 - 1e-3).ceil().max(x0 as f32)) as usize;
-            let xe = ((hi - 0.5 + 1e-3).floor() + 1.0).clamp(0.0, x1 as f32) as usize;
+            let xs = ceil_small((lo - 0.5 - 1e-3).max(x0 as f32)) as usize;
+            let xe = (floor_small((hi - 0.5 + 1e-3).min(x1 as f32)) + 1.0).clamp(0.0, x1 as f32) as usize;
             for x in xs..xe.max(xs) {
                 let px = x as f32 + 0.5;
                 let l0 = ((b.x - px) * (cc.y - py) - (b.y - py) * (cc.x - px)) * inv_area;
@@ -373,6 +458,7 @@ impl Renderer {
                 }
                 if !blend {
                     self.depth[di] = z;
+                    self.tiles.written(x, y);
                 }
             }
         }

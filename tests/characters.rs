@@ -716,3 +716,49 @@ fn the_compressed_facecap_head_loads_textured_with_its_52_arkit_shapes() {
     let faces = byoc::tracker::FaceTracker::open(Some(&common::home()), Default::default()).unwrap().process(&img.frame()).unwrap();
     assert!(faces.first().is_some_and(|f| f.score > 0.9), "the base model reads the face: {:?}", faces.first().map(|f| f.score));
 }
+
+/// A one-triangle GLB facing +Z (counter-clockwise seen from the front) with a morph
+/// target, its winding reversed when `reversed`, its node mirrored in x when `mirrored`.
+fn facing_triangle_glb(double_sided: bool, reversed: bool, mirrored: bool) -> Vec<u8> {
+    let positions: [f32; 9] = [-1.0, -1.0, 0.0, 1.0, -1.0, 0.0, 0.0, 1.0, 0.0];
+    let offsets: [f32; 9] = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.2, 0.0];
+    let indices: [u16; 3] = if reversed { [0, 2, 1] } else { [0, 1, 2] };
+    let mut bin: Vec<u8> = positions.iter().chain(&offsets).flat_map(|f| f.to_le_bytes()).collect();
+    bin.extend(indices.iter().flat_map(|i| i.to_le_bytes()));
+    let mut node = json!({"mesh": 0});
+    if mirrored {
+        node["scale"] = json!([-1.0, 1.0, 1.0]);
+    }
+    let doc = json!({
+        "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [node],
+        "materials": [{"doubleSided": double_sided, "pbrMetallicRoughness": {"baseColorFactor": [1.0, 1.0, 1.0, 1.0]}}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 2, "material": 0, "targets": [{"POSITION": 1}]}], "extras": {"targetNames": ["up"]}}],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [-1.0, -1.0, 0.0], "max": [1.0, 1.0, 0.0]},
+            {"bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC3"},
+            {"bufferView": 2, "componentType": 5123, "count": 3, "type": "SCALAR"}
+        ],
+        "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 36}, {"buffer": 0, "byteOffset": 72, "byteLength": 6}],
+        "buffers": [{"byteLength": 78}]
+    });
+    glb(&doc, &bin)
+}
+
+#[test]
+fn single_sided_triangles_are_drawn_from_the_front_only_and_mirroring_keeps_their_front() {
+    let dir = common::tmp_dir("chars-culling");
+    let bg = RenderOptions::default().background;
+    let drawn = |double_sided: bool, reversed: bool, mirrored: bool| {
+        let name = format!("t{}{}{}.glb", double_sided as u8, reversed as u8, mirrored as u8);
+        let c = character::load(&write(&dir, &name, &facing_triangle_glb(double_sided, reversed, mirrored)), None).unwrap();
+        not_background(&render(&c, &[0.0]), bg)
+    };
+    let front = drawn(false, false, false);
+    assert!(front > 1000, "a single-sided triangle facing the camera is drawn: {front} pixels");
+    assert_eq!(drawn(false, true, false), 0, "a single-sided triangle facing away is culled");
+    assert_eq!(drawn(true, true, false), front, "a double-sided one facing away is drawn");
+    // a negative-determinant node turns the winding: the file's front stays the front
+    let mirrored = drawn(false, false, true);
+    assert!(mirrored.abs_diff(front) * 100 < front, "mirrored, facing the camera: {mirrored} pixels, {front} unmirrored");
+    assert_eq!(drawn(false, true, true), 0, "mirrored, facing away");
+}

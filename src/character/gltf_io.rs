@@ -151,7 +151,7 @@ pub fn load(path: &Path) -> Result<Character> {
                 gltf::material::AlphaMode::Blend => AlphaMode::Blend,
             };
             let unlit = m.extension_value("KHR_materials_unlit").is_some() || m.extension_value("VRMC_materials_mtoon").is_some() || vrm0_mtoon.contains(&m.index().unwrap_or(usize::MAX));
-            Material { name: m.name().unwrap_or("material").to_string(), base_color: pbr.base_color_factor(), texture, alpha, unlit }
+            Material { name: m.name().unwrap_or("material").to_string(), base_color: pbr.base_color_factor(), texture, alpha, unlit, double_sided: m.double_sided() }
         })
         .collect();
     // glTF's default material, added below only if a primitive has none
@@ -196,10 +196,17 @@ pub fn load(path: &Path) -> Result<Character> {
             let vertex_matrix = |i: usize| skin.as_ref().map_or(world, |s| s[i]);
             let normal_matrix = |i: usize| vertex_matrix(i).inverse().transpose();
             let positions: Vec<Vec3> = raw.iter().enumerate().map(|(i, p)| vertex_matrix(i).transform_point3(*p)).collect();
-            let indices: Vec<u32> = match reader.read_indices() {
+            let mut indices: Vec<u32> = match reader.read_indices() {
                 Some(i) => i.into_u32().collect(),
                 None => (0..n as u32).collect(),
             };
+            // a mirroring transform (negative determinant) turns counter-clockwise front
+            // faces clockwise: swap two corners so front faces stay counter-clockwise
+            for t in indices.chunks_exact_mut(3) {
+                if (t[0] as usize) < n && vertex_matrix(t[0] as usize).determinant() < 0.0 {
+                    t.swap(1, 2);
+                }
+            }
             if indices.len() < 3 {
                 continue;
             }
@@ -275,7 +282,7 @@ pub fn load(path: &Path) -> Result<Character> {
     }
     let stem = path.file_stem().unwrap_or_default().to_string_lossy().into_owned();
     if primitives.iter().any(|p| p.material == default_material) {
-        materials.push(Material { name: "default".into(), base_color: [0.8, 0.8, 0.8, 1.0], ..Default::default() });
+        materials.push(Material { name: "default".into(), base_color: [0.8, 0.8, 0.8, 1.0], double_sided: false, ..Default::default() });
     }
     let mut c = Character { name: stem, primitives, materials, textures, blendshapes: Vec::new(), target_names: names, head, vrm: None };
     c.vrm = vrm1_expressions(&doc, &node_mesh).or_else(|| vrm0_groups(&doc)).map(|mut v| {
@@ -504,7 +511,16 @@ pub fn to_glb(c: &Character, jpeg_textures: &[Vec<u8>], extensions: Option<Value
             if let Some(t) = m.texture {
                 pbr["baseColorTexture"] = json!({"index": t});
             }
-            json!({"name": m.name, "pbrMetallicRoughness": pbr, "doubleSided": true})
+            let mut out = json!({"name": m.name, "pbrMetallicRoughness": pbr, "doubleSided": m.double_sided});
+            match m.alpha {
+                AlphaMode::Opaque => {}
+                AlphaMode::Mask(cutoff) => {
+                    out["alphaMode"] = json!("MASK");
+                    out["alphaCutoff"] = json!(cutoff);
+                }
+                AlphaMode::Blend => out["alphaMode"] = json!("BLEND"),
+            }
+            out
         })
         .collect();
     let mesh_ids: Vec<usize> = {

@@ -65,11 +65,19 @@ impl Texture {
     #[inline]
     pub fn sample_rgba(&self, u: f32, v: f32) -> [f32; 4] {
         let (w, h) = (self.width as usize, self.height as usize);
-        let x = u.rem_euclid(1.0) * w as f32 - 0.5;
-        let y = v.rem_euclid(1.0) * h as f32 - 0.5;
-        let (x0f, y0f) = (x.floor(), y.floor());
+        // u - floor(u), not rem_euclid: the sampler runs for every textured pixel and
+        // division (float or integer) was most of its cost
+        use crate::linalg::floor_small;
+        let fract = |t: f32| if t.abs() < 1e6 { t - floor_small(t) } else { 0.0 };
+        let x = fract(u) * w as f32 - 0.5;
+        let y = fract(v) * h as f32 - 0.5;
+        let (x0f, y0f) = (floor_small(x), floor_small(y));
         let (ax, ay) = (x - x0f, y - y0f);
-        let wrap = |i: i64, n: usize| i.rem_euclid(n as i64) as usize;
+        // x0f is in -1..=n-1 (fract can round up to 1.0): one step of wrap-around suffices
+        let wrap = |i: i64, n: usize| {
+            let n = n as i64;
+            (if i < 0 { i + n } else if i >= n { i - n } else { i }).clamp(0, n - 1) as usize
+        };
         let (x0, x1) = (wrap(x0f as i64, w), wrap(x0f as i64 + 1, w));
         let (y0, y1) = (wrap(y0f as i64, h), wrap(y0f as i64 + 1, h));
         let px = |x: usize, y: usize| {
@@ -98,7 +106,7 @@ pub enum AlphaMode {
     Blend,
 }
 
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct Material {
     pub name: String,
     pub base_color: [f32; 4],
@@ -106,6 +114,18 @@ pub struct Material {
     pub alpha: AlphaMode,
     /// Flat colour without lighting (KHR_materials_unlit; MToon is drawn this way too).
     pub unlit: bool,
+    /// Drawn from behind as well (glTF `doubleSided`); single-sided triangles seen from
+    /// behind are culled, as glTF specifies: the back of a head and the inside of a body
+    /// cost nothing then.
+    pub double_sided: bool,
+}
+
+impl Default for Material {
+    /// Double-sided: what is built in memory is drawn from both sides; a file's
+    /// material says what it wants (glTF's own default is single-sided).
+    fn default() -> Self {
+        Material { name: String::new(), base_color: [1.0; 4], texture: None, alpha: AlphaMode::Opaque, unlit: false, double_sided: true }
+    }
 }
 
 /// A morph target as sparse per-vertex offsets (most targets move a small region).
@@ -312,6 +332,11 @@ impl Character {
 
     /// Bounding box (min, max) of the vertices that any blendshape moves: the face.
     /// Falls back to the whole character when no vertex moves.
+    /// The meshes the blendshapes move (glTF mesh indices).
+    pub fn face_meshes(&self) -> std::collections::BTreeSet<usize> {
+        self.blendshapes.iter().flat_map(|b| b.binds.iter().map(|x| x.mesh)).collect()
+    }
+
     pub fn face_bounds(&self) -> (Vec3, Vec3) {
         let mut lo = Vec3::splat(f32::INFINITY);
         let mut hi = Vec3::splat(f32::NEG_INFINITY);
