@@ -14,6 +14,7 @@ use std::time::Instant;
 use glam::{EulerRot, Quat, Vec3};
 use serde::{Deserialize, Serialize};
 
+use crate::anchors::LandmarkAnchors;
 use crate::character::Character;
 use crate::error::{Error, Result};
 use crate::features::{Neutral, FEATURE_LEN, FEATURE_VERSION, MAX_FEATURE_MAGNITUDE};
@@ -252,9 +253,23 @@ fn settled_in(tracker: &mut FaceTracker, img: &Rgba, roi: &crate::roi::Roi) -> R
     }
 }
 
-/// One sample read from a render: from the known region when `known` is given, else the
-/// detector's; and whether the detector alone finds the face.
-fn read_render(tracker: &mut FaceTracker, img: &Rgba, known: Option<&crate::roi::Roi>) -> Result<(Option<crate::tracker::TrackedFace>, bool)> {
+/// One sample read from a render, and whether the detector alone finds the face. With
+/// the region the landmarks will settle in (`settled`, from the pinned landmarks): one
+/// pass there. Else, or when that reads no face: settled from the detector's region, or
+/// from the known one (`known`) when given.
+fn read_render(
+    tracker: &mut FaceTracker,
+    img: &Rgba,
+    known: Option<&crate::roi::Roi>,
+    settled_roi: Option<&crate::roi::Roi>,
+) -> Result<(Option<crate::tracker::TrackedFace>, bool)> {
+    if let (Some(roi), Some(_)) = (settled_roi, known) {
+        let detected = !tracker.detect(&img.frame())?.is_empty();
+        tracker.reset();
+        if let Some(face) = tracker.process_in(&img.frame(), roi)? {
+            return Ok((Some(face), detected));
+        }
+    }
     match known {
         Some(roi) => {
             // the detector's face when it finds one (its region is what MediaPipe uses),
@@ -478,7 +493,7 @@ pub fn read_rest(c: &Character, tracker: &mut FaceTracker, camera: &Camera, base
     }
     let fit = best.map(|(_, f)| f);
     let known = fit.and_then(|f| camera.face_roi(c, base, f));
-    let (face, detected) = read_render(tracker, &img, known.as_ref())?;
+    let (face, detected) = read_render(tracker, &img, known.as_ref(), None)?;
     let face = face.ok_or_else(|| {
         let presence = best.map_or("not measured".to_string(), |(p, _)| format!("{p:.2}"));
         Error::invalid(format!(
@@ -495,13 +510,12 @@ pub fn read_rest(c: &Character, tracker: &mut FaceTracker, camera: &Camera, base
     Ok(Rest { face, detected, fit, presence: best.map(|(p, _)| p) })
 }
 
-/// Generates a dataset. `progress(done, total)` is called after each sample. Rendering
-/// runs on a second thread while this one runs the base model.
+/// Generates a dataset. `progress(done, total)` is called after each sample.
 pub fn generate(c: &Character, tracker: &mut FaceTracker, spec: &Spec, progress: impl FnMut(usize, usize)) -> Result<Dataset> {
     generate_with(c, std::slice::from_mut(tracker), spec, progress)
 }
 
-/// The same with several trackers, one thread each (the renderer has its own): samples
+/// The same with several trackers, one thread each (each renders its own samples): samples
 /// are independent (every one is read from a fresh tracking state), so the dataset does
 /// not depend on how many there are, only the time does.
 pub fn generate_with(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, mut progress: impl FnMut(usize, usize)) -> Result<Dataset> {
@@ -522,6 +536,8 @@ pub fn generate_with(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, m
     let known = |o: &RenderOptions| fit.and_then(|f| camera.face_roi(c, o, f));
     let rest_face = rest.face;
     let neutral = Neutral::calibrated((&rest_face).into())?;
+    let anchors = fit.and_then(|_| LandmarkAnchors::pin(c, &camera, &base, &rest_face.landmarks));
+    let settled = |coefs: &[f32], o: &RenderOptions| anchors.as_ref().and_then(|a| a.roi(c, coefs, &camera, o));
 
     let n = spec.n;
     let mut features = vec![0.0f32; n * FEATURE_LEN];
@@ -529,48 +545,45 @@ pub fn generate_with(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, m
     let mut pose = vec![0.0f32; n * 3];
     let mut found = vec![false; n];
     let mut detected = 0usize;
-    type Rendered = (usize, Vec<f32>, Rgba, Option<crate::roi::Roi>);
     type Read = (usize, Vec<f32>, Option<(Vec<f32>, [f32; 3])>, bool);
-    let (tx, rx) = std::sync::mpsc::sync_channel::<Result<Rendered>>(8);
-    // shared by the workers; when the last one stops, the renderer's sends fail and it stops
-    let rx = std::sync::Arc::new(std::sync::Mutex::new(rx));
+    // each worker renders a sample and reads it, then takes the next index: rendering is
+    // as costly as reading for dense avatars, so neither waits on a single thread of the
+    // other; a failure stops the others at their next sample
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let stop = std::sync::atomic::AtomicBool::new(false);
     std::thread::scope(|s| -> Result<()> {
-        let (rules, camera, base, names, known, neutral) = (&rules, &camera, &base, &names, &known, &neutral);
-        s.spawn(move || {
-            let mut r = Renderer::new();
-            for i in 0..n {
-                let (coefs, o) = sample_inputs(spec, rules, names, base, i);
-                let img = r.render(c, &coefs, camera, &o).map(|img| (i, coefs, img, known(&o)));
-                let failed = img.is_err();
-                if tx.send(img).is_err() || failed {
-                    break;
-                }
-            }
-        });
+        let (rules, camera, base, names, known, settled, neutral, next, stop) = (&rules, &camera, &base, &names, &known, &settled, &neutral, &next, &stop);
         let (rtx, rrx) = std::sync::mpsc::channel::<Result<Read>>();
         for t in trackers.iter_mut() {
-            let (rx, rtx) = (rx.clone(), rtx.clone());
-            s.spawn(move || loop {
-                let next = match rx.lock() {
-                    Ok(r) => r.recv(),
-                    Err(_) => break,
-                };
-                let Ok(item) = next else { break };
-                let read = item.and_then(|(i, coefs, img, roi)| {
-                    let (face, seen) = read_render(t, &img, roi.as_ref())?;
-                    let f = match face {
-                        Some(f) => Some((neutral.features((&f).into())?, [f.pose.yaw, f.pose.pitch, f.pose.roll])),
-                        None => None,
-                    };
-                    Ok((i, coefs, f, seen))
-                });
-                let failed = read.is_err();
-                if rtx.send(read).is_err() || failed {
-                    break;
+            let rtx = rtx.clone();
+            s.spawn(move || {
+                let mut r = Renderer::new();
+                loop {
+                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    if i >= n || stop.load(std::sync::atomic::Ordering::Relaxed) {
+                        break;
+                    }
+                    let read = (|| {
+                        let (coefs, o) = sample_inputs(spec, rules, names, base, i);
+                        let img = r.render(c, &coefs, camera, &o)?;
+                        let (face, seen) = read_render(t, &img, known(&o).as_ref(), settled(&coefs, &o).as_ref())?;
+                        let f = match face {
+                            Some(f) => Some((neutral.features((&f).into())?, [f.pose.yaw, f.pose.pitch, f.pose.roll])),
+                            None => None,
+                        };
+                        Ok((i, coefs, f, seen))
+                    })();
+                    let failed = read.is_err();
+                    if failed {
+                        stop.store(true, std::sync::atomic::Ordering::Relaxed);
+                    }
+                    if rtx.send(read).is_err() || failed {
+                        break;
+                    }
                 }
             });
         }
-        drop((rx, rtx));
+        drop(rtx);
         for done in 1..=n {
             let (i, coefs, face, seen) = rrx.recv().map_err(|_| Error::invalid("the base model stopped before the last sample"))??;
             coefficients[i * names.len()..(i + 1) * names.len()].copy_from_slice(&coefs);

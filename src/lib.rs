@@ -8,6 +8,8 @@
 /// cbindgen:ignore
 pub mod adapter;
 /// cbindgen:ignore
+pub mod anchors;
+/// cbindgen:ignore
 pub mod binding;
 /// cbindgen:ignore
 pub mod blendshapes;

@@ -275,3 +275,41 @@ fn dataset_cli_reports_json_figures_and_writes_a_loadable_dataset() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("split"));
     assert!(!dir.join("e").join("manifest.json").exists());
 }
+
+/// The region a dataset reads a sample in, predicted from the rest pose's landmarks pinned
+/// to the mesh, is the region video tracking settles on for that held expression: at
+/// rest, and with the jaw open and the head turned (where the face box moves and grows).
+#[test]
+fn pinned_landmarks_predict_the_settled_region() {
+    use byoc::anchors::LandmarkAnchors;
+    use byoc::render::{Camera, Renderer};
+    for stem in ["astronaut_arkit52", "obama_arkit52"] {
+        let c = character::load(&sample(stem), None).unwrap();
+        let camera = Camera::front_of_face(&c, 1.35);
+        let base = base_options(&Spec::new(1, 1));
+        let mut t = tracker();
+        let settled = |t: &mut FaceTracker, coefs: &[f32], o: &RenderOptions| {
+            let img = Renderer::new().render(&c, coefs, &camera, o).unwrap();
+            t.reset();
+            let first = t.find_landmarks(&img.frame()).unwrap().into_iter().next().expect("a face");
+            t.reset();
+            t.landmarks_in(&img.frame(), &first.next_roi()).unwrap().expect("a face").next_roi()
+        };
+        let rest = vec![0.0; c.blendshapes.len()];
+        let img = Renderer::new().render(&c, &rest, &camera, &base).unwrap();
+        t.reset();
+        let rest_face = t.find_landmarks(&img.frame()).unwrap().into_iter().next().expect("a face at rest");
+        let rest_face = t.landmarks_in(&img.frame(), &rest_face.next_roi()).unwrap().unwrap();
+        let anchors = LandmarkAnchors::pin(&c, &camera, &base, &rest_face).expect("a face mesh in view");
+        let mut open = rest.clone();
+        open[c.blendshape_index("jawOpen").unwrap()] = 0.8;
+        let turned = RenderOptions { head_rotation: glam::Quat::from_euler(glam::EulerRot::YXZ, 0.2, 0.1, 0.1), ..base.clone() };
+        for (what, coefs, o) in [("rest", &rest, &base), ("jaw open, head turned", &open, &turned)] {
+            let want = settled(&mut t, coefs, o);
+            let got = anchors.roi(&c, coefs, &camera, o).expect("a region");
+            let (moved, grown) = (got.center.distance(want.center) / want.size, got.size / want.size);
+            eprintln!("{stem} {what}: predicted region off by {moved:.3} of its size, size ratio {grown:.3}, rotation {:.3} vs {:.3}", got.rotation, want.rotation);
+            assert!(moved < 0.04 && (grown - 1.0).abs() < 0.05 && (got.rotation - want.rotation).abs() < 0.05, "{stem} {what}: {got:?} vs settled {want:?}");
+        }
+    }
+}

@@ -1,0 +1,75 @@
+//! Where the base model's landmarks sit on a character's surface. The landmarks read on
+//! the rest render are pinned to the face-mesh vertices under them; posed with a sample's
+//! coefficients and head rotation, those vertices say where the landmarks of that sample
+//! will be, so the landmark model's region for it (MediaPipe's rule: the landmarks' box,
+//! 1.5x, levelled on the eye line) is known before the model runs. A dataset then reads
+//! each render once, in the region video tracking would settle on for that held
+//! expression, instead of twice (once to find the region, once in it).
+
+use glam::Vec2;
+
+use crate::character::Character;
+use crate::landmarker::Landmarks;
+use crate::render::{Camera, RenderOptions};
+use crate::roi::Roi;
+
+/// The outer eye corners MediaPipe's region rule levels on.
+const EYE_CORNERS: [usize; 2] = [33, 263];
+
+pub struct LandmarkAnchors {
+    /// (primitive, vertex) under each mesh landmark of the rest render.
+    vertices: Vec<(usize, usize)>,
+}
+
+impl LandmarkAnchors {
+    /// Pins `rest` (landmarks read on the rest pose rendered with `camera` and `o`) to the
+    /// vertices of the meshes the blendshapes move: for each landmark, of the vertices
+    /// that project within 2 pixels of the nearest one, the one nearest the camera (the
+    /// surface the model saw, not the back of the head). None when the character has no
+    /// such mesh in view.
+    pub fn pin(c: &Character, camera: &Camera, o: &RenderOptions, rest: &Landmarks) -> Option<LandmarkAnchors> {
+        let face_meshes = c.face_meshes();
+        let mut candidates: Vec<(Vec2, f32, usize, usize)> = Vec::new();
+        for (pi, p) in c.primitives.iter().enumerate() {
+            if !face_meshes.contains(&p.mesh) {
+                continue;
+            }
+            for (vi, &v) in p.positions.iter().enumerate() {
+                if let Some(q) = camera.project(v, o) {
+                    // nearer the camera (front camera on +z): larger distance along the view
+                    let towards = (v - camera.target).dot((camera.eye - camera.target).normalize_or_zero());
+                    candidates.push((q, towards, pi, vi));
+                }
+            }
+        }
+        if candidates.is_empty() || rest.points.len() <= EYE_CORNERS[1] {
+            return None;
+        }
+        let vertices = rest
+            .points
+            .iter()
+            .map(|l| {
+                let l = l.truncate();
+                let nearest = candidates.iter().map(|c| c.0.distance_squared(l)).fold(f32::INFINITY, f32::min).sqrt();
+                let reach = (nearest + 2.0).powi(2);
+                let best = candidates.iter().filter(|c| c.0.distance_squared(l) <= reach).max_by(|a, b| a.1.total_cmp(&b.1)).expect("the nearest is in reach");
+                (best.2, best.3)
+            })
+            .collect();
+        Some(LandmarkAnchors { vertices })
+    }
+
+    /// The landmark model's region for the character posed with `coefficients` and
+    /// rendered with `o`, from where its pinned vertices land.
+    pub fn roi(&self, c: &Character, coefficients: &[f32], camera: &Camera, o: &RenderOptions) -> Option<Roi> {
+        let posed = c.pose(coefficients).ok()?;
+        let points: Vec<Vec2> = self.vertices.iter().map(|&(pi, vi)| camera.project(posed[pi].positions[vi], o)).collect::<Option<_>>()?;
+        let (mut lo, mut hi) = (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY));
+        for p in &points {
+            lo = lo.min(*p);
+            hi = hi.max(*p);
+        }
+        let roi = Roi::around_box(lo, hi, points[EYE_CORNERS[0]], points[EYE_CORNERS[1]], 1.5);
+        (roi.size.is_finite() && roi.size > 4.0 && roi.center.is_finite()).then_some(roi)
+    }
+}
