@@ -101,9 +101,19 @@ pub fn side_by_side(a: &Rgba, b: &Rgba) -> Rgba {
 
 pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
     let adapter = file::load(&a.adapter)?;
-    let c = character::load(&a.character, None)?;
+    let mut c = character::load(&a.character, None)?;
     if c.topology() != adapter.meta.topology {
-        return Err(byoc::Error::invalid(format!("{} has another topology than the adapter ({} vs {} blendshapes)", c.name, c.blendshapes.len(), adapter.outputs())));
+        // an adapter trained on a subset (`--topology arkit` of a file with several sets)
+        // names its blendshapes: the same subset of the character
+        let file_default = c.blendshapes.len();
+        let picked = c.select_topology(&character::TopologyChoice::Names(adapter.meta.topology.clone()));
+        if let Err(e) = picked.and_then(|_| if c.topology() == adapter.meta.topology { Ok(()) } else { Err(byoc::Error::invalid("a blendshape binds nothing")) }) {
+            return Err(byoc::Error::invalid(format!(
+                "{} has another topology than the adapter ({file_default} blendshapes, the adapter {}): {e}. Was the adapter trained on another character?",
+                c.name,
+                adapter.outputs()
+            )));
+        }
     }
     if a.every == 0 || a.size < 32 {
         return Err(byoc::Error::invalid("--every must be >= 1 and --size >= 32"));
