@@ -113,6 +113,11 @@ fn is_head_name(name: &str) -> bool {
 /// A glTF file as JSON plus one binary buffer: a `.glb` as it is; a `.gltf` with its
 /// buffers (files or data URIs) merged into one and its image files embedded.
 fn self_contained(source: &Path) -> Result<(Value, Vec<u8>)> {
+    // compressed geometry and WebP / KTX2 images: written decoded, so that any glTF
+    // reader can play the copy
+    if crate::character::gltf_plain::uses_handled_extensions(source)? {
+        return crate::character::gltf_plain::self_contained(source);
+    }
     let bytes = std::fs::read(source).map_err(|e| Error::io(source, e))?;
     let what = || source.display().to_string();
     if bytes.starts_with(b"glTF") {

@@ -1,7 +1,7 @@
 //! The .glb files we write pass the Khronos glTF validator (pinned in
 //! tools/gltf-validator, installed by `make test`): the sample characters, and animated
-//! copies of a sample, of a foreign file and of a skinned VRM 0.x character from
-//! `../shared/characters/`.
+//! copies of a sample, of a foreign file, of a skinned VRM 0.x character and of a
+//! compressed skinned VRoid export from `../shared/characters/`.
 
 mod common;
 
@@ -60,7 +60,11 @@ fn sample_characters_and_animated_exports_are_valid_gltf() {
     // a skinned VRM 0.x made elsewhere (its copy keeps the skin, adds morph animation)
     let godette = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/characters/Godette_vrm_v4.vrm");
     assert!(godette.is_file(), "{} is missing: ../shared/characters beside the checkout", godette.display());
-    for (k, src) in [common::sample_character("astronaut_arkit52"), godette].iter().chain(&foreign).enumerate() {
+    // a compressed one (meshopt geometry, quantized attributes, WebP textures): its copy
+    // is written decoded, since core glTF readers cannot read those
+    let vroid = godette.with_file_name("vroid.glb");
+    assert!(vroid.is_file(), "{} is missing", vroid.display());
+    for (k, src) in [common::sample_character("astronaut_arkit52"), godette, vroid].iter().chain(&foreign).enumerate() {
         let c = character::load(src, None).unwrap();
         let out = dir.join(format!("animated_{k}.glb"));
         let report = export::animated_glb(src, &c, &sweep(&c), &out).unwrap();

@@ -487,6 +487,58 @@ fn decode_image(bytes: &[u8], mime: Option<&str>, index: usize, what: &str) -> R
 
 /// Reads a .glb / .gltf / .vrm file and makes it plain.
 pub fn read(path: &Path) -> Result<Plain> {
+    let (json, bin, images) = plain_parts(path)?;
+    let text = serde_json::to_vec(&json).expect("a JSON value serialises");
+    let doc = gltf::Gltf::from_slice(&text).map_err(|e| Error::format(path.display().to_string(), format!("not a readable glTF/GLB/VRM file: {e}")))?.document;
+    Ok(Plain { doc, buffers: vec![gltf::buffer::Data(bin)], images })
+}
+
+/// Whether a file needs this module: it uses one of the extensions made plain here.
+pub fn uses_handled_extensions(path: &Path) -> Result<bool> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let (json, _) = split_container(&bytes, &path.display().to_string())?;
+    Ok(json["extensionsUsed"].as_array().into_iter().flatten().any(|e| e.as_str().is_some_and(|s| HANDLED.contains(&s))))
+}
+
+/// The file as a plain, self-contained glTF (JSON and its one buffer) that core glTF
+/// readers and validators accept: geometry decoded to floats, and images this module
+/// decodes (WebP, KTX2) stored as PNG. For writing a copy of a compressed file.
+pub fn self_contained(path: &Path) -> Result<(Value, Vec<u8>)> {
+    let what = path.display().to_string();
+    let (mut json, mut bin, images) = plain_parts(path)?;
+    for (i, decoded) in images.iter().enumerate() {
+        let mime = json["images"][i]["mimeType"].as_str().unwrap_or("").to_string();
+        let keeps = matches!(mime.as_str(), "image/png" | "image/jpeg") && json["images"][i].get("bufferView").is_some();
+        if keeps {
+            continue;
+        }
+        let Some(t) = decoded else {
+            return Err(Error::format(&what, format!("image {i} cannot be decoded, so it cannot be written as PNG")));
+        };
+        let mut png = Vec::new();
+        image::ImageEncoder::write_image(image::codecs::png::PngEncoder::new(&mut png), &t.rgba, t.width, t.height, image::ExtendedColorType::Rgba8)
+            .map_err(|e| Error::format(&what, format!("image {i} as PNG: {e}")))?;
+        pad4(&mut bin);
+        let views = json["bufferViews"].as_array_mut().ok_or_else(|| Error::format(&what, "no bufferViews"))?;
+        views.push(json!({"buffer": 0, "byteOffset": bin.len(), "byteLength": png.len()}));
+        let view = views.len() - 1;
+        bin.extend_from_slice(&png);
+        let name = json["images"][i].get("name").cloned();
+        json["images"][i] = json!({"bufferView": view, "mimeType": "image/png"});
+        if let Some(n) = name {
+            json["images"][i]["name"] = n;
+        }
+    }
+    json["buffers"] = json!([{"byteLength": bin.len()}]);
+    // glTF forbids empty lists, which taking the decoded extensions off can leave
+    if let Some(obj) = json.as_object_mut() {
+        obj.retain(|k, v| !(k.starts_with("extensions") && v.as_array().is_some_and(|a| a.is_empty())));
+    }
+    Ok((json, bin))
+}
+
+/// The plain JSON, its one buffer and the decoded images.
+fn plain_parts(path: &Path) -> Result<(Value, Vec<u8>, Vec<Option<Texture>>)> {
     let what = path.display().to_string();
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
     let (mut json, bin) = split_container(&bytes, &what)?;
@@ -533,9 +585,7 @@ pub fn read(path: &Path) -> Result<Plain> {
         });
     }
     check_accessors(&json, bin.len(), &what)?;
-    let text = serde_json::to_vec(&json).expect("a JSON value serialises");
-    let doc = gltf::Gltf::from_slice(&text).map_err(|e| Error::format(&what, format!("not a readable glTF/GLB/VRM file: {e}")))?.document;
-    Ok(Plain { doc, buffers: vec![gltf::buffer::Data(bin)], images })
+    Ok((json, bin, images))
 }
 
 #[cfg(test)]
