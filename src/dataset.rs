@@ -27,6 +27,17 @@ use crate::tracker::FaceTracker;
 
 pub const FORMAT_VERSION: u32 = 1;
 
+/// How [`generate`] reads its renders, recorded in the manifest so that a cache of
+/// datasets made another way is not reused: 1, twice (from the detector's region, then
+/// from the landmarks found there); 2, once, in the region the pinned rest landmarks
+/// predict (`anchors`).
+pub const READER_VERSION: u32 = 2;
+const READ_TWICE: u32 = 1;
+
+fn read_twice() -> u32 {
+    READ_TWICE
+}
+
 /// Per-sample variation of the renders, so the adapter does not learn one exact view.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct Augment {
@@ -119,6 +130,18 @@ pub struct Manifest {
     pub presence_rate: f64,
     pub seconds: f64,
     pub renders_per_s: f64,
+    /// See [`READER_VERSION`]; manifests written before it read their renders twice.
+    #[serde(default = "read_twice")]
+    pub reader_version: u32,
+}
+
+impl Manifest {
+    /// Whether [`generate`] with `spec` on a character of `topology` would make this
+    /// dataset again: same reader, features, spec and topology (a cache's test).
+    pub fn made_like(&self, spec: &Spec, topology: &[String]) -> bool {
+        let same_spec = serde_json::to_value(&self.spec).ok() == serde_json::to_value(spec).ok();
+        self.reader_version == READER_VERSION && self.feature_version == FEATURE_VERSION && same_spec && self.topology == topology
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -453,6 +476,8 @@ impl DatasetBuilder {
                 presence_rate: self.found() as f64 / n as f64,
                 seconds,
                 renders_per_s: n as f64 / seconds.max(1e-9),
+                // the host's renders are read as video tracking settles on them
+                reader_version: READ_TWICE,
             },
             features: self.features.clone(),
             coefficients: self.coefficients.clone(),
@@ -614,6 +639,7 @@ pub fn generate_with(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, m
             presence_rate,
             seconds,
             renders_per_s: n as f64 / seconds,
+            reader_version: READER_VERSION,
         },
         features,
         coefficients,

@@ -167,6 +167,18 @@ fn the_same_seed_gives_the_same_dataset_and_another_seed_another() {
     assert!(other.coefficients != a.coefficients, "another seed gave the same labels");
     let differing = (0..40).filter(|&i| other.feature_row(i) != a.feature_row(i)).count();
     assert!(differing >= 38, "another seed: only {differing} of 40 feature rows differ");
+    // what a cache of datasets may reuse: one made the same way, by this reader
+    let names = c.topology();
+    assert!(a.manifest.made_like(&Spec::new(40, 3), &names));
+    assert!(!a.manifest.made_like(&Spec::new(40, 4), &names) && !a.manifest.made_like(&Spec::new(41, 3), &names));
+    let mut no_augment = Spec::new(40, 3);
+    no_augment.augment = dataset::Augment::none();
+    assert!(!a.manifest.made_like(&no_augment, &names), "another augmentation");
+    // a manifest from before the reader was recorded read its renders twice
+    let mut old = serde_json::to_value(&a.manifest).unwrap();
+    old.as_object_mut().unwrap().remove("reader_version");
+    let old: dataset::Manifest = serde_json::from_value(old).unwrap();
+    assert!(old.reader_version != dataset::READER_VERSION && !old.made_like(&Spec::new(40, 3), &names));
 }
 
 /// The suggested rules for ARKit names include mouthLeft/mouthRight as a conflict; without

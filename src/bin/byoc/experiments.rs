@@ -70,7 +70,7 @@ fn table(rows: &[Row], first: &str) -> String {
 fn dataset_for(common: &crate::Common, work: &Path, name: &str, glb: &Path, spec: &Spec) -> byoc::Result<Dataset> {
     let dir = work.join("datasets").join(name);
     if let Ok(d) = Dataset::load(&dir) {
-        if d.manifest.n == spec.n && d.manifest.spec.sampler == spec.sampler && d.manifest.spec.seed == spec.seed {
+        if d.manifest.made_like(spec, &character::load(glb, None)?.topology()) {
             eprintln!("experiments: dataset {name} (cached)");
             return Ok(d);
         }

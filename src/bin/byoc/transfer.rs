@@ -51,7 +51,7 @@ fn dataset_for(common: &crate::Common, work: &Path, glb: &Path, topology: Option
     let dir = work.join(format!("{stem}_{}_{sampler}", spec.n));
     if let Ok(d) = Dataset::load(&dir) {
         let names = character::load_with(glb, topology)?.topology();
-        if d.manifest.n == spec.n && d.manifest.spec.sampler == spec.sampler && d.manifest.spec.seed == spec.seed && d.manifest.topology == names {
+        if d.manifest.made_like(spec, &names) {
             eprintln!("transfer: dataset {stem} (cached in {})", dir.display());
             return Ok(d);
         }
