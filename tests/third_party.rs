@@ -147,3 +147,30 @@ fn the_robot_is_refused_with_a_clear_message_and_nothing_is_written() {
     assert!(String::from_utf8_lossy(&run.stderr).contains("no face the base model can read"));
     assert!(!out.exists(), "no dataset folder is left behind");
 }
+
+/// An adapter trained on the VRoid's ARKit subset (`--topology arkit` of its 124
+/// blendshapes) drives the VRoid itself: `animate` picks the subset the adapter names,
+/// and the animated copy is written. An adapter of another character is refused before
+/// anything is written.
+#[test]
+fn an_adapter_of_a_topology_subset_animates_its_character() {
+    let dir = common::tmp_dir("vroid-subset");
+    let exe = env!("CARGO_BIN_EXE_byoc");
+    let byoc = |args: &[&std::ffi::OsStr]| std::process::Command::new(exe).arg("--home").arg(common::home()).args(args).output().unwrap();
+    let (vroid, adapter) = (shared("vroid.glb"), dir.join("vroid_arkit.byoc"));
+    let trained = byoc(&["adapt".as_ref(), "--n".as_ref(), "120".as_ref(), "--max-epochs".as_ref(), "5".as_ref(), "--topology".as_ref(), "arkit".as_ref(), "--character".as_ref(), vroid.as_os_str(), "--out".as_ref(), adapter.as_os_str()]);
+    assert!(trained.status.success(), "{}", String::from_utf8_lossy(&trained.stderr));
+    let photo = common::home().join("samples/photos/obama.jpg");
+    let animate = |character: &std::path::Path, out: &std::path::Path| {
+        byoc(&["animate".as_ref(), "--still".as_ref(), "--neutral".as_ref(), "none".as_ref(), "--adapter".as_ref(), adapter.as_os_str(), "--character".as_ref(), character.as_os_str(), photo.as_os_str(), "--out".as_ref(), out.as_os_str()])
+    };
+    let out = dir.join("animated");
+    let run = animate(&vroid, &out);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(out.join("animated.glb").is_file() && out.join("results.json").is_file());
+    let other = dir.join("other");
+    let run = animate(&shared("Godette_vrm_v4.vrm"), &other);
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(!run.status.success() && err.contains("another topology than the adapter"), "{err}");
+    assert!(!other.exists(), "nothing is written for a refused adapter");
+}
