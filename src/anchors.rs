@@ -52,10 +52,11 @@ impl LandmarkAnchors {
                 let l = l.truncate();
                 let nearest = candidates.iter().map(|c| c.0.distance_squared(l)).fold(f32::INFINITY, f32::min).sqrt();
                 let reach = (nearest + 2.0).powi(2);
-                let best = candidates.iter().filter(|c| c.0.distance_squared(l) <= reach).max_by(|a, b| a.1.total_cmp(&b.1)).expect("the nearest is in reach");
-                (best.2, best.3)
+                // none in reach only when the landmark is not finite
+                let best = candidates.iter().filter(|c| c.0.distance_squared(l) <= reach).max_by(|a, b| a.1.total_cmp(&b.1))?;
+                Some((best.2, best.3))
             })
-            .collect();
+            .collect::<Option<Vec<_>>>()?;
         Some(LandmarkAnchors { vertices })
     }
 

@@ -277,7 +277,7 @@ fn settled_in(tracker: &mut FaceTracker, img: &Rgba, roi: &crate::roi::Roi) -> R
 }
 
 /// One sample read from a render, and whether the detector alone finds the face. With
-/// the region the landmarks will settle in (`settled`, from the pinned landmarks): one
+/// the region the landmarks will settle in (`settled_roi`, from the pinned landmarks): one
 /// pass there. Else, or when that reads no face: settled from the detector's region, or
 /// from the known one (`known`) when given.
 fn read_render(

@@ -178,7 +178,7 @@ impl DepthTiles {
             for tx in x0 / TILE..=(x1 - 1) / TILE {
                 let t = ty * self.across + tx;
                 if self.stale[t] {
-                    let mut far = 0f32;
+                    let mut far = f32::NEG_INFINITY;
                     for y in ty * TILE..((ty + 1) * TILE).min(h) {
                         for &d in &depth[y * w + tx * TILE..y * w + ((tx + 1) * TILE).min(w)] {
                             far = far.max(d);
