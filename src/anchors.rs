@@ -4,7 +4,8 @@
 //! will be, so the landmark model's region for it (MediaPipe's rule: the landmarks' box,
 //! 1.5x, levelled on the eye line) is known before the model runs. A dataset then reads
 //! each render once, in the region video tracking would settle on for that held
-//! expression, instead of twice (once to find the region, once in it).
+//! expression, instead of twice (once to find the region, once in it). The prediction is
+//! calibrated on the rest pose, where both regions are known.
 
 use glam::Vec2;
 
@@ -19,6 +20,11 @@ const EYE_CORNERS: [usize; 2] = [33, 263];
 pub struct LandmarkAnchors {
     /// (primitive, vertex) under each mesh landmark of the rest render.
     vertices: Vec<(usize, usize)>,
+    /// What turns the region the pinned vertices give at rest into the one the rest
+    /// landmarks give (a vertex is not exactly where the model put its landmark): scale,
+    /// shift in the region's own frame and size, turn. Applied to every sample, so the
+    /// prediction carries no bias of this character's pinning.
+    correction: (f32, Vec2, f32),
 }
 
 impl LandmarkAnchors {
@@ -57,7 +63,18 @@ impl LandmarkAnchors {
                 Some((best.2, best.3))
             })
             .collect::<Option<Vec<_>>>()?;
-        Some(LandmarkAnchors { vertices })
+        let mut anchors = LandmarkAnchors { vertices, correction: (1.0, Vec2::ZERO, 0.0) };
+        let rest_coefficients = vec![0.0; c.blendshapes.len()];
+        let pinned = anchors.roi(c, &rest_coefficients, camera, o)?;
+        let read = rest.next_roi();
+        let (sin, cos) = pinned.rotation.sin_cos();
+        let d = (read.center - pinned.center) / pinned.size;
+        // the shift in the pinned region's frame (x along its eye line)
+        let shift = Vec2::new(d.x * cos + d.y * sin, -d.x * sin + d.y * cos);
+        let correction = (read.size / pinned.size, shift, read.rotation - pinned.rotation);
+        (correction.0.is_finite() && correction.1.is_finite() && correction.2.is_finite()).then_some(())?;
+        anchors.correction = correction;
+        Some(anchors)
     }
 
     /// The landmark model's region for the character posed with `coefficients` and
@@ -70,7 +87,12 @@ impl LandmarkAnchors {
             lo = lo.min(*p);
             hi = hi.max(*p);
         }
-        let roi = Roi::around_box(lo, hi, points[EYE_CORNERS[0]], points[EYE_CORNERS[1]], 1.5);
+        let mut roi = Roi::around_box(lo, hi, points[EYE_CORNERS[0]], points[EYE_CORNERS[1]], 1.5);
+        let (scale, shift, turn) = self.correction;
+        let (sin, cos) = roi.rotation.sin_cos();
+        roi.center += Vec2::new(shift.x * cos - shift.y * sin, shift.x * sin + shift.y * cos) * roi.size;
+        roi.size *= scale;
+        roi.rotation += turn;
         (roi.size.is_finite() && roi.size > 4.0 && roi.center.is_finite()).then_some(roi)
     }
 }

@@ -30,8 +30,8 @@ pub const FORMAT_VERSION: u32 = 1;
 /// How [`generate`] reads its renders, recorded in the manifest so that a cache of
 /// datasets made another way is not reused: 1, twice (from the detector's region, then
 /// from the landmarks found there); 2, once, in the region the pinned rest landmarks
-/// predict (`anchors`).
-pub const READER_VERSION: u32 = 2;
+/// predict (`anchors`); 3, the same with that prediction calibrated on the rest pose.
+pub const READER_VERSION: u32 = 3;
 const READ_TWICE: u32 = 1;
 
 fn read_twice() -> u32 {
