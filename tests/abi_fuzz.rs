@@ -412,6 +412,7 @@ fn synthetic_dataset(dir: &Path, names: &[String], n: usize, huge: bool) {
             presence_rate: 1.0,
             seconds: 1.0,
             renders_per_s: n as f64,
+            reader_version: byoc::dataset::READER_VERSION,
         },
         features,
         coefficients,

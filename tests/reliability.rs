@@ -80,6 +80,7 @@ fn synthetic(n: usize, found_in_test: bool) -> Dataset {
         presence_rate: 1.0,
         seconds: 0.0,
         renders_per_s: 0.0,
+        reader_version: byoc::dataset::READER_VERSION,
     };
     Dataset { manifest, features, coefficients, pose: vec![0.0; n * 3], found }
 }
