@@ -9,7 +9,7 @@
 
 use glam::Vec2;
 
-use crate::character::Character;
+use crate::character::{Character, Posed};
 use crate::landmarker::Landmarks;
 use crate::render::{Camera, RenderOptions};
 use crate::roi::Roi;
@@ -64,8 +64,7 @@ impl LandmarkAnchors {
             })
             .collect::<Option<Vec<_>>>()?;
         let mut anchors = LandmarkAnchors { vertices, correction: (1.0, Vec2::ZERO, 0.0) };
-        let rest_coefficients = vec![0.0; c.blendshapes.len()];
-        let pinned = anchors.roi(c, &rest_coefficients, camera, o)?;
+        let pinned = anchors.roi(&c.pose(&vec![0.0; c.blendshapes.len()]).ok()?, camera, o)?;
         let read = rest.next_roi();
         let (sin, cos) = pinned.rotation.sin_cos();
         let d = (read.center - pinned.center) / pinned.size;
@@ -77,11 +76,10 @@ impl LandmarkAnchors {
         Some(anchors)
     }
 
-    /// The landmark model's region for the character posed with `coefficients` and
-    /// rendered with `o`, from where its pinned vertices land.
-    pub fn roi(&self, c: &Character, coefficients: &[f32], camera: &Camera, o: &RenderOptions) -> Option<Roi> {
-        let posed = c.pose(coefficients).ok()?;
-        let points: Vec<Vec2> = self.vertices.iter().map(|&(pi, vi)| camera.project(posed[pi].positions[vi], o)).collect::<Option<_>>()?;
+    /// The landmark model's region for the character posed as `posed` (`Character::pose`,
+    /// the same character) and rendered with `o`, from where its pinned vertices land.
+    pub fn roi(&self, posed: &[Posed], camera: &Camera, o: &RenderOptions) -> Option<Roi> {
+        let points: Vec<Vec2> = self.vertices.iter().map(|&(pi, vi)| posed.get(pi).and_then(|p| p.positions.get(vi)).and_then(|&v| camera.project(v, o))).collect::<Option<_>>()?;
         let (mut lo, mut hi) = (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY));
         for p in &points {
             lo = lo.min(*p);

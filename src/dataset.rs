@@ -562,7 +562,6 @@ pub fn generate_with(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, m
     let rest_face = rest.face;
     let neutral = Neutral::calibrated((&rest_face).into())?;
     let anchors = fit.and_then(|_| LandmarkAnchors::pin(c, &camera, &base, &rest_face.landmarks));
-    let settled = |coefs: &[f32], o: &RenderOptions| anchors.as_ref().and_then(|a| a.roi(c, coefs, &camera, o));
 
     let n = spec.n;
     let mut features = vec![0.0f32; n * FEATURE_LEN];
@@ -577,7 +576,7 @@ pub fn generate_with(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, m
     let next = std::sync::atomic::AtomicUsize::new(0);
     let stop = std::sync::atomic::AtomicBool::new(false);
     std::thread::scope(|s| -> Result<()> {
-        let (rules, camera, base, names, known, settled, neutral, next, stop) = (&rules, &camera, &base, &names, &known, &settled, &neutral, &next, &stop);
+        let (rules, camera, base, names, known, anchors, neutral, next, stop) = (&rules, &camera, &base, &names, &known, &anchors, &neutral, &next, &stop);
         let (rtx, rrx) = std::sync::mpsc::channel::<Result<Read>>();
         for t in trackers.iter_mut() {
             let rtx = rtx.clone();
@@ -590,8 +589,10 @@ pub fn generate_with(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, m
                     }
                     let read = (|| {
                         let (coefs, o) = sample_inputs(spec, rules, names, base, i);
-                        let img = r.render(c, &coefs, camera, &o)?;
-                        let (face, seen) = read_render(t, &img, known(&o).as_ref(), settled(&coefs, &o).as_ref())?;
+                        let posed = c.pose(&coefs)?;
+                        let img = r.render_posed(c, &posed, camera, &o)?;
+                        let settled = anchors.as_ref().and_then(|a| a.roi(&posed, camera, &o));
+                        let (face, seen) = read_render(t, &img, known(&o).as_ref(), settled.as_ref())?;
                         let f = match face {
                             Some(f) => Some((neutral.features((&f).into())?, [f.pose.yaw, f.pose.pitch, f.pose.roll])),
                             None => None,

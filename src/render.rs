@@ -214,10 +214,15 @@ impl Renderer {
     }
 
     pub fn render(&mut self, c: &Character, coefficients: &[f32], camera: &Camera, o: &RenderOptions) -> Result<Rgba> {
+        self.render_posed(c, &c.pose(coefficients)?, camera, o)
+    }
+
+    /// The same from the character already posed (`Character::pose`), for a caller that
+    /// also needs the posed vertices.
+    pub fn render_posed(&mut self, c: &Character, posed: &[crate::character::Posed], camera: &Camera, o: &RenderOptions) -> Result<Rgba> {
         if o.width == 0 || o.height == 0 || o.width > 8192 || o.height > 8192 {
             return Err(Error::invalid(format!("render size {}x{} (1..=8192)", o.width, o.height)));
         }
-        let posed = c.pose(coefficients)?;
         let (w, h) = (o.width as usize, o.height as usize);
         let mut out = Rgba { width: o.width, height: o.height, data: Vec::with_capacity(w * h * 4) };
         for _ in 0..w * h {

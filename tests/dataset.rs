@@ -318,7 +318,7 @@ fn pinned_landmarks_predict_the_settled_region() {
         let turned = RenderOptions { head_rotation: glam::Quat::from_euler(glam::EulerRot::YXZ, 0.2, 0.1, 0.1), ..base.clone() };
         for (what, coefs, o) in [("rest", &rest, &base), ("jaw open, head turned", &open, &turned)] {
             let want = settled(&mut t, coefs, o);
-            let got = anchors.roi(&c, coefs, &camera, o).expect("a region");
+            let got = anchors.roi(&c.pose(coefs).unwrap(), &camera, o).expect("a region");
             let (moved, grown) = (got.center.distance(want.center) / want.size, got.size / want.size);
             eprintln!("{stem} {what}: predicted region off by {moved:.3} of its size, size ratio {grown:.3}, rotation {:.3} vs {:.3}", got.rotation, want.rotation);
             assert!(moved < 0.04 && (grown - 1.0).abs() < 0.05 && (got.rotation - want.rotation).abs() < 0.05, "{stem} {what}: {got:?} vs settled {want:?}");

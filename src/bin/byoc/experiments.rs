@@ -69,14 +69,14 @@ fn table(rows: &[Row], first: &str) -> String {
 
 fn dataset_for(common: &crate::Common, work: &Path, name: &str, glb: &Path, spec: &Spec) -> byoc::Result<Dataset> {
     let dir = work.join("datasets").join(name);
+    let c = character::load(glb, None)?;
     if let Ok(d) = Dataset::load(&dir) {
-        if d.manifest.made_like(spec, &character::load(glb, None)?.topology()) {
+        if d.manifest.made_like(spec, &c.topology()) {
             eprintln!("experiments: dataset {name} (cached)");
             return Ok(d);
         }
     }
     eprintln!("experiments: dataset {name} ...");
-    let c = character::load(glb, None)?;
     let mut trackers = common.dataset_trackers()?;
     let pb = crate::progress::bar(spec.n, name);
     let d = dataset::generate_with(&c, &mut trackers, spec, |i, _| pb.set_position(i as u64))?;
