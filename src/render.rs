@@ -178,12 +178,23 @@ impl DepthTiles {
             for tx in x0 / TILE..=(x1 - 1) / TILE {
                 let t = ty * self.across + tx;
                 if self.stale[t] {
-                    let mut far = f32::NEG_INFINITY;
+                    // eight lanes of running maxima, one per column: the compiler turns
+                    // the whole scan into a few vector max instructions
+                    let mut lanes = [f32::NEG_INFINITY; TILE];
+                    let (c0, c1) = (tx * TILE, ((tx + 1) * TILE).min(w));
                     for y in ty * TILE..((ty + 1) * TILE).min(h) {
-                        for &d in &depth[y * w + tx * TILE..y * w + ((tx + 1) * TILE).min(w)] {
-                            far = far.max(d);
+                        let row = &depth[y * w + c0..y * w + c1];
+                        if let Ok(row) = <&[f32; TILE]>::try_from(row) {
+                            for i in 0..TILE {
+                                lanes[i] = if row[i] > lanes[i] { row[i] } else { lanes[i] };
+                            }
+                        } else {
+                            for (i, &d) in row.iter().enumerate() {
+                                lanes[i] = if d > lanes[i] { d } else { lanes[i] };
+                            }
                         }
                     }
+                    let far = lanes.iter().fold(f32::NEG_INFINITY, |m, &d| if d > m { d } else { m });
                     self.far[t] = far;
                     self.stale[t] = false;
                 }
@@ -200,6 +211,7 @@ impl DepthTiles {
     }
 }
 
+#[derive(Clone, Copy)]
 struct ScreenVertex {
     /// Pixel position and 1/w.
     x: f32,
@@ -262,7 +274,9 @@ impl Renderer {
         // opaque and cut-out surfaces first, writing depth, near to far (hidden layers of
         // hair then fail the depth test before they are textured); triangles wholly
         // outside the picture are dropped here
-        let mut solid: Vec<(u32, u32)> = Vec::new();
+        // Each kept triangle's corners are copied out in file order: the draw order below
+        // jumps across the mesh, and one record per triangle is one cache miss, not four.
+        let mut solid: Vec<Corners> = Vec::new();
         let mut order: Vec<u64> = Vec::new();
         for (pi, p) in prepared.iter().enumerate() {
             let mat = &c.materials[p.primitive.material];
@@ -270,8 +284,8 @@ impl Renderer {
                 continue;
             }
             for (ti, t) in p.primitive.indices.chunks_exact(3).enumerate() {
-                let v = [&p.screen[t[0] as usize], &p.screen[t[1] as usize], &p.screen[t[2] as usize]];
-                let [Some(a), Some(b), Some(cc)] = v else { continue };
+                let Some(k) = Corners::of(p, pi, ti, t) else { continue };
+                let [a, b, cc] = &k.v;
                 if a.x.max(b.x).max(cc.x) < 0.0 || a.y.max(b.y).max(cc.y) < 0.0 || a.x.min(b.x).min(cc.x) > w as f32 || a.y.min(b.y).min(cc.y) > h as f32 {
                     continue;
                 }
@@ -279,36 +293,33 @@ impl Renderer {
                     continue;
                 }
                 order.push(depth_key(a.z.min(b.z).min(cc.z)) << 32 | solid.len() as u64);
-                solid.push((pi as u32, ti as u32));
+                solid.push(k);
             }
         }
         // by depth, then by where the triangle is in the file: the same bytes every time
         order.sort_unstable();
         for &k in &order {
-            let (pi, ti) = solid[(k & u32::MAX as u64) as usize];
-            let p = &prepared[pi as usize];
-            let ti = ti as usize;
-            self.triangle(&mut out, c, p, &p.primitive.indices[ti * 3..ti * 3 + 3], &shading, false);
+            self.triangle(&mut out, c, &prepared, &solid[(k & u32::MAX as u64) as usize], &shading, false);
         }
         // then blended ones, far to near, over them (depth tested, not written)
-        let mut blended: Vec<(f32, usize, usize)> = Vec::new();
+        let mut blended: Vec<(f32, Corners)> = Vec::new();
         for (pi, p) in prepared.iter().enumerate() {
             let mat = &c.materials[p.primitive.material];
             if mat.alpha != AlphaMode::Blend {
                 continue;
             }
             for (ti, t) in p.primitive.indices.chunks_exact(3).enumerate() {
-                let [Some(a), Some(b), Some(cc)] = [&p.screen[t[0] as usize], &p.screen[t[1] as usize], &p.screen[t[2] as usize]] else { continue };
+                let Some(k) = Corners::of(p, pi, ti, t) else { continue };
+                let [a, b, cc] = &k.v;
                 if !mat.double_sided && !faces_camera(a, b, cc) {
                     continue;
                 }
-                blended.push((a.z + b.z + cc.z, pi, ti));
+                blended.push((a.z + b.z + cc.z, k));
             }
         }
-        blended.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
-        for &(_, pi, ti) in &blended {
-            let p = &prepared[pi];
-            self.triangle(&mut out, c, p, &p.primitive.indices[ti * 3..ti * 3 + 3], &shading, true);
+        blended.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.primitive.cmp(&b.1.primitive)).then(a.1.triangle.cmp(&b.1.triangle)));
+        for (_, k) in &blended {
+            self.triangle(&mut out, c, &prepared, k, &shading, true);
         }
         Ok(out)
     }
@@ -325,6 +336,21 @@ fn depth_key(z: f32) -> u64 {
 /// on screen (y down) is a negative signed area.
 fn faces_camera(a: &ScreenVertex, b: &ScreenVertex, c: &ScreenVertex) -> bool {
     (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x) < 0.0
+}
+
+/// A triangle's screen corners and where it is in the character.
+struct Corners {
+    v: [ScreenVertex; 3],
+    primitive: u32,
+    triangle: u32,
+}
+
+impl Corners {
+    /// None when a corner is behind the eye.
+    fn of(p: &Prepared, pi: usize, ti: usize, t: &[u32]) -> Option<Corners> {
+        let [Some(a), Some(b), Some(cc)] = [p.screen[t[0] as usize], p.screen[t[1] as usize], p.screen[t[2] as usize]] else { return None };
+        Some(Corners { v: [a, b, cc], primitive: pi as u32, triangle: ti as u32 })
+    }
 }
 
 struct Prepared<'a> {
@@ -350,13 +376,9 @@ struct Shading {
 impl Renderer {
     /// Rasterises one triangle: perspective-correct attributes, z-buffer, the material's
     /// alpha mode (`blend`: composite over the picture without writing depth).
-    fn triangle(&mut self, out: &mut Rgba, c: &Character, p: &Prepared, t: &[u32], s: &Shading, blend: bool) {
+    fn triangle(&mut self, out: &mut Rgba, c: &Character, prepared: &[Prepared], k: &Corners, s: &Shading, blend: bool) {
         let (w, h) = (out.width as usize, out.height as usize);
-        let prim = p.primitive;
-        let mat = &c.materials[prim.material];
-        let tex = mat.texture.and_then(|t| c.textures.get(t));
-        let (ia, ib, ic) = (t[0] as usize, t[1] as usize, t[2] as usize);
-        let (Some(a), Some(b), Some(cc)) = (&p.screen[ia], &p.screen[ib], &p.screen[ic]) else { return };
+        let [a, b, cc] = &k.v;
         let area = (b.x - a.x) * (cc.y - a.y) - (b.y - a.y) * (cc.x - a.x);
         if area.abs() < 1e-9 {
             return;
@@ -374,6 +396,12 @@ impl Renderer {
             return;
         }
         let inv_area = 1.0 / area;
+        let p = &prepared[k.primitive as usize];
+        let prim = p.primitive;
+        let mat = &c.materials[prim.material];
+        let tex = mat.texture.and_then(|t| c.textures.get(t));
+        let t = &prim.indices[k.triangle as usize * 3..k.triangle as usize * 3 + 3];
+        let (ia, ib, ic) = (t[0] as usize, t[1] as usize, t[2] as usize);
         // set up on the first pixel that passes the depth test: most triangles of a dense
         // avatar (hair strands behind hair) never get one
         let setup = || {
@@ -440,9 +468,9 @@ impl Renderer {
                 let vc = (ca * l0 + cb * l1 + ccol * l2) * iw;
                 let base = match tex {
                     Some(t) => t.sample_rgba(uv.x, uv.y),
-                    None => [1.0; 4],
+                    None => Vec4::ONE,
                 };
-                let alpha = (base[3] * mat.base_color[3] * vc[3]).clamp(0.0, 1.0);
+                let alpha = (base.w * mat.base_color[3] * vc.w).clamp(0.0, 1.0);
                 match mat.alpha {
                     AlphaMode::Mask(cutoff) if alpha < cutoff => continue,
                     AlphaMode::Blend if alpha <= 1.0 / 255.0 => continue,
@@ -456,11 +484,12 @@ impl Renderer {
                 };
                 let oi = di * 4;
                 let keep = if blend { alpha } else { 1.0 };
-                for ch in 0..3 {
-                    let v = (base[ch] * mat.base_color[ch] * vc[ch] * shade).clamp(0.0, 1.0) * 255.0;
-                    let dst = out.data[oi + ch] as f32;
-                    out.data[oi + ch] = (v * keep + dst * (1.0 - keep) + 0.5) as u8;
-                }
+                let v = (base * Vec4::from(mat.base_color) * vc * shade).clamp(Vec4::ZERO, Vec4::ONE) * 255.0;
+                let dst = Vec4::new(out.data[oi] as f32, out.data[oi + 1] as f32, out.data[oi + 2] as f32, 0.0);
+                let mixed = v * keep + dst * (1.0 - keep) + 0.5;
+                out.data[oi] = mixed.x as u8;
+                out.data[oi + 1] = mixed.y as u8;
+                out.data[oi + 2] = mixed.z as u8;
                 if !blend {
                     self.depth[di] = z;
                     self.tiles.written(x, y);

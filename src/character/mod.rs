@@ -63,35 +63,34 @@ impl Texture {
 
     /// Bilinear sample with wrap-around, (u, v) in glTF convention (v down), RGBA in 0..1.
     #[inline]
-    pub fn sample_rgba(&self, u: f32, v: f32) -> [f32; 4] {
+    pub fn sample_rgba(&self, u: f32, v: f32) -> glam::Vec4 {
         let (w, h) = (self.width as usize, self.height as usize);
+        if w == 0 || h == 0 || self.rgba.len() < w * h * 4 {
+            return glam::Vec4::ONE;
+        }
         // u - floor(u), not rem_euclid: the sampler runs for every textured pixel and
         // division (float or integer) was most of its cost
         use crate::linalg::floor_small;
         let fract = |t: f32| if t.abs() < 1e6 { t - floor_small(t) } else { 0.0 };
-        let x = fract(u) * w as f32 - 0.5;
-        let y = fract(v) * h as f32 - 0.5;
-        let (x0f, y0f) = (floor_small(x), floor_small(y));
-        let (ax, ay) = (x - x0f, y - y0f);
-        // x0f is in -1..=n-1 (fract can round up to 1.0): one step of wrap-around suffices
-        let wrap = |i: i64, n: usize| {
-            let n = n as i64;
-            (if i < 0 { i + n } else if i >= n { i - n } else { i }).clamp(0, n - 1) as usize
-        };
-        let (x0, x1) = (wrap(x0f as i64, w), wrap(x0f as i64 + 1, w));
-        let (y0, y1) = (wrap(y0f as i64, h), wrap(y0f as i64 + 1, h));
+        // texel coordinates plus one, in 0.5..=n+0.5 (fract can round up to 1.0): positive,
+        // so truncation is floor, and one step of wrap-around on each side suffices
+        let (xs, ys) = (fract(u) * w as f32 + 0.5, fract(v) * h as f32 + 0.5);
+        // i32: the float conversions of usize cost a branch each
+        let (xi, yi) = (xs as i32, ys as i32);
+        let (ax, ay) = (xs - xi as f32, ys - yi as f32);
+        let (xi, yi) = (xi as usize, yi as usize);
+        let (x0, x1) = (if xi == 0 { w - 1 } else { xi - 1 }, if xi >= w { 0 } else { xi });
+        let (y0, y1) = (if yi == 0 { h - 1 } else { yi - 1 }, if yi >= h { 0 } else { yi });
+        // the four channels of a texel as one vector: the lerps below run on all four at once
         let px = |x: usize, y: usize| {
             let i = (y * w + x) * 4;
-            [self.rgba[i] as f32, self.rgba[i + 1] as f32, self.rgba[i + 2] as f32, self.rgba[i + 3] as f32]
+            let t: [u8; 4] = self.rgba[i..i + 4].try_into().unwrap_or([0; 4]);
+            glam::Vec4::new(t[0] as f32, t[1] as f32, t[2] as f32, t[3] as f32)
         };
         let (p00, p10, p01, p11) = (px(x0, y0), px(x1, y0), px(x0, y1), px(x1, y1));
-        let mut out = [0.0; 4];
-        for c in 0..4 {
-            let top = p00[c] + (p10[c] - p00[c]) * ax;
-            let bot = p01[c] + (p11[c] - p01[c]) * ax;
-            out[c] = (top + (bot - top) * ay) * (1.0 / 255.0);
-        }
-        out
+        let top = p00 + (p10 - p00) * ax;
+        let bot = p01 + (p11 - p01) * ax;
+        (top + (bot - top) * ay) * (1.0 / 255.0)
     }
 }
 
@@ -499,4 +498,45 @@ pub fn load_with(path: &std::path::Path, choice: Option<&TopologyChoice>) -> Res
     }
     c.validate()?;
     Ok(c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Texture;
+    use glam::Vec4;
+
+    /// 2x1: red, then blue (alpha 255, 0).
+    fn two_texels() -> Texture {
+        Texture::new(2, 1, vec![255, 0, 0, 255, 0, 0, 255, 0])
+    }
+
+    fn close(a: Vec4, b: Vec4) -> bool {
+        (a - b).abs().max_element() < 1e-6
+    }
+
+    #[test]
+    fn texel_centres_read_their_texel_and_edges_wrap_to_the_other_side() {
+        let t = two_texels();
+        let (red, blue) = (Vec4::new(1.0, 0.0, 0.0, 1.0), Vec4::new(0.0, 0.0, 1.0, 0.0));
+        assert!(close(t.sample_rgba(0.25, 0.5), red));
+        assert!(close(t.sample_rgba(0.75, 0.5), blue));
+        // the left and right edges lie halfway between the last texel and the first
+        let half = (red + blue) * 0.5;
+        for u in [0.0, 1.0, -1.0, 2.0, 1.0 - 1e-8, -1e-8] {
+            assert!(close(t.sample_rgba(u, 0.5), half), "u {u}: {:?}", t.sample_rgba(u, 0.5));
+        }
+        // whole turns of u change nothing
+        assert!(close(t.sample_rgba(3.25, 0.5), red));
+        assert!(close(t.sample_rgba(-0.75, 0.5), red));
+    }
+
+    #[test]
+    fn unusable_coordinates_and_textures_give_a_colour_not_a_panic() {
+        let t = two_texels();
+        for (u, v) in [(f32::NAN, 0.5), (f32::INFINITY, 0.5), (0.5, f32::NEG_INFINITY), (1e9, -1e9)] {
+            assert!(t.sample_rgba(u, v).is_finite(), "({u}, {v})");
+        }
+        let empty = Texture { width: 4, height: 4, rgba: vec![], mips: vec![] };
+        assert_eq!(empty.sample_rgba(0.5, 0.5), Vec4::ONE);
+    }
 }
