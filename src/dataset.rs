@@ -32,6 +32,12 @@ pub const FORMAT_VERSION: u32 = 1;
 /// from the landmarks found there); 2, once, in the region the pinned rest landmarks
 /// predict (`anchors`); 3, the same with that prediction calibrated on the rest pose.
 pub const READER_VERSION: u32 = 3;
+
+/// The detector runs on one render in this many (the first, then every this-many-th):
+/// its rate is a check that the renders look like faces, not an input of the data (the
+/// known region is), so a uniform quarter measures it to within a fraction of a percent
+/// and saves its share of the base model's time.
+pub const DETECTOR_EVERY: usize = 4;
 const READ_TWICE: u32 = 1;
 
 fn read_twice() -> u32 {
@@ -123,8 +129,12 @@ pub struct Manifest {
     pub reference: String,
     pub spec: Spec,
     pub n: usize,
-    /// Share of samples where the detector alone finds the face.
+    /// Share of the checked renders where the detector alone finds the face.
     pub detection_rate: f64,
+    /// How many renders the detector checked (one in [`DETECTOR_EVERY`]); absent in
+    /// manifests written before: all of them.
+    #[serde(default)]
+    pub detector_checked: Option<usize>,
     /// Share of samples the landmark model read (presence >= 0.5): the samples used.
     #[serde(default)]
     pub presence_rate: f64,
@@ -276,18 +286,20 @@ fn settled_in(tracker: &mut FaceTracker, img: &Rgba, roi: &crate::roi::Roi) -> R
     }
 }
 
-/// One sample read from a render, and whether the detector alone finds the face. With
-/// the region the landmarks will settle in (`settled_roi`, from the pinned landmarks): one
-/// pass there. Else, or when that reads no face: settled from the detector's region, or
-/// from the known one (`known`) when given.
+/// One sample read from a render, and, when `check`, whether the detector alone finds the
+/// face. With the region the landmarks will settle in (`settled_roi`, from the pinned
+/// landmarks): one pass there. Else, or when that reads no face: settled from the
+/// detector's region, or from the known one (`known`) when given.
 fn read_render(
     tracker: &mut FaceTracker,
     img: &Rgba,
     known: Option<&crate::roi::Roi>,
     settled_roi: Option<&crate::roi::Roi>,
-) -> Result<(Option<crate::tracker::TrackedFace>, bool)> {
+    check: bool,
+) -> Result<(Option<crate::tracker::TrackedFace>, Option<bool>)> {
+    let checked = |found: bool| check.then_some(found);
     if let (Some(roi), Some(_)) = (settled_roi, known) {
-        let detected = !tracker.detect(&img.frame())?.is_empty();
+        let detected = if check { Some(!tracker.detect(&img.frame())?.is_empty()) } else { None };
         tracker.reset();
         if let Some(face) = tracker.process_in(&img.frame(), roi)? {
             return Ok((Some(face), detected));
@@ -303,12 +315,12 @@ fn read_render(
                 Some(d) => settled_in(tracker, img, &d.roi())?,
                 None => None,
             };
-            Ok((if face.is_some() { face } else { settled_in(tracker, img, roi)? }, detected))
+            Ok((if face.is_some() { face } else { settled_in(tracker, img, roi)? }, checked(detected)))
         }
         None => {
             let face = settled(tracker, img)?;
             let detected = face.is_some();
-            Ok((face, detected))
+            Ok((face, checked(detected)))
         }
     }
 }
@@ -473,6 +485,7 @@ impl DatasetBuilder {
                 spec,
                 n,
                 detection_rate: self.found() as f64 / n as f64,
+                detector_checked: None,
                 presence_rate: self.found() as f64 / n as f64,
                 seconds,
                 renders_per_s: n as f64 / seconds.max(1e-9),
@@ -518,7 +531,8 @@ pub fn read_rest(c: &Character, tracker: &mut FaceTracker, camera: &Camera, base
     }
     let fit = best.map(|(_, f)| f);
     let known = fit.and_then(|f| camera.face_roi(c, base, f));
-    let (face, detected) = read_render(tracker, &img, known.as_ref(), None)?;
+    let (face, detected) = read_render(tracker, &img, known.as_ref(), None, true)?;
+    let detected = detected == Some(true);
     let face = face.ok_or_else(|| {
         let presence = best.map_or("not measured".to_string(), |(p, _)| format!("{p:.2}"));
         Error::invalid(format!(
@@ -568,8 +582,8 @@ pub fn generate_with(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, m
     let mut coefficients = vec![0.0f32; n * names.len()];
     let mut pose = vec![0.0f32; n * 3];
     let mut found = vec![false; n];
-    let mut detected = 0usize;
-    type Read = (usize, Vec<f32>, Option<(Vec<f32>, [f32; 3])>, bool);
+    let (mut detected, mut checked) = (0usize, 0usize);
+    type Read = (usize, Vec<f32>, Option<(Vec<f32>, [f32; 3])>, Option<bool>);
     // each worker renders a sample and reads it, then takes the next index: rendering is
     // as costly as reading for dense avatars, so neither waits on a single thread of the
     // other; a failure stops the others at their next sample
@@ -592,7 +606,7 @@ pub fn generate_with(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, m
                         let posed = c.pose(&coefs)?;
                         let img = r.render_posed(c, &posed, camera, &o)?;
                         let settled = anchors.as_ref().and_then(|a| a.roi(&posed, camera, &o));
-                        let (face, seen) = read_render(t, &img, known(&o).as_ref(), settled.as_ref())?;
+                        let (face, seen) = read_render(t, &img, known(&o).as_ref(), settled.as_ref(), i % DETECTOR_EVERY == 0)?;
                         let f = match face {
                             Some(f) => Some((neutral.features((&f).into())?, [f.pose.yaw, f.pose.pitch, f.pose.roll])),
                             None => None,
@@ -613,7 +627,8 @@ pub fn generate_with(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, m
         for done in 1..=n {
             let (i, coefs, face, seen) = rrx.recv().map_err(|_| Error::invalid("the base model stopped before the last sample"))??;
             coefficients[i * names.len()..(i + 1) * names.len()].copy_from_slice(&coefs);
-            detected += seen as usize;
+            checked += seen.is_some() as usize;
+            detected += (seen == Some(true)) as usize;
             if let Some((x, p)) = face {
                 features[i * FEATURE_LEN..(i + 1) * FEATURE_LEN].copy_from_slice(&x);
                 pose[i * 3..i * 3 + 3].copy_from_slice(&p);
@@ -625,7 +640,7 @@ pub fn generate_with(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, m
     })?;
     let seconds = start.elapsed().as_secs_f64();
     let presence_rate = found.iter().filter(|&&f| f).count() as f64 / n as f64;
-    let detection_rate = detected as f64 / n as f64;
+    let detection_rate = detected as f64 / checked.max(1) as f64;
     Ok(Dataset {
         manifest: Manifest {
             format_version: FORMAT_VERSION,
@@ -637,6 +652,7 @@ pub fn generate_with(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, m
             spec: spec.clone(),
             n,
             detection_rate,
+            detector_checked: Some(checked),
             presence_rate,
             seconds,
             renders_per_s: n as f64 / seconds,

@@ -409,6 +409,7 @@ fn synthetic_dataset(dir: &Path, names: &[String], n: usize, huge: bool) {
             spec,
             n,
             detection_rate: 1.0,
+            detector_checked: None,
             presence_rate: 1.0,
             seconds: 1.0,
             renders_per_s: n as f64,

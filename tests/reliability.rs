@@ -77,6 +77,7 @@ fn synthetic(n: usize, found_in_test: bool) -> Dataset {
         spec,
         n,
         detection_rate: 1.0,
+        detector_checked: None,
         presence_rate: 1.0,
         seconds: 0.0,
         renders_per_s: 0.0,

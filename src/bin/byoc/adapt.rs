@@ -179,7 +179,13 @@ pub fn adapt(common: &crate::Common, a: AdaptArgs) -> byoc::Result<()> {
     let total = t0.elapsed().as_secs_f64();
     let m = &adapter.meta.metrics;
     println!("adapter for {} ({} blendshapes) -> {}", c.name, c.blendshapes.len(), a.out.display());
-    println!("  dataset          {} samples, read {:.2}% (presence), detector alone {:.2}%", d.manifest.n, d.manifest.presence_rate * 100.0, d.manifest.detection_rate * 100.0);
+    println!(
+        "  dataset          {} samples, read {:.2}% (presence), detector alone {:.2}% (of {} checked)",
+        d.manifest.n,
+        d.manifest.presence_rate * 100.0,
+        d.manifest.detection_rate * 100.0,
+        d.manifest.detector_checked.unwrap_or(d.manifest.n)
+    );
     print_metrics(m, &adapter.meta.topology);
     println!("  epochs           {} (best validation MAE {:.4})", m.epochs, m.val_mae);
     println!("  time             load {:.1} s, dataset {:.1} s, training + test {:.1} s, total {:.1} s", t_load, t_data, t_train, total);

@@ -109,13 +109,18 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
     let m = &d.manifest;
     println!("dataset: {} samples of {} ({} blendshapes) in {}", m.n, c.name, m.topology.len(), a.out.display());
     println!("  presence rate    {:.2}%  (samples the landmark model read: the ones used)", m.presence_rate * 100.0);
-    println!("  detection rate   {:.2}%  (samples where the detector alone finds the face)", m.detection_rate * 100.0);
+    println!(
+        "  detection rate   {:.2}%  (renders where the detector alone finds the face; it checked {} of {})",
+        m.detection_rate * 100.0,
+        m.detector_checked.unwrap_or(m.n),
+        m.n
+    );
     println!("  total            {:.1} s ({:.0} samples/s, render + base model)", m.seconds, m.renders_per_s);
     println!("  renderer alone   {:.0} renders/s at {}x{} on {cores} threads ({:.0} on one)", render_all, spec.size, spec.size, render_one);
     if a.json {
         println!(
             "{}",
-            json!({"n": m.n, "detection_rate": m.detection_rate, "presence_rate": m.presence_rate, "seconds": m.seconds, "samples_per_s": m.renders_per_s, "renders_per_s": render_all, "renders_per_s_one_thread": render_one, "threads": cores, "size": spec.size, "blendshapes": m.topology.len()})
+            json!({"n": m.n, "detection_rate": m.detection_rate, "detector_checked": m.detector_checked.unwrap_or(m.n), "presence_rate": m.presence_rate, "seconds": m.seconds, "samples_per_s": m.renders_per_s, "renders_per_s": render_all, "renders_per_s_one_thread": render_one, "threads": cores, "size": spec.size, "blendshapes": m.topology.len()})
         );
     }
     Ok(())
