@@ -51,14 +51,16 @@ $(PHOTO_RGB): | models
 	@mkdir -p $(dir $@)
 	.cache/venv/bin/python -c "import struct,sys;from PIL import Image;im=Image.open(sys.argv[1]).convert('RGB');w,h=im.size;open(sys.argv[2],'wb').write(struct.pack('<III',w,h,w*3)+im.tobytes())" $(BYOC_HOME)/samples/photos/obama.jpg $@
 
-# debug-exports adds the deliberate-panic export that tests the ABI's panic boundary.
-# The Unity package's checks run on the library as the package ships it, the plain
-# `cargo build --release` of `build` (target/release/libbyoc.so: its export table must match
-# every DllImport); only the panic-boundary test runs on the debug-exports cdylib that this
-# cargo test builds (target/release/deps/libbyoc.so).
+# One release build serves the product and the tests. The Unity package's checks run on the
+# library as the package ships it (target/release/libbyoc.so: its export table must match
+# every DllImport); only the panic-boundary test runs on crates/byoc-test-exports, the same
+# library linked with one deliberately panicking export (target/release/libbyoc_test_exports.so).
+# crates/byoc-header holds cbindgen and checks that include/byoc.h is fresh.
 test: models tools build $(ADAPTER) $(PHOTO_RGB)
-	$(CARGO) test --release --locked --features debug-exports
-	bash tools/unity_check.sh target/release/libbyoc.so $(BYOC_HOME) $(ADAPTER) $(PHOTO_RGB) target/release/deps/libbyoc.so
+	$(CARGO) build --release --locked -p byoc-test-exports
+	$(CARGO) test --release --locked
+	$(CARGO) test --release --locked -p byoc-header
+	bash tools/unity_check.sh target/release/libbyoc.so $(BYOC_HOME) $(ADAPTER) $(PHOTO_RGB) target/release/libbyoc_test_exports.so
 
 # The seeded random-sequence ABI test of `make test` (tests/abi_fuzz.rs), as long as asked:
 # FUZZ_CALLS calls in all (or FUZZ_SECONDS seconds) on FUZZ_THREADS threads from FUZZ_SEED.
@@ -70,7 +72,7 @@ FUZZ_SEED    ?= 14000
 FUZZ_SECONDS ?=
 fuzz: models build $(ADAPTER)
 	BYOC_FUZZ_CALLS=$(if $(FUZZ_SECONDS),,$(FUZZ_CALLS)) BYOC_FUZZ_SECONDS=$(FUZZ_SECONDS) BYOC_FUZZ_THREADS=$(FUZZ_THREADS) \
-	  BYOC_FUZZ_SEED=$(FUZZ_SEED) $(CARGO) test --release --locked --features debug-exports --test abi_fuzz -- --nocapture
+	  BYOC_FUZZ_SEED=$(FUZZ_SEED) $(CARGO) test --release --locked --test abi_fuzz -- --nocapture
 
 # The Unity package's checks alone (Mono: compile, interop tests, compile check of the rest).
 unity-check: models tools build $(ADAPTER) $(PHOTO_RGB)

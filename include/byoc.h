@@ -305,12 +305,6 @@ uint32_t byoc_abi_version(void);
 // needs, terminator included (1 when there is none).
 size_t byoc_last_error(char *buf, size_t len);
 
-#if defined(BYOC_DEBUG_EXPORTS)
-// Tests the panic boundary: panics inside an export (built with the `debug-exports`
-// feature only).
-byoc_status byoc_debug_panic(void);
-#endif
-
 byoc_status byoc_adapter_load(const char *path, struct byoc_adapter **out);
 
 // Saves atomically (a crash leaves the old file or the new one).

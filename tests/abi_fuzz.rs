@@ -4,7 +4,7 @@
 //! handles shared between them. After every call the oracles:
 //!
 //! - the status is one of the header's `byoc_status` values, never `BYOC_ERR_PANIC`
-//!   (except from `byoc_debug_panic`), `BYOC_OK` never for a misused handle, never
+//!   (except from the test's deliberate panic), `BYOC_OK` never for a misused handle, never
 //!   `BYOC_ERR_BUSY` / `BYOC_ERR_BAD_HANDLE` for a live handle only this thread uses;
 //! - on failure every output (`*out`, structs, buffers) is untouched, except the
 //!   documented `needed` of a too-small string buffer; `byoc_last_error` is then
@@ -47,12 +47,17 @@ use byoc::ffi::*;
 
 // ---- the exports ---------------------------------------------------------------------
 
+/// What the test export of crates/byoc-test-exports does: a panic inside an export, which
+/// must become a status while other threads keep calling.
+fn byoc_debug_panic() -> byoc_status {
+    byoc::ffi::panic_inside_boundary("byoc_debug_panic was called")
+}
+
 /// Every export the fuzzer calls. `the_fuzzer_knows_every_export` compares this with
 /// the header, and the run fails if one of them was never called.
 const EXPORTS: &[&str] = &[
     "byoc_abi_version",
     "byoc_last_error",
-    "byoc_debug_panic",
     "byoc_adapter_load",
     "byoc_adapter_save",
     "byoc_adapter_free",

@@ -26,6 +26,11 @@ fn ok(s: byoc_status) {
     assert_eq!(s, BYOC_OK, "{}", last_error());
 }
 
+/// What the test export of crates/byoc-test-exports does: a panic inside an export.
+fn byoc_debug_panic() -> byoc_status {
+    byoc::ffi::panic_inside_boundary("byoc_debug_panic was called")
+}
+
 /// Every export of the header, called with NULL for every pointer (and zeros): a
 /// status for the fallible ones, nothing at all for the frees. The list is checked
 /// against the header, so a new export without an entry here fails this test.
@@ -51,11 +56,6 @@ fn every_export_survives_null_arguments() {
     called.insert("byoc_abi_version".into());
     assert!(byoc_last_error(null_mut(), 0) >= 1);
     called.insert("byoc_last_error".into());
-    #[cfg(feature = "debug-exports")]
-    {
-        assert_eq!(byoc_debug_panic(), BYOC_ERR_PANIC);
-        called.insert("byoc_debug_panic".into());
-    }
     // adapter
     st!(byoc_adapter_load(null(), null_mut()));
     st!(byoc_adapter_save(null(), null()));
@@ -143,15 +143,11 @@ fn every_export_survives_null_arguments() {
             exported.insert(name);
         }
     }
-    if !cfg!(feature = "debug-exports") {
-        exported.remove("byoc_debug_panic");
-    }
     let missing: Vec<_> = exported.difference(&called).collect();
     assert!(missing.is_empty(), "exports without a NULL check here: {missing:?}");
     assert!(exported.len() > 60, "header parse found only {} exports", exported.len());
 }
 
-#[cfg(feature = "debug-exports")]
 #[test]
 fn a_panic_becomes_a_status_and_the_library_stays_usable() {
     assert_eq!(byoc_debug_panic(), BYOC_ERR_PANIC);
@@ -318,7 +314,6 @@ fn a_dataset_for_zero_blendshapes_is_refused() {
 }
 
 /// The child half of the test below: a caught panic inside an export.
-#[cfg(feature = "debug-exports")]
 #[test]
 fn panic_hook_child() {
     if std::env::var_os("BYOC_PANIC_HOOK_CHILD").is_none() {
@@ -332,7 +327,6 @@ fn panic_hook_child() {
 
 /// The library installs its own panic hook, so that a caught panic reaches
 /// `byoc_last_error`, not the host's stderr (the Unity Editor log).
-#[cfg(feature = "debug-exports")]
 #[test]
 fn a_caught_panic_reaches_last_error_not_stderr() {
     let o = std::process::Command::new(std::env::current_exe().unwrap())

@@ -50,9 +50,6 @@ fn compile(compiler: &str, args: &[&str], out: &Path) {
     let lib = lib_dir();
     let mut cmd = Command::new(compiler);
     cmd.args(args).args(["-Wall", "-Wextra", "-Werror", "-pedantic", "-g"]);
-    if cfg!(feature = "debug-exports") {
-        cmd.arg("-DBYOC_DEBUG_EXPORTS");
-    }
     cmd.arg("-I").arg(root.join("include")).arg(root.join("tests/c/abi_smoke.c")).arg("-o").arg(out);
     cmd.arg(format!("-L{}", lib.display())).arg("-lbyoc").arg("-lm").arg(format!("-Wl,-rpath,{}", lib.display()));
     let r = cmd.output().unwrap_or_else(|e| panic!("{compiler} could not run ({e}): install a C/C++ compiler (apt-get install build-essential)"));

@@ -4,7 +4,7 @@
 #   (b) compiles tests/unity/InteropTests.cs and runs it with mono against the real libbyoc
 #       (twice: with BYOC_HOME as given, and in the package's layout: ONNX Runtime next to
 #       libbyoc, models in a folder without lib/, no BYOC_HOME); then, with DEBUG_LIB_PATH,
-#       the panic-boundary test against that debug-exports build;
+#       the panic-boundary test against that test-exports build;
 #   (c) compiles every Unity-facing script (Runtime for players / the Editor / Android / iOS,
 #       with the legacy Input Manager, the Input System or both; Editor; the Face Demo sample
 #       with and without glTFast; unity/Tests; the README's C# blocks; a [Preserve] probe)
@@ -20,9 +20,10 @@
 #
 #   tools/unity_check.sh LIB_PATH BYOC_HOME ADAPTER_PATH PHOTO_PATH [DEBUG_LIB_PATH]
 #
-# LIB_PATH: libbyoc.so as the package ships it (cargo build --release, without debug-exports;
-# copied to a temporary folder first, it may be rebuilt meanwhile); DEBUG_LIB_PATH: the
-# debug-exports build (target/release/deps/libbyoc.so after cargo test --features debug-exports);
+# LIB_PATH: libbyoc.so as the package ships it (cargo build --release; copied to a temporary
+# folder first, it may be rebuilt meanwhile); DEBUG_LIB_PATH: the same library with the test
+# export byoc_debug_panic (target/release/libbyoc_test_exports.so, from
+# cargo build --release -p byoc-test-exports), loaded as libbyoc.so;
 # BYOC_HOME: the provisioned model folder (models/, lib/libonnxruntime.so, manifest.json);
 # ADAPTER_PATH: a 52-blendshape ARKit adapter (.byoc); PHOTO_PATH: a raw picture with a face,
 # a 12-byte header (uint32 LE width, height, stride) then RGB8 rows, top row first.
@@ -43,10 +44,10 @@ SAMPLE="$PKG/Samples~/FaceDemo"
 command -v mcs >/dev/null 2>&1 || fail "mcs (Mono C# compiler) is not installed: apt-get install mono-mcs mono-runtime"
 command -v mono >/dev/null 2>&1 || fail "mono is not installed: apt-get install mono-mcs mono-runtime"
 [ -f "$LIB" ] || fail "LIB_PATH $LIB: no such file (build it: cargo build --release)"
-[ -z "$DEBUG_LIB" ] || [ -f "$DEBUG_LIB" ] || fail "DEBUG_LIB_PATH $DEBUG_LIB: no such file (build it: cargo test --release --features debug-exports)"
+[ -z "$DEBUG_LIB" ] || [ -f "$DEBUG_LIB" ] || fail "DEBUG_LIB_PATH $DEBUG_LIB: no such file (build it: cargo build --release -p byoc-test-exports)"
 command -v nm >/dev/null 2>&1 || fail "nm (binutils) is not installed: apt-get install binutils"
 if nm -D --defined-only "$LIB" | grep -qw byoc_debug_panic; then
-  fail "LIB_PATH $LIB exports byoc_debug_panic: it is a debug-exports build, not the library the package ships (cargo build --release)"
+  fail "LIB_PATH $LIB exports byoc_debug_panic: it is the test-exports build, not the library the package ships (cargo build --release)"
 fi
 [ -d "$HOME_DIR/models" ] && [ -f "$HOME_DIR/manifest.json" ] || fail "BYOC_HOME $HOME_DIR is not a provisioned model folder (models/ + manifest.json): run make models"
 ORT="$HOME_DIR/lib/libonnxruntime.so"
@@ -108,16 +109,16 @@ dllmap "$WORK/plugin/libbyoc.so"
 
 if [ -n "$DEBUG_LIB" ]; then
   echo
-  echo "unity_check: the panic boundary, against the debug-exports build $DEBUG_LIB"
+  echo "unity_check: the panic boundary, against the test-exports build $DEBUG_LIB"
   mkdir -p "$WORK/debuglib" "$WORK/tmp3"
   cp "$DEBUG_LIB" "$WORK/debuglib/libbyoc.so"
   nm -D --defined-only "$WORK/debuglib/libbyoc.so" | grep -qw byoc_debug_panic \
-    || fail "DEBUG_LIB_PATH $DEBUG_LIB does not export byoc_debug_panic: not a debug-exports build"
+    || fail "DEBUG_LIB_PATH $DEBUG_LIB does not export byoc_debug_panic: not the test-exports build"
   dllmap "$WORK/debuglib/libbyoc.so"
   BYOC_HOME="$HOME_DIR" run_tests "$WORK/debuglib" "$HOME_DIR" --tmp "$WORK/tmp3" --only AbiVersionMatches,PanicBoundary --debug-exports yes \
-    || fail "the panic-boundary test against the debug-exports build failed (above)"
+    || fail "the panic-boundary test against the test-exports build failed (above)"
 else
-  echo "unity_check: no DEBUG_LIB_PATH: the panic boundary was not exercised (make test passes the debug-exports build)"
+  echo "unity_check: no DEBUG_LIB_PATH: the panic boundary was not exercised (make test passes the test-exports build)"
 fi
 
 # ---- (c) --------------------------------------------------------------------------------

@@ -136,7 +136,7 @@ for p in "${PLATFORMS[@]}"; do
     done
   fi
   if [ "$p" = linux-x86_64 ] && nm -D --defined-only "$src/libbyoc.so" | grep -qw byoc_debug_panic; then
-    fail "$src/libbyoc.so exports byoc_debug_panic: a debug-exports build; package the plain cargo build --release"
+    fail "$src/libbyoc.so exports byoc_debug_panic: the test-exports build (crates/byoc-test-exports); package the plain cargo build --release"
   fi
   dir="$(folder_of "$p")"
   mkdir -p "$DST/$dir"

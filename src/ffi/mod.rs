@@ -434,12 +434,12 @@ pub extern "C" fn byoc_last_error(buf: *mut c_char, len: usize) -> usize {
     .unwrap_or(1)
 }
 
-/// Tests the panic boundary: panics inside an export (built with the `debug-exports`
-/// feature only).
-#[cfg(feature = "debug-exports")]
-#[no_mangle]
-pub extern "C" fn byoc_debug_panic() -> byoc_status {
-    guard(|| panic!("byoc_debug_panic was called"))
+/// A panic inside the boundary every export runs in, for the ABI's tests: the test
+/// export `byoc_debug_panic` (crates/byoc-test-exports) and the Rust tests call it to
+/// check that the panic becomes `BYOC_ERR_PANIC` and the last error. Not an export.
+#[doc(hidden)]
+pub fn panic_inside_boundary(message: &str) -> byoc_status {
+    guard(|| panic!("{message}"))
 }
 
 #[cfg(test)]

@@ -70,9 +70,6 @@ static void misuse_without_handles(void) {
     n = byoc_last_error(small, sizeof small);
     CHECK(n > sizeof small && strlen(small) == sizeof small - 1, "last error truncates and terminates");
     CHECK(byoc_tracker_new("/nonexistent/models", NULL, NULL, &t) != BYOC_OK && t == NULL, "bad models dir, out untouched");
-#ifdef BYOC_DEBUG_EXPORTS
-    CHECK(byoc_debug_panic() == BYOC_ERR_PANIC, "a panic becomes a status");
-#endif
 }
 
 int main(int argc, char **argv) {

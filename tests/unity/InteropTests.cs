@@ -8,8 +8,8 @@
 //
 // --debug-exports says which library this is: "no" for the release build the package ships
 // (PanicBoundary then checks that byoc_debug_panic is NOT exported: an iOS/IL2CPP build links
-// every declared entry point), "yes" for the debug-exports build of `cargo test`, where
-// PanicBoundary calls it. byoc_debug_panic is declared here, in DebugNative, never in the
+// every declared entry point), "yes" for crates/byoc-test-exports (the same library plus
+// that one test export), where PanicBoundary calls it. byoc_debug_panic is declared here, in DebugNative, never in the
 // package's ByocNative.
 //
 // The photo is raw: uint32 LE width, height, stride, then RGB8 rows (top row first).
@@ -105,7 +105,7 @@ namespace Byoc.Tests
     [StructLayout(LayoutKind.Sequential)]
     struct Rgba32 { public byte R, G, B, A; }
 
-    /// <summary>Test-only exports (the debug-exports feature), not in the shipped ByocNative.</summary>
+    /// <summary>Test-only exports (crates/byoc-test-exports), not in the shipped ByocNative.</summary>
     static class DebugNative
     {
         [DllImport(ByocNative.Lib, CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
@@ -294,16 +294,12 @@ namespace Byoc.Tests
         {
             if (HeaderPath == null || !File.Exists(HeaderPath)) throw new SkipException("no --header");
             string h = File.ReadAllText(HeaderPath);
-            // exports under #if defined(BYOC_DEBUG_EXPORTS) exist only in debug-exports builds:
-            // declared by the tests (DebugNative), never by the package
-            string debugBlocks = string.Join("\n", Regex.Matches(h, @"#if defined\(BYOC_DEBUG_EXPORTS\)(.*?)#endif", RegexOptions.Singleline).Cast<Match>().Select(m => m.Groups[1].Value));
-            var debugOnly = Regex.Matches(debugBlocks, @"^(?:byoc_status|void|uint32_t|size_t)\s+(byoc_\w+)\(", RegexOptions.Multiline).Cast<Match>().Select(m => m.Groups[1].Value).ToList();
-            Assert.True(debugOnly.Contains("byoc_debug_panic"), "the header marks byoc_debug_panic as debug-only");
             var exports = Regex.Matches(h, @"^(?:byoc_status|void|uint32_t|size_t)\s+(byoc_\w+)\(", RegexOptions.Multiline)
-                .Cast<Match>().Select(m => m.Groups[1].Value).Where(e => !debugOnly.Contains(e)).ToList();
-            var testDeclared = typeof(DebugNative).GetMethods(BindingFlags.Static | BindingFlags.Public).Select(m => m.Name).ToList();
-            var undeclaredDebug = debugOnly.Where(e => !testDeclared.Contains(e)).ToList();
-            Assert.True(undeclaredDebug.Count == 0, "debug-only exports without a test declaration: " + string.Join(", ", undeclaredDebug));
+                .Cast<Match>().Select(m => m.Groups[1].Value).ToList();
+            // the test export lives in crates/byoc-test-exports, not in the library's header
+            var testOnly = typeof(DebugNative).GetMethods(BindingFlags.Static | BindingFlags.Public).Select(m => m.Name).ToList();
+            var leaked = testOnly.Where(e => exports.Contains(e)).ToList();
+            Assert.True(leaked.Count == 0, "test-only exports in the library's header: " + string.Join(", ", leaked));
             Assert.True(exports.Count > 60, "found the header's exports (" + exports.Count + ")");
             var declared = typeof(ByocNative).GetMethods(BindingFlags.Static | BindingFlags.Public)
                 .Where(m => (m.Attributes & MethodAttributes.PinvokeImpl) != 0).Select(m => m.Name).ToList();
