@@ -604,9 +604,24 @@ pub fn generate_with(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, m
                     let read = (|| {
                         let (coefs, o) = sample_inputs(spec, rules, names, base, i);
                         let posed = c.pose(&coefs)?;
-                        let img = r.render_posed(c, &posed, camera, &o)?;
                         let settled = anchors.as_ref().and_then(|a| a.roi(&posed, camera, &o));
-                        let (face, seen) = read_render(t, &img, known(&o).as_ref(), settled.as_ref(), i % DETECTOR_EVERY == 0)?;
+                        let (known, check) = (known(&o), i % DETECTOR_EVERY == 0);
+                        // a render the detector does not check is read only inside the
+                        // predicted region: only the pixels its crop reads are drawn (the
+                        // same values as in the whole picture); the whole picture is drawn
+                        // when that reads no face, for the fallback
+                        let scissored = match (&settled, &known, check) {
+                            (Some(roi), Some(_), false) => {
+                                let img = r.render_posed(c, &posed, camera, &RenderOptions { scissor: Some(roi.pixel_bounds(2, o.width, o.height)), ..o.clone() })?;
+                                t.reset();
+                                t.process_in(&img.frame(), roi)?
+                            }
+                            _ => None,
+                        };
+                        let (face, seen) = match scissored {
+                            Some(face) => (Some(face), None),
+                            None => read_render(t, &r.render_posed(c, &posed, camera, &o)?, known.as_ref(), settled.as_ref(), check)?,
+                        };
                         let f = match face {
                             Some(f) => Some((neutral.features((&f).into())?, [f.pose.yaw, f.pose.pitch, f.pose.roll])),
                             None => None,

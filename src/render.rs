@@ -104,6 +104,10 @@ pub struct RenderOptions {
     pub diffuse: f32,
     /// Rotation of the head about the camera target (yaw/pitch/roll jitter).
     pub head_rotation: Quat,
+    /// Draw only pixels x0..x1, y0..y1 (`[x0, y0, x1, y1]`, ends exclusive); the rest stays
+    /// background. Pixels inside come out exactly as in the whole picture, so a reader that
+    /// only looks there (the landmark model's region) can skip the rest. None: all of them.
+    pub scissor: Option<[u32; 4]>,
 }
 
 impl Default for RenderOptions {
@@ -116,6 +120,7 @@ impl Default for RenderOptions {
             ambient: 0.72,
             diffuse: 0.35,
             head_rotation: Quat::IDENTITY,
+            scissor: None,
         }
     }
 }
@@ -147,6 +152,8 @@ impl Rgba {
 pub struct Renderer {
     depth: Vec<f32>,
     tiles: DepthTiles,
+    /// The pixels this render draws: x0, x1, y0, y1 (ends exclusive).
+    clip: (usize, usize, usize, usize),
 }
 
 /// The farthest depth in each 8x8 tile of the z-buffer (infinite while any of its pixels
@@ -243,6 +250,11 @@ impl Renderer {
         self.depth.clear();
         self.depth.resize(w * h, f32::INFINITY);
         self.tiles.reset(w, h);
+        self.clip = match o.scissor {
+            Some([x0, y0, x1, y1]) => ((x0 as usize).min(w), (x1 as usize).min(w), (y0 as usize).min(h), (y1 as usize).min(h)),
+            None => (0, w, 0, h),
+        };
+        let (cx0, cx1, cy0, cy1) = (self.clip.0 as f32, self.clip.1 as f32, self.clip.2 as f32, self.clip.3 as f32);
         let view = Mat4::look_at_rh(camera.eye, camera.target, camera.up);
         let proj = Mat4::perspective_rh(camera.fov_y, o.width as f32 / o.height as f32, 0.01, 100.0);
         let vp = proj * view;
@@ -286,7 +298,7 @@ impl Renderer {
             for (ti, t) in p.primitive.indices.chunks_exact(3).enumerate() {
                 let Some(k) = Corners::of(p, pi, ti, t) else { continue };
                 let [a, b, cc] = &k.v;
-                if a.x.max(b.x).max(cc.x) < 0.0 || a.y.max(b.y).max(cc.y) < 0.0 || a.x.min(b.x).min(cc.x) > w as f32 || a.y.min(b.y).min(cc.y) > h as f32 {
+                if a.x.max(b.x).max(cc.x) < cx0 || a.y.max(b.y).max(cc.y) < cy0 || a.x.min(b.x).min(cc.x) > cx1 || a.y.min(b.y).min(cc.y) > cy1 {
                     continue;
                 }
                 if !mat.double_sided && !faces_camera(a, b, cc) {
@@ -383,12 +395,12 @@ impl Renderer {
         if area.abs() < 1e-9 {
             return;
         }
-        // clamped to the picture first: the inline rounding needs |x| < 2^31
-        let (fw, fh) = (w as f32, h as f32);
-        let x0 = floor_small(a.x.min(b.x).min(cc.x).clamp(0.0, fw)) as usize;
-        let x1 = (ceil_small(a.x.max(b.x).max(cc.x).clamp(0.0, fw)) as usize).min(w);
-        let y0 = floor_small(a.y.min(b.y).min(cc.y).clamp(0.0, fh)) as usize;
-        let y1 = (ceil_small(a.y.max(b.y).max(cc.y).clamp(0.0, fh)) as usize).min(h);
+        // clamped to the drawn pixels first: the inline rounding needs |x| < 2^31
+        let (sx0, sx1, sy0, sy1) = self.clip;
+        let x0 = floor_small(a.x.min(b.x).min(cc.x).clamp(sx0 as f32, sx1 as f32)) as usize;
+        let x1 = (ceil_small(a.x.max(b.x).max(cc.x).clamp(sx0 as f32, sx1 as f32)) as usize).min(sx1);
+        let y0 = floor_small(a.y.min(b.y).min(cc.y).clamp(sy0 as f32, sy1 as f32)) as usize;
+        let y1 = (ceil_small(a.y.max(b.y).max(cc.y).clamp(sy0 as f32, sy1 as f32)) as usize).min(sy1);
         if x0 >= x1 || y0 >= y1 {
             return;
         }

@@ -64,6 +64,26 @@ impl Roi {
         Vec2::new(d.x * c + d.y * s, -d.x * s + d.y * c) / self.size + Vec2::splat(0.5)
     }
 
+    /// The pixels a crop of this region reads in a `width x height` picture, as a render's
+    /// scissor (`[x0, y0, x1, y1]`, ends exclusive): the bounding box of the rotated square,
+    /// `margin` pixels wider for the bilinear neighbours, within the picture. Where the
+    /// region leaves the picture the crop repeats edge pixels, which the box keeps.
+    pub fn pixel_bounds(&self, margin: u32, width: u32, height: u32) -> [u32; 4] {
+        let corners = [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)].map(|(u, v)| self.to_image(Vec2::new(u, v)));
+        let lo = corners.iter().fold(Vec2::splat(f32::INFINITY), |m, c| m.min(*c)) - margin as f32;
+        let hi = corners.iter().fold(Vec2::splat(f32::NEG_INFINITY), |m, c| m.max(*c)) + margin as f32;
+        let (w, h) = (width as f32, height as f32);
+        // a region that is not finite (or an empty picture) reads the whole picture
+        if !(lo.is_finite() && hi.is_finite()) || width == 0 || height == 0 {
+            return [0, 0, width, height];
+        }
+        let x0 = lo.x.floor().clamp(0.0, w - 1.0);
+        let y0 = lo.y.floor().clamp(0.0, h - 1.0);
+        let x1 = hi.x.ceil().clamp(x0 + 1.0, w);
+        let y1 = hi.y.ceil().clamp(y0 + 1.0, h);
+        [x0 as u32, y0 as u32, x1 as u32, y1 as u32]
+    }
+
     /// Crops the ROI out of `frame` into an `n x n` RGB float tensor (HWC, row-major),
     /// mapping byte values 0..255 linearly onto `lo..hi`, with bilinear sampling.
     pub fn crop(&self, frame: &Frame, n: usize, lo: f32, hi: f32, border: Border, out: &mut [f32]) {

@@ -174,3 +174,56 @@ fn an_adapter_of_a_topology_subset_animates_its_character() {
     assert!(!run.status.success() && err.contains("another topology than the adapter"), "{err}");
     assert!(!other.exists(), "nothing is written for a refused adapter");
 }
+
+/// A scissored render (what a dataset draws when only the landmark model's region is read)
+/// has, inside its box, the pixels of the whole picture, so the region's crop is the same;
+/// outside, the background. Regions turned, cut by the picture's edge and wholly outside.
+#[test]
+fn a_scissored_render_draws_the_region_exactly_as_the_whole_picture() {
+    use byoc::roi::{Border, Roi};
+    for (stem, path) in [("astronaut", common::sample_character("astronaut_arkit52")), ("vroid", shared("vroid.glb"))] {
+        let c = if stem == "vroid" {
+            byoc::character::load_with(&path, Some(&byoc::character::TopologyChoice::Names(vec!["jawOpen".into(), "eyeBlinkLeft".into()]))).unwrap()
+        } else {
+            byoc::character::load(&path, None).unwrap()
+        };
+        let camera = Camera::front_of_face(&c, 1.35);
+        let mut coefs = vec![0.0; c.blendshapes.len()];
+        coefs[0] = 0.7;
+        let base = RenderOptions {
+            head_rotation: glam::Quat::from_euler(glam::EulerRot::YXZ, 0.2, -0.1, 0.05),
+            background: [10, 200, 30],
+            ..Default::default()
+        };
+        let mut r = Renderer::new();
+        let whole = r.render(&c, &coefs, &camera, &base).unwrap();
+        for roi in [
+            Roi { center: glam::Vec2::new(128.0, 120.0), size: 150.0, rotation: 0.3 },
+            Roi { center: glam::Vec2::new(20.0, 230.0), size: 90.0, rotation: -0.8 },
+            Roi { center: glam::Vec2::new(131.3, 97.6), size: 61.7, rotation: 0.0 },
+            Roi { center: glam::Vec2::new(-400.0, 90.0), size: 50.0, rotation: 1.0 },
+        ] {
+            let bounds = roi.pixel_bounds(2, base.width, base.height);
+            let part = r.render(&c, &coefs, &camera, &RenderOptions { scissor: Some(bounds), ..base.clone() }).unwrap();
+            let [x0, y0, x1, y1] = bounds.map(|v| v as usize);
+            let (mut inside, mut drawn_outside) = (0usize, 0usize);
+            for y in 0..256usize {
+                for x in 0..256usize {
+                    let i = (y * 256 + x) * 4;
+                    if (x0..x1).contains(&x) && (y0..y1).contains(&y) {
+                        assert_eq!(part.data[i..i + 4], whole.data[i..i + 4], "{stem}: pixel ({x}, {y}) inside {bounds:?}");
+                        inside += 1;
+                    } else if part.data[i..i + 3] != base.background {
+                        drawn_outside += 1;
+                    }
+                }
+            }
+            assert!(inside > 0, "{stem}: {bounds:?} is empty");
+            assert_eq!(drawn_outside, 0, "{stem}: pixels drawn outside {bounds:?}");
+            let (mut a, mut b) = (vec![0.0f32; 192 * 192 * 3], vec![0.0f32; 192 * 192 * 3]);
+            roi.crop(&whole.frame(), 192, 0.0, 1.0, Border::Replicate, &mut a);
+            roi.crop(&part.frame(), 192, 0.0, 1.0, Border::Replicate, &mut b);
+            assert!(a == b, "{stem}: the crop of {roi:?} differs");
+        }
+    }
+}

@@ -32,26 +32,14 @@ pub struct Texture {
 impl Texture {
     /// A texture and its mip chain.
     pub fn new(width: u32, height: u32, rgba: Vec<u8>) -> Texture {
-        let mut mips = Vec::new();
-        let (mut w, mut h, mut src) = (width as usize, height as usize, None::<Vec<u8>>);
+        let mut mips: Vec<Texture> = Vec::new();
+        let (mut w, mut h) = (width as usize, height as usize);
         while w > 1 || h > 1 {
             let (nw, nh) = ((w / 2).max(1), (h / 2).max(1));
-            let from: &[u8] = src.as_deref().unwrap_or(&rgba);
-            let mut out = vec![0u8; nw * nh * 4];
-            for y in 0..nh {
-                for x in 0..nw {
-                    for c in 0..4 {
-                        let mut sum = 0u32;
-                        for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
-                            let (sx, sy) = ((2 * x + dx).min(w - 1), (2 * y + dy).min(h - 1));
-                            sum += from[(sy * w + sx) * 4 + c] as u32;
-                        }
-                        out[(y * nw + x) * 4 + c] = ((sum + 2) / 4) as u8;
-                    }
-                }
-            }
-            mips.push(Texture { width: nw as u32, height: nh as u32, rgba: out.clone(), mips: Vec::new() });
-            (w, h, src) = (nw, nh, Some(out));
+            let from: &[u8] = mips.last().map_or(&rgba, |m| &m.rgba);
+            let out = halve(from, (w, h), (nw, nh));
+            mips.push(Texture { width: nw as u32, height: nh as u32, rgba: out, mips: Vec::new() });
+            (w, h) = (nw, nh);
         }
         Texture { width, height, rgba, mips }
     }
@@ -92,6 +80,25 @@ impl Texture {
         let bot = p01 + (p11 - p01) * ax;
         (top + (bot - top) * ay) * (1.0 / 255.0)
     }
+}
+
+/// One mip level down: each texel is the rounded mean of the 2x2 block above it (the last
+/// row or column counts twice for odd sizes). Row by row: the chain of a 2048-pixel atlas
+/// was a noticeable part of loading an avatar.
+fn halve(from: &[u8], (w, h): (usize, usize), (nw, nh): (usize, usize)) -> Vec<u8> {
+    let mut out = vec![0u8; nw * nh * 4];
+    for (y, row) in out.chunks_exact_mut(nw * 4).enumerate() {
+        let r0 = &from[(2 * y).min(h - 1) * w * 4..][..w * 4];
+        let r1 = &from[(2 * y + 1).min(h - 1) * w * 4..][..w * 4];
+        for (x, texel) in row.chunks_exact_mut(4).enumerate() {
+            let (a, b) = ((2 * x).min(w - 1) * 4, (2 * x + 1).min(w - 1) * 4);
+            for c in 0..4 {
+                let sum = r0[a + c] as u32 + r0[b + c] as u32 + r1[a + c] as u32 + r1[b + c] as u32;
+                texel[c] = ((sum + 2) / 4) as u8;
+            }
+        }
+    }
+    out
 }
 
 /// How a material's alpha is used (glTF `alphaMode`).
@@ -528,6 +535,21 @@ mod tests {
         // whole turns of u change nothing
         assert!(close(t.sample_rgba(3.25, 0.5), red));
         assert!(close(t.sample_rgba(-0.75, 0.5), red));
+    }
+
+    #[test]
+    fn each_mip_level_is_the_rounded_mean_of_the_blocks_above_it() {
+        // 3x2, grey levels 0 10 20 / 30 40 50 (alpha 255): odd width repeats the last column
+        let grey: Vec<u8> = [0u8, 10, 20, 30, 40, 50].iter().flat_map(|&g| [g, g, g, 255]).collect();
+        let t = Texture::new(3, 2, grey);
+        assert_eq!(t.mips.iter().map(|m| (m.width, m.height)).collect::<Vec<_>>(), vec![(1, 1)]);
+        // the 2x2 block of the first two columns: (0 + 10 + 30 + 40 + 2) / 4 = 20
+        assert_eq!(t.mips[0].rgba, vec![20, 20, 20, 255]);
+        let t = Texture::new(4, 1, vec![0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 13, 13, 13, 13]);
+        assert_eq!(t.mips.iter().map(|m| (m.width, m.height)).collect::<Vec<_>>(), vec![(2, 1), (1, 1)]);
+        assert_eq!(t.mips[0].rgba, vec![2, 2, 2, 2, 11, 11, 11, 11]);
+        assert_eq!(t.level(2).rgba, vec![7, 7, 7, 7]);
+        assert_eq!(t.level(9).width, 1, "past the end: the smallest");
     }
 
     #[test]
