@@ -10,7 +10,13 @@ ADAPTER   := .cache/adapters/astronaut_arkit52.byoc
 # a sample photo as raw RGB (uint32 LE width, height, stride; rows): the C# tests' input
 PHOTO_RGB := .cache/unity/obama.rgb
 
-.PHONY: demo test fuzz models tools build bench experiments transfer unity-check unity-package clean
+# Provisioning (mostly downloads), the system tools and the cargo build do not depend on
+# each other: they run side by side (what waits for them says so in its prerequisites).
+MAKEFLAGS += --jobs=2
+# not passed on: cargo would try make's job server (and warn) instead of using every core
+unexport MAKEFLAGS
+
+.PHONY: demo test test-rust test-header test-unity fuzz models tools build bench experiments transfer unity-check unity-package clean
 
 models:
 	@bash tools/provision.sh
@@ -55,12 +61,36 @@ $(PHOTO_RGB): | models
 # library as the package ships it (target/release/libbyoc.so: its export table must match
 # every DllImport); only the panic-boundary test runs on crates/byoc-test-exports, the same
 # library linked with one deliberately panicking export (target/release/libbyoc_test_exports.so).
-# crates/byoc-header holds cbindgen and checks that include/byoc.h is fresh.
-test: models tools build $(ADAPTER) $(PHOTO_RGB)
+# crates/byoc-header holds cbindgen and checks that include/byoc.h is fresh; it builds in its
+# own target folder (its cbindgen must not change the features the library is built with,
+# and cargo test holds target/ while it runs). The three run side by side; the Unity and
+# header checks write their logs to out/test/ and print them when they fail.
+TEST_LOGS := out/test
+TEST_EXPORTS := target/release/libbyoc_test_exports.so
+
+test: test-rust test-header test-unity
+	@echo "make test: all tests passed (cargo test, the header check, the Unity package's checks)"
+
+$(TEST_EXPORTS): build
 	$(CARGO) build --release --locked -p byoc-test-exports
+
+test-rust: models tools build $(ADAPTER) $(PHOTO_RGB) $(TEST_EXPORTS)
 	$(CARGO) test --release --locked
-	$(CARGO) test --release --locked -p byoc-header
-	bash tools/unity_check.sh target/release/libbyoc.so $(BYOC_HOME) $(ADAPTER) $(PHOTO_RGB) target/release/libbyoc_test_exports.so
+
+test-header:
+	@command -v $(CARGO) >/dev/null || { echo "make: FAILED: cargo (Rust) is not installed"; exit 1; }
+	@mkdir -p $(TEST_LOGS)
+	@echo "test-header: cargo test -p byoc-header (log: $(TEST_LOGS)/header.log)"
+	@CARGO_TARGET_DIR=target/header $(CARGO) test --release --locked -p byoc-header > $(TEST_LOGS)/header.log 2>&1 \
+	  && echo "test-header: include/byoc.h is what the sources generate" \
+	  || { cat $(TEST_LOGS)/header.log; echo "make: FAILED: the header check (above; log: $(TEST_LOGS)/header.log)"; exit 1; }
+
+test-unity: models tools build $(ADAPTER) $(PHOTO_RGB) $(TEST_EXPORTS)
+	@mkdir -p $(TEST_LOGS)
+	@echo "test-unity: tools/unity_check.sh (log: $(TEST_LOGS)/unity_check.log)"
+	@bash tools/unity_check.sh target/release/libbyoc.so $(BYOC_HOME) $(ADAPTER) $(PHOTO_RGB) $(TEST_EXPORTS) > $(TEST_LOGS)/unity_check.log 2>&1 \
+	  && grep -E "^interop tests|^runtime logic tests|^unity_check: OK" $(TEST_LOGS)/unity_check.log | sed 's/^/test-unity: /' \
+	  || { cat $(TEST_LOGS)/unity_check.log; echo "make: FAILED: tools/unity_check.sh (above; log: $(TEST_LOGS)/unity_check.log)"; exit 1; }
 
 # The seeded random-sequence ABI test of `make test` (tests/abi_fuzz.rs), as long as asked:
 # FUZZ_CALLS calls in all (or FUZZ_SECONDS seconds) on FUZZ_THREADS threads from FUZZ_SEED.
