@@ -254,6 +254,9 @@ impl Renderer {
             Some([x0, y0, x1, y1]) => ((x0 as usize).min(w), (x1 as usize).min(w), (y0 as usize).min(h), (y1 as usize).min(h)),
             None => (0, w, 0, h),
         };
+        if self.clip.0 >= self.clip.1 || self.clip.2 >= self.clip.3 {
+            return Err(Error::invalid(format!("scissor {:?} holds no pixel of a {}x{} picture", o.scissor, o.width, o.height)));
+        }
         let (cx0, cx1, cy0, cy1) = (self.clip.0 as f32, self.clip.1 as f32, self.clip.2 as f32, self.clip.3 as f32);
         let view = Mat4::look_at_rh(camera.eye, camera.target, camera.up);
         let proj = Mat4::perspective_rh(camera.fov_y, o.width as f32 / o.height as f32, 0.01, 100.0);

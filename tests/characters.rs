@@ -762,3 +762,20 @@ fn single_sided_triangles_are_drawn_from_the_front_only_and_mirroring_keeps_thei
     assert!(mirrored.abs_diff(front) * 100 < front, "mirrored, facing the camera: {mirrored} pixels, {front} unmirrored");
     assert_eq!(drawn(false, true, true), 0, "mirrored, facing away");
 }
+
+/// A scissor with no pixel in the picture is refused, not a panic; one reaching past the
+/// picture is cut to it.
+#[test]
+fn an_empty_or_inverted_scissor_is_an_error() {
+    let c = character::load(&common::sample_character("astronaut_arkit52"), None).unwrap();
+    let camera = Camera::front_of_face(&c, 1.35);
+    let coefs = vec![0.0; c.blendshapes.len()];
+    let mut r = Renderer::new();
+    for bad in [[200, 0, 100, 50], [0, 0, 0, 256], [10, 10, 200, 10], [300, 300, 400, 400]] {
+        let o = RenderOptions { scissor: Some(bad), ..Default::default() };
+        let e = r.render(&c, &coefs, &camera, &o).expect_err(&format!("{bad:?}"));
+        assert!(e.to_string().contains("scissor"), "{e}");
+    }
+    let o = RenderOptions { scissor: Some([250, 250, 9999, 9999]), ..Default::default() };
+    assert_eq!(r.render(&c, &coefs, &camera, &o).unwrap().width, 256);
+}
