@@ -286,25 +286,42 @@ fn settled_in(tracker: &mut FaceTracker, img: &Rgba, roi: &crate::roi::Roi) -> R
     }
 }
 
-/// One sample read from a render, and, when `check`, whether the detector alone finds the
-/// face. With the region the landmarks will settle in (`settled_roi`, from the pinned
-/// landmarks): one pass there. Else, or when that reads no face: settled from the
-/// detector's region, or from the known one (`known`) when given.
+/// One sample read from the render that `render` draws, and, when `check`, whether the
+/// detector alone finds the face. With the region the landmarks will settle in
+/// (`settled_roi`, from the pinned landmarks): one pass there, on a render of only the
+/// pixels that region's crop reads (`render(Some(region))`; the same values as in the whole
+/// picture) unless the detector checks this one. Else, or when that reads no face: on the
+/// whole picture (`render(None)`), settled from the detector's region, or from the known
+/// one (`known`) when given.
 fn read_render(
     tracker: &mut FaceTracker,
-    img: &Rgba,
+    render: &mut dyn FnMut(Option<&crate::roi::Roi>) -> Result<Rgba>,
     known: Option<&crate::roi::Roi>,
     settled_roi: Option<&crate::roi::Roi>,
     check: bool,
 ) -> Result<(Option<crate::tracker::TrackedFace>, Option<bool>)> {
     let checked = |found: bool| check.then_some(found);
+    let mut whole: Option<Rgba> = None;
     if let (Some(roi), Some(_)) = (settled_roi, known) {
-        let detected = if check { Some(!tracker.detect(&img.frame())?.is_empty()) } else { None };
-        tracker.reset();
-        if let Some(face) = tracker.process_in(&img.frame(), roi)? {
+        let mut detected = None;
+        let face = if check {
+            let img = whole.insert(render(None)?);
+            detected = Some(!tracker.detect(&img.frame())?.is_empty());
+            tracker.reset();
+            tracker.process_in(&img.frame(), roi)?
+        } else {
+            tracker.reset();
+            tracker.process_in(&render(Some(roi))?.frame(), roi)?
+        };
+        if let Some(face) = face {
             return Ok((Some(face), detected));
         }
     }
+    let img = match whole {
+        Some(img) => img,
+        None => render(None)?,
+    };
+    let img = &img;
     match known {
         Some(roi) => {
             // the detector's face when it finds one (its region is what MediaPipe uses),
@@ -531,7 +548,7 @@ pub fn read_rest(c: &Character, tracker: &mut FaceTracker, camera: &Camera, base
     }
     let fit = best.map(|(_, f)| f);
     let known = fit.and_then(|f| camera.face_roi(c, base, f));
-    let (face, detected) = read_render(tracker, &img, known.as_ref(), None, true)?;
+    let (face, detected) = read_render(tracker, &mut |_| Ok(img.clone()), known.as_ref(), None, true)?;
     let detected = detected == Some(true);
     let face = face.ok_or_else(|| {
         let presence = best.map_or("not measured".to_string(), |(p, _)| format!("{p:.2}"));
@@ -605,23 +622,11 @@ pub fn generate_with(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, m
                         let (coefs, o) = sample_inputs(spec, rules, names, base, i);
                         let posed = c.pose(&coefs)?;
                         let settled = anchors.as_ref().and_then(|a| a.roi(&posed, camera, &o));
-                        let (known, check) = (known(&o), i % DETECTOR_EVERY == 0);
-                        // a render the detector does not check is read only inside the
-                        // predicted region: only the pixels its crop reads are drawn (the
-                        // same values as in the whole picture); the whole picture is drawn
-                        // when that reads no face, for the fallback
-                        let scissored = match (&settled, &known, check) {
-                            (Some(roi), Some(_), false) => {
-                                let img = r.render_posed(c, &posed, camera, &RenderOptions { scissor: Some(roi.pixel_bounds(2, o.width, o.height)), ..o.clone() })?;
-                                t.reset();
-                                t.process_in(&img.frame(), roi)?
-                            }
-                            _ => None,
+                        let mut render = |region: Option<&crate::roi::Roi>| {
+                            let scissor = region.map(|roi| roi.pixel_bounds(2, o.width, o.height));
+                            r.render_posed(c, &posed, camera, &RenderOptions { scissor, ..o.clone() })
                         };
-                        let (face, seen) = match scissored {
-                            Some(face) => (Some(face), None),
-                            None => read_render(t, &r.render_posed(c, &posed, camera, &o)?, known.as_ref(), settled.as_ref(), check)?,
-                        };
+                        let (face, seen) = read_render(t, &mut render, known(&o).as_ref(), settled.as_ref(), i % DETECTOR_EVERY == 0)?;
                         let f = match face {
                             Some(f) => Some((neutral.features((&f).into())?, [f.pose.yaw, f.pose.pitch, f.pose.roll])),
                             None => None,
