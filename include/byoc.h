@@ -17,7 +17,7 @@
 #include <stdint.h>
 
 // Bumped whenever a signature, a struct layout or a meaning changes.
-#define BYOC_ABI_VERSION 4
+#define BYOC_ABI_VERSION 5
 
 // Values in one frame's expression features (feature layout 3: 1404 landmark offsets,
 // then MediaPipe's 52 blendshape scores).
@@ -69,6 +69,18 @@
 #define BYOC_EASING_LINEAR 0
 
 #define BYOC_EASING_SMOOTH 1
+
+// The per-coordinate median of the recording's faces (the default of `byoc animate`).
+#define BYOC_CLIP_NEUTRAL_AUTO 0
+
+// The built-in generic face.
+#define BYOC_CLIP_NEUTRAL_GENERIC 1
+
+// The face of frame `neutral_frame` (0-based), a calibration frame.
+#define BYOC_CLIP_NEUTRAL_FRAME 2
+
+// The stored neutral given (`BYOC_NEUTRAL_LEN` values, as `byoc_tracker_get_neutral` gave them).
+#define BYOC_CLIP_NEUTRAL_STORED 3
 
 #define BYOC_SMOOTHING_NONE 0
 
@@ -136,6 +148,9 @@ typedef struct byoc_dataset byoc_dataset;
 
 // An append-only, fsynced log of the user's adjustments.
 typedef struct byoc_feedback byoc_feedback;
+
+// Frames on their way to a clip; the adapter it was made for rides along.
+typedef struct byoc_recording byoc_recording;
 
 // The base model plus an adapter, a neutral face and smoothing: live driving.
 typedef struct byoc_tracker byoc_tracker;
@@ -602,6 +617,43 @@ byoc_status byoc_feedback_open(const char *path,
                                struct byoc_feedback **out);
 
 void byoc_feedback_free(struct byoc_feedback *log);
+
+// A recording for `adapter`'s clips (a copy of the adapter is kept). `neutral` is a
+// `BYOC_CLIP_NEUTRAL_*`; `neutral_frame` is read for `FRAME`, `stored` / `stored_len` for
+// `STORED` (NULL / 0 otherwise). `options`: the clip's settings (NULL: the defaults,
+// no smoothing). Refuses an adapter of another feature layout ("retrain").
+byoc_status byoc_recording_new(const struct byoc_adapter *adapter,
+                               uint32_t neutral,
+                               uint32_t neutral_frame,
+                               const float *stored,
+                               size_t stored_len,
+                               const struct byoc_clip_options *options,
+                               struct byoc_recording **out);
+
+void byoc_recording_free(struct byoc_recording *recording);
+
+// Tracks `frame`, taken at `time` seconds (not before the previous frame), with
+// `tracker`'s base model and appends it; `found` (may be NULL) gets 1 when it has a face.
+// The tracker's tracking state follows the video; its neutral, adapter and smoothing are
+// not used.
+byoc_status byoc_recording_push(struct byoc_recording *recording,
+                                struct byoc_tracker *tracker,
+                                const struct byoc_frame *frame,
+                                double time,
+                                uint32_t *found);
+
+// How many frames were pushed, and how many of them have a face (either may be NULL).
+byoc_status byoc_recording_counts(const struct byoc_recording *recording,
+                                  size_t *frames,
+                                  size_t *faces);
+
+// Makes the clip of the frames pushed (the recording stays usable). `picture` = 1: the
+// recording is one picture, made into a 0 -> peak -> 0 clip shaped by `ramp` (NULL: the
+// default); 0: `ramp` is not read.
+byoc_status byoc_recording_finish(const struct byoc_recording *recording,
+                                  uint32_t picture,
+                                  const struct byoc_ramp *ramp,
+                                  struct byoc_clip **out);
 
 // Defaults: 1 thread, video mode, One Euro smoothing, generic neutral.
 byoc_status byoc_tracker_options_default(struct byoc_tracker_options *out);

@@ -715,3 +715,50 @@ pub fn render_throughput(c: &Character, spec: &Spec, n: usize, threads: usize) -
     })?;
     Ok(n as f64 / t.elapsed().as_secs_f64())
 }
+
+/// Datasets whose answers are known, for the model-free tests of what trains on datasets.
+#[cfg(test)]
+pub(crate) mod synthetic {
+    use super::*;
+
+    /// `n` samples of `outputs` blendshapes (names `s0`, `s1`, ...) where every label is a
+    /// clamped linear function of 6 hidden factors and the features are a fixed random
+    /// embedding of the same factors plus a little noise: an adapter can learn it, and
+    /// labels are sparse (about half are 0), so predicting 0 is the trivial predictor to beat.
+    pub(crate) fn linear(n: usize, outputs: usize, seed: u64) -> Dataset {
+        const FACTORS: usize = 6;
+        let mut rng = Rng::new(seed);
+        let embed: Vec<f32> = (0..FACTORS * FEATURE_LEN).map(|_| rng.normal() * 0.05).collect();
+        let mix: Vec<f32> = (0..FACTORS * outputs).map(|_| rng.normal() * 0.4).collect();
+        let mut d = Dataset { manifest: manifest(n, outputs), features: Vec::with_capacity(n * FEATURE_LEN), coefficients: Vec::new(), pose: vec![0.0; n * 3], found: vec![true; n] };
+        for _ in 0..n {
+            let z: Vec<f32> = (0..FACTORS).map(|_| rng.normal()).collect();
+            for j in 0..FEATURE_LEN {
+                d.features.push((0..FACTORS).map(|k| z[k] * embed[k * FEATURE_LEN + j]).sum::<f32>() + rng.normal() * 0.002);
+            }
+            for o in 0..outputs {
+                d.coefficients.push((0..FACTORS).map(|k| z[k] * mix[k * outputs + o]).sum::<f32>().clamp(0.0, 1.0));
+            }
+        }
+        d
+    }
+
+    fn manifest(n: usize, outputs: usize) -> Manifest {
+        Manifest {
+            format_version: FORMAT_VERSION,
+            character: "synthetic".into(),
+            topology: (0..outputs).map(|i| format!("s{i}")).collect(),
+            feature_version: FEATURE_VERSION,
+            feature_len: FEATURE_LEN,
+            reference: ReferenceFace::builtin().fingerprint(),
+            spec: Spec::new(n, 1),
+            n,
+            detection_rate: 1.0,
+            detector_checked: Some(n),
+            presence_rate: 1.0,
+            seconds: 0.0,
+            renders_per_s: 0.0,
+            reader_version: READER_VERSION,
+        }
+    }
+}

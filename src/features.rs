@@ -192,7 +192,7 @@ impl NeutralChoice {
     }
 }
 
-fn check_reading(face: Reading) -> Result<()> {
+pub(crate) fn check_reading(face: Reading) -> Result<()> {
     check_shape(face.shape)?;
     if face.scores.len() != NUM_SCORES || face.scores.iter().any(|v| !v.is_finite()) {
         return Err(Error::invalid(format!("expected {NUM_SCORES} finite blendshape scores, got {}", face.scores.len())));

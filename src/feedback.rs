@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::adapter::train::{self, FeedbackSample, FinetuneConfig, FinetuneReport};
 use crate::adapter::Adapter;
+use crate::clip::Clip;
 use crate::dataset::Dataset;
 use crate::error::{Error, Result};
 
@@ -151,6 +152,34 @@ impl FeedbackLog {
     }
 }
 
+/// An adjustment of `clip` that, with a log, is kept only if its feedback sample reached
+/// the log: the clip never holds an adjustment the log lost. Whether a sample was logged
+/// (none is when there is no log or the frame has no features).
+pub fn adjust_logged(clip: &mut Clip, frame: usize, blendshape: usize, value: f32, log: Option<&mut FeedbackLog>) -> Result<bool> {
+    let sample = clip.adjust(frame, blendshape, value)?;
+    let (Some(log), Some(sample)) = (log, sample) else { return Ok(false) };
+    match log.append(&sample) {
+        Ok(id) => {
+            clip.set_last_feedback_id(id);
+            Ok(true)
+        }
+        Err(e) => {
+            clip.undo();
+            Err(e)
+        }
+    }
+}
+
+/// Reverts the clip's last adjustment and, with the log its sample went to, retracts the
+/// sample there. Whether there was one to revert.
+pub fn undo_logged(clip: &mut Clip, log: Option<&mut FeedbackLog>) -> Result<bool> {
+    let undone = clip.undo();
+    if let (Some(log), Some(id)) = (log, undone.as_ref().and_then(|u| u.feedback_id)) {
+        log.retract(id)?;
+    }
+    Ok(undone.is_some())
+}
+
 /// Reads a log. Lines of another version or topology, or broken lines before the last,
 /// are errors: silently dropping a user's corrections is worse than saying so.
 pub fn read(path: &Path) -> Result<Feedback> {
@@ -220,6 +249,50 @@ mod tests {
 
     fn sample(v: f32) -> FeedbackSample {
         FeedbackSample { features: vec![0.1, 0.2], pose: [1.0, 2.0, 3.0], coefficients: vec![v, 0.0], adjusted: vec![0] }
+    }
+
+    /// A clip of two blendshapes whose three frames carry features (so adjustments make
+    /// feedback samples).
+    fn clip_with_features() -> Clip {
+        use crate::clip::{ClipSettings, Estimate};
+        let mut c = Clip::new(vec!["a".into(), "b".into()], ClipSettings::default()).unwrap();
+        for i in 0..3 {
+            let e = Estimate { coefficients: vec![0.1 * i as f32, 0.2], rotation: glam::Quat::IDENTITY, features: Some((vec![0.1, 0.2], [0.0; 3])) };
+            c.push(i as f64 / 30.0, Some(&e)).unwrap();
+        }
+        c
+    }
+
+    #[test]
+    fn an_adjustment_the_log_refuses_is_not_kept_and_undo_retracts_its_sample() {
+        let dir = std::env::temp_dir().join(format!("byoc-feedback-tx-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let names = vec!["a".to_string(), "b".to_string()];
+        let mut log = FeedbackLog::open(&dir.join("log.jsonl"), &names).unwrap();
+        let mut clip = clip_with_features();
+        assert!(adjust_logged(&mut clip, 1, 0, 0.9, Some(&mut log)).unwrap());
+        assert_eq!(clip.adjustments().count(), 1);
+        assert_eq!(read(log.path()).unwrap().samples.len(), 1);
+        // without a log: kept, nothing written
+        assert!(!adjust_logged(&mut clip, 2, 1, 0.5, None).unwrap());
+        assert_eq!((clip.adjustments().count(), read(log.path()).unwrap().samples.len()), (2, 1));
+        // a log of another topology refuses the sample: the clip is as it was
+        let mut other = FeedbackLog::open(&dir.join("other.jsonl"), &["a".to_string(), "b".to_string(), "c".to_string()]).unwrap();
+        let before: Vec<_> = clip.adjustments().collect();
+        assert!(adjust_logged(&mut clip, 0, 0, 0.7, Some(&mut other)).is_err());
+        assert_eq!(clip.adjustments().map(|(f, b, a)| (f, b, a.value)).collect::<Vec<_>>(), before.iter().map(|(f, b, a)| (*f, *b, a.value)).collect::<Vec<_>>());
+        // out-of-range arguments change nothing either
+        assert!(adjust_logged(&mut clip, 9, 0, 0.5, Some(&mut log)).is_err());
+        assert!(adjust_logged(&mut clip, 0, 0, f32::NAN, Some(&mut log)).is_err());
+        assert_eq!(clip.adjustments().count(), 2);
+        // undo: the unlogged one first, then the logged one, whose sample is retracted
+        assert!(undo_logged(&mut clip, Some(&mut log)).unwrap());
+        assert_eq!(read(log.path()).unwrap().retracted, 0);
+        assert!(undo_logged(&mut clip, Some(&mut log)).unwrap());
+        let r = read(log.path()).unwrap();
+        assert_eq!((r.samples.len(), r.retracted), (0, 1));
+        assert!(!undo_logged(&mut clip, Some(&mut log)).unwrap(), "nothing left to undo");
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

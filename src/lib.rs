@@ -2,7 +2,8 @@
 //!
 //! The core knows nothing of C; `ffi` is a thin layer over it.
 //! Pipeline: [`frame`] -> [`tracker`] ([`detector`], [`roi`], [`landmarker`], [`pose`])
-//! ([`blendshapes`]) -> [`features`] -> [`adapter`] (per character) -> [`live`] driving, or a [`clip`]
+//! ([`blendshapes`]) -> [`features`] -> [`adapter`] (per character) -> [`live`] driving, or a [`recording`] of
+//! frames made into a [`clip`]
 //! (keyframes, [`smoothing`], adjustments, [`feedback`]) -> [`binding`] to a mesh, [`export`].
 
 /// cbindgen:ignore
@@ -46,6 +47,8 @@ pub mod landmarker;
 pub mod linalg;
 /// cbindgen:ignore
 pub mod live;
+/// cbindgen:ignore
+pub mod recording;
 /// cbindgen:ignore
 pub mod model;
 /// cbindgen:ignore

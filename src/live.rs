@@ -13,7 +13,7 @@ use crate::frame::Frame;
 use crate::pose::HeadPose;
 use crate::reference::ReferenceFace;
 use crate::smoothing::{Smoother, Smoothing};
-use crate::tracker::{FaceTracker, TrackerOptions};
+use crate::tracker::{FaceTracker, TrackedFace, TrackerOptions};
 
 /// A gap longer than this (seconds, or a lost face) restarts the smoothing.
 const SMOOTHING_GAP: f64 = 0.5;
@@ -142,6 +142,17 @@ impl Live {
 
     pub fn is_calibrated(&self) -> bool {
         self.neutral.source != NeutralSource::Generic
+    }
+
+    /// The face in a frame as the tracker reads it, for a [`crate::recording::Recording`]:
+    /// no neutral, adapter or smoothing. It shares the tracking state with [`Live::process`]
+    /// (one video at a time), and the face is the one [`Live::calibrate_now`] would take.
+    pub fn track(&mut self, frame: &Frame) -> Result<Option<TrackedFace>> {
+        let face = self.tracker.process(frame)?.into_iter().next();
+        if let Some(f) = &face {
+            self.last_shape = Some((f.head_shape.clone(), f.scores));
+        }
+        Ok(face)
     }
 
     /// Processes a frame taken at `time` seconds (any origin; must not go backwards).

@@ -42,6 +42,7 @@ use byoc::ffi::adapter::*;
 use byoc::ffi::binding::*;
 use byoc::ffi::byoc_status::{self, *};
 use byoc::ffi::clip::*;
+use byoc::ffi::recording::*;
 use byoc::ffi::tracker::*;
 use byoc::ffi::*;
 
@@ -118,6 +119,11 @@ const EXPORTS: &[&str] = &[
     "byoc_clip_export_live_link",
     "byoc_clip_export_glb",
     "byoc_feedback_open",
+    "byoc_recording_new",
+    "byoc_recording_free",
+    "byoc_recording_push",
+    "byoc_recording_counts",
+    "byoc_recording_finish",
     "byoc_feedback_free",
     "byoc_tracker_options_default",
     "byoc_tracker_new",
@@ -598,8 +604,9 @@ enum Kind {
     Clip,
     Feedback,
     Tracker,
+    Recording,
 }
-const KINDS: [Kind; 7] = [Kind::Adapter, Kind::Dataset, Kind::Trainer, Kind::Binding, Kind::Clip, Kind::Feedback, Kind::Tracker];
+const KINDS: [Kind; 8] = [Kind::Adapter, Kind::Dataset, Kind::Trainer, Kind::Binding, Kind::Clip, Kind::Feedback, Kind::Tracker, Kind::Recording];
 
 /// What the thread knows of one live handle.
 #[derive(Clone, Default)]
@@ -659,8 +666,8 @@ struct World<'a> {
     seed: u64,
     op: u64,
     calls: u64,
-    pools: [Vec<H>; 7],
-    dead: [Vec<usize>; 7],
+    pools: [Vec<H>; 8],
+    dead: [Vec<usize>; 8],
     counts: HashMap<&'static str, (u64, f64)>,
     known: BTreeMap<&'static str, u64>,
     failures: Vec<String>,
@@ -1134,6 +1141,8 @@ impl<'a> World<'a> {
             (2, World::op_feedback),
             (2, World::op_tracker_new),
             (7, World::op_tracker),
+            (2, World::op_recording_new),
+            (5, World::op_recording),
         ];
         let total: u32 = ops.iter().map(|o| o.0).sum();
         let mut x = self.r.below(total as usize) as u32;
@@ -1302,6 +1311,7 @@ impl<'a> World<'a> {
             Kind::Clip => call!(self, byoc_clip_free(p as *mut _)),
             Kind::Feedback => call!(self, byoc_feedback_free(p as *mut _)),
             Kind::Tracker => call!(self, byoc_tracker_free(p as *mut _)),
+            Kind::Recording => call!(self, byoc_recording_free(p as *mut _)),
         }
     }
 
@@ -1317,12 +1327,13 @@ impl<'a> World<'a> {
             // the log is checked before the (NULL) clip
             Kind::Feedback => call!(self, byoc_clip_undo(null_mut(), p as *mut _, null_mut())),
             Kind::Tracker => call!(self, byoc_tracker_output_count(p as *const _, &mut n)),
+            Kind::Recording => call!(self, byoc_recording_counts(p as *const _, &mut n, null_mut())),
         };
         s != BYOC_ERR_BAD_HANDLE
     }
 
     fn op_free(&mut self) {
-        let k = KINDS[self.r.below(7)];
+        let k = KINDS[self.r.below(KINDS.len())];
         if self.r.chance(0.6) {
             if !self.pools[kidx(k)].is_empty() {
                 self.desc = format!("free a live {k:?}");
@@ -2789,6 +2800,123 @@ impl<'a> World<'a> {
                 if self.status(s, &[role], None) && extreme {
                     // a neutral beyond MAX_NEUTRAL_MAGNITUDE is refused (item 11)
                     self.fail("limits", None, "an extreme neutral was accepted".into());
+                }
+            }
+        }
+    }
+
+    // ---- recordings -------------------------------------------------------------------------------
+
+    fn op_recording_new(&mut self) {
+        let (a, role) = self.pick(Kind::Adapter, true);
+        let h = self.meta(Kind::Adapter, a, role);
+        let neutral = if self.r.chance(0.9) { self.r.below(4) as u32 } else { 4 + self.r.below(100) as u32 };
+        let frame = if self.r.chance(0.8) { self.r.below(3) as u32 } else { u32::MAX };
+        let mut stored = vec![0.0f32; BYOC_NEUTRAL_LEN];
+        if self.r.chance(0.2) {
+            let i = self.r.below(stored.len());
+            stored[i] = self.r.pick(NASTY_F32);
+        }
+        let (sp, sl) = match self.r.below(5) {
+            0 => (null(), 0),
+            1 => (stored.as_ptr(), lying_len(&mut self.r, stored.len(), stored.len(), 4)),
+            _ => (stored.as_ptr(), stored.len()),
+        };
+        let opts = self.clip_options();
+        let op = opts.as_ref().map_or(null(), |o| o as *const byoc_clip_options);
+        let mut out: *mut byoc_recording = SENT_PTR as *mut _;
+        self.desc = format!("byoc_recording_new({a:#x} {role:?}, neutral {neutral}, frame {frame}, stored[{sl}], {:?})", opts.map(|o| (o.key_every, o.interpolation, o.smoothing.kind)));
+        let s = call_retry!(self, byoc_recording_new(a as *const _, neutral, frame, sp, sl, op, &mut out));
+        let ok = self.status(s, &[role], None);
+        if ok && neutral > 3 {
+            self.fail("enum-refused", None, format!("clip neutral {neutral} was accepted"));
+        }
+        if let Some(p) = self.handle_out(ok, out, true) {
+            self.add(Kind::Recording, H { p, n: h.n, last_time: f64::NEG_INFINITY, interp: opts.map_or(BYOC_INTERP_LINEAR, |o| o.interpolation), ..Default::default() });
+            if self.too_many(Kind::Recording) {
+                self.free_one(Kind::Recording);
+            }
+        }
+    }
+
+    fn op_recording(&mut self) {
+        let (rec, role) = self.pick(Kind::Recording, false);
+        let h = self.meta(Kind::Recording, rec, role);
+        match self.r.below(6) {
+            0..=2 => {
+                let (t, trole) = self.pick(Kind::Tracker, false);
+                let live = role == Role::Live && trole == Role::Live;
+                let face_ok = live && self.budget("record-face", 2, 4_000);
+                let blank_ok = live && !face_ok && self.budget("record-blank", 4, 1_000);
+                let (frame, what) = self.frame(face_ok, blank_ok);
+                let last = if h.last_time.is_finite() { h.last_time } else { 0.0 };
+                let time = match self.r.below(20) {
+                    0 => self.r.pick(NASTY_F64),
+                    1 => last - 1.0,
+                    _ => last + 1.0 / 30.0,
+                };
+                let fptr = frame.as_ref().map_or(null(), |f| f as *const byoc_frame);
+                let mut found = u32::from_ne_bytes([SENT; 4]);
+                self.desc = format!("byoc_recording_push({rec:#x} {role:?}, {t:#x} {trole:?}, {what} frame, time {time})");
+                let s = call!(self, byoc_recording_push(rec as *mut _, t as *mut _, fptr, time, &mut found));
+                if self.status(s, &[role, trole], None) {
+                    if found > 1 {
+                        self.fail("flag", None, format!("found = {found}"));
+                    }
+                    if time < last && h.last_time.is_finite() {
+                        self.fail("time-order", None, format!("time {time} accepted after {last}"));
+                    }
+                    if let Some(h) = self.get_mut(Kind::Recording, rec) {
+                        h.last_time = time;
+                        h.m += 1;
+                    }
+                } else {
+                    self.untouched("found", found == u32::from_ne_bytes([SENT; 4]));
+                }
+            }
+            3 => {
+                let (mut frames, mut faces) = (SENT_PTR, SENT_PTR);
+                self.desc = format!("byoc_recording_counts({rec:#x} {role:?})");
+                let s = call!(self, byoc_recording_counts(rec as *const _, &mut frames, if self.r.chance(0.2) { null_mut() } else { &mut faces }));
+                if self.status(s, &[role], None) {
+                    if role == Role::Live && frames != h.m {
+                        self.fail("counts", None, format!("{frames} frames, {} pushed", h.m));
+                    }
+                } else {
+                    self.untouched("counts", frames == SENT_PTR && faces == SENT_PTR);
+                }
+            }
+            4 => {
+                let picture = if self.r.chance(0.9) { self.r.below(2) as u32 } else { 2 };
+                let ramp = if self.r.chance(0.5) { None } else { Some(byoc_ramp { rise: 0.2, hold: 0.2, fall: 0.2, easing: if self.r.chance(0.9) { 1 } else { 9 }, fps: 30.0 }) };
+                let rpp = ramp.as_ref().map_or(null(), |r| r as *const byoc_ramp);
+                let mut out: *mut byoc_clip = SENT_PTR as *mut _;
+                let null_out = self.r.chance(0.05);
+                self.desc = format!("byoc_recording_finish({rec:#x} {role:?}, picture {picture}, ramp {:?})", ramp.map(|r| r.easing));
+                let s = call!(self, byoc_recording_finish(rec as *const _, picture, rpp, if null_out { null_mut() } else { &mut out }));
+                let ok = self.status(s, &[role], None);
+                if ok && (picture > 1 || null_out) {
+                    self.fail("misuse-refused", None, format!("picture {picture}, NULL out {null_out} accepted"));
+                }
+                if let Some(p) = self.handle_out(ok, out, !null_out) {
+                    let mut frames = SENT_PTR;
+                    let s = call!(self, byoc_clip_frame_count(p as *const _, &mut frames));
+                    self.status(s, &[Role::Live], None);
+                    if picture == 0 && frames != h.m {
+                        self.fail("counts", None, format!("a clip of {frames} frames from {} pushed", h.m));
+                    }
+                    let last_time = if picture == 1 { f64::INFINITY } else { h.last_time };
+                    self.add(Kind::Clip, H { p, n: h.n, m: frames, last_time, interp: h.interp, ..Default::default() });
+                    if self.too_many(Kind::Clip) {
+                        self.free_one(Kind::Clip);
+                    }
+                }
+            }
+            _ => {
+                self.desc = format!("byoc_recording_free({rec:#x} {role:?})");
+                call!(self, byoc_recording_free(rec as *mut _));
+                if role == Role::Live {
+                    self.forget(Kind::Recording, rec);
                 }
             }
         }

@@ -12,6 +12,7 @@ use byoc::ffi::adapter::*;
 use byoc::ffi::binding::*;
 use byoc::ffi::byoc_status::{self, *};
 use byoc::ffi::clip::*;
+use byoc::ffi::recording::*;
 use byoc::ffi::tracker::*;
 use byoc::ffi::*;
 
@@ -132,6 +133,12 @@ fn every_export_survives_null_arguments() {
     st!(byoc_tracker_reset(null_mut()));
     st!(byoc_tracker_get_neutral(null(), null_mut(), 0, null_mut()));
     st!(byoc_tracker_set_neutral(null_mut(), null(), 0));
+    // recording
+    st!(byoc_recording_new(null(), BYOC_CLIP_NEUTRAL_AUTO, 0, null(), 0, null(), null_mut()));
+    void!(byoc_recording_free(null_mut()));
+    st!(byoc_recording_push(null_mut(), null_mut(), null(), 0.0, null_mut()));
+    st!(byoc_recording_counts(null(), null_mut(), null_mut()));
+    st!(byoc_recording_finish(null(), 0, null(), null_mut()));
 
     let header = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/include/byoc.h")).unwrap();
     let mut exported = BTreeSet::new();

@@ -178,7 +178,18 @@ impl Optimizer {
 /// output that is wrong still learns), backward, Adam. `mask` (per output) weights the
 /// loss; returns the batch loss.
 #[allow(clippy::too_many_arguments)]
-fn sgd_step(m: &mut Mlp, opt: &mut Optimizer, x: ArrayView2<f32>, y: ArrayView2<f32>, mask: Option<ArrayView2<f32>>, loss_kind: Loss, lr: f32, wd: f32) -> f64 {
+/// The gradients of a batch's loss with respect to each parameter of an [`Mlp`].
+struct Gradients {
+    w1: Array2<f32>,
+    b1: Array1<f32>,
+    w2: Array2<f32>,
+    b2: Array1<f32>,
+}
+
+/// A batch's loss (mean over its entries; entries where `mask` is 0 count as exact) and
+/// its gradients. The clamp to [0, 1] is passed straight through: a clamped output still
+/// learns toward its label.
+fn loss_and_gradients(m: &Mlp, x: ArrayView2<f32>, y: ArrayView2<f32>, mask: Option<ArrayView2<f32>>, loss_kind: Loss) -> (f64, Gradients) {
     let f = m.forward(x);
     let b = x.nrows() as f32;
     let n_out = y.ncols() as f32;
@@ -199,19 +210,24 @@ fn sgd_step(m: &mut Mlp, opt: &mut Optimizer, x: ArrayView2<f32>, y: ArrayView2<
             l
         }
     };
-    let gw2 = f.hidden.t().dot(&d);
-    let gb2 = d.sum_axis(Axis(0));
+    let w2 = f.hidden.t().dot(&d);
+    let b2 = d.sum_axis(Axis(0));
     let mut dh = d.dot(&m.w2.t());
     let act = m.activation;
     ndarray::Zip::from(&mut dh).and(&f.pre).for_each(|g, &p| *g *= act.derivative(p));
-    let gw1 = x.t().dot(&dh);
-    let gb1 = dh.sum_axis(Axis(0));
+    let w1 = x.t().dot(&dh);
+    let b1 = dh.sum_axis(Axis(0));
+    (loss, Gradients { w1, b1, w2, b2 })
+}
+
+fn sgd_step(m: &mut Mlp, opt: &mut Optimizer, x: ArrayView2<f32>, y: ArrayView2<f32>, mask: Option<ArrayView2<f32>>, loss_kind: Loss, lr: f32, wd: f32) -> f64 {
+    let (loss, g) = loss_and_gradients(m, x, y, mask, loss_kind);
     opt.t += 1;
     let t = opt.t;
-    opt.w1.update(m.w1.as_slice_mut().expect("contiguous"), gw1.as_slice().expect("contiguous"), lr, wd, t);
-    opt.b1.update(m.b1.as_slice_mut().expect("contiguous"), gb1.as_slice().expect("contiguous"), lr, 0.0, t);
-    opt.w2.update(m.w2.as_slice_mut().expect("contiguous"), gw2.as_slice().expect("contiguous"), lr, wd, t);
-    opt.b2.update(m.b2.as_slice_mut().expect("contiguous"), gb2.as_slice().expect("contiguous"), lr, 0.0, t);
+    opt.w1.update(m.w1.as_slice_mut().expect("contiguous"), g.w1.as_slice().expect("contiguous"), lr, wd, t);
+    opt.b1.update(m.b1.as_slice_mut().expect("contiguous"), g.b1.as_slice().expect("contiguous"), lr, 0.0, t);
+    opt.w2.update(m.w2.as_slice_mut().expect("contiguous"), g.w2.as_slice().expect("contiguous"), lr, wd, t);
+    opt.b2.update(m.b2.as_slice_mut().expect("contiguous"), g.b2.as_slice().expect("contiguous"), lr, 0.0, t);
     loss
 }
 
@@ -722,4 +738,119 @@ pub fn simulate_preference(base: &Adapter, d: &Dataset, chosen: &[usize], delta:
     let report = finetune(&mut tuned, &feedback, Some(d), cfg)?;
     let (preferred_after, other_after) = score(&tuned)?;
     Ok(PreferenceSimulation { tuned, report, preferred_before, preferred_after, other_before, other_after })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dataset::synthetic;
+
+    fn small() -> TrainConfig {
+        TrainConfig { hidden: 32, normalization: NormalizationKind::Pca { components: 16, whiten: false }, max_epochs: 60, batch: 64, mediapipe_prior: 0.0, score_gain_jitter: 0.0, ..TrainConfig::default() }
+    }
+
+    fn trained(d: &Dataset, cfg: TrainConfig) -> Adapter {
+        let mut t = Trainer::new(d, cfg).unwrap();
+        while !t.step(5).done {}
+        t.finish(d).unwrap()
+    }
+
+    /// Each parameter's gradient against a central difference of the loss, for both
+    /// losses (without the clamp, which the gradient passes straight through on purpose).
+    #[test]
+    fn gradients_match_finite_differences_for_both_losses() {
+        let mut rng = crate::rng::Rng::new(3);
+        let x = Array2::from_shape_fn((5, 4), |_| rng.normal());
+        let y = Array2::from_shape_fn((5, 3), |_| rng.f32());
+        let mask = Array2::from_shape_fn((5, 3), |(i, j)| if (i + j) % 4 == 0 { 0.0 } else { 1.0 });
+        for loss in [Loss::Mse, Loss::L1] {
+            let m = Mlp::new(4, 6, 3, Activation::LeakyRelu { slope: 0.1 }, false, 11);
+            let (_, g) = loss_and_gradients(&m, x.view(), y.view(), Some(mask.view()), loss);
+            let loss_of = |m: &Mlp| loss_and_gradients(m, x.view(), y.view(), Some(mask.view()), loss).0;
+            // small steps for L1: fewer of them cross a kink
+            let eps = if loss == Loss::L1 { 1e-4f32 } else { 1e-3 };
+            let mut checked = 0;
+            let mut check = |name: &str, i: usize, get: &dyn Fn(&mut Mlp) -> &mut f32, analytic: f32| {
+                let (mut a, mut b) = (m.clone(), m.clone());
+                *get(&mut a) += eps;
+                *get(&mut b) -= eps;
+                let numeric = ((loss_of(&a) - loss_of(&b)) / (2.0 * eps as f64)) as f32;
+                // L1 has kinks: a difference across one is not a derivative, skip those
+                if loss == Loss::L1 && (loss_of(&a) + loss_of(&b) - 2.0 * loss_of(&m)).abs() > 1e-7 {
+                    return;
+                }
+                assert!((numeric - analytic).abs() <= 2e-3 + 0.02 * analytic.abs(), "{loss:?} d/d{name}[{i}]: analytic {analytic}, numeric {numeric}");
+                checked += 1;
+            };
+            for i in 0..m.w1.len() {
+                check("w1", i, &|m: &mut Mlp| &mut m.w1.as_slice_mut().unwrap()[i], g.w1.as_slice().unwrap()[i]);
+            }
+            for i in 0..m.b1.len() {
+                check("b1", i, &|m: &mut Mlp| &mut m.b1[i], g.b1[i]);
+            }
+            for i in 0..m.w2.len() {
+                check("w2", i, &|m: &mut Mlp| &mut m.w2.as_slice_mut().unwrap()[i], g.w2.as_slice().unwrap()[i]);
+            }
+            for i in 0..m.b2.len() {
+                check("b2", i, &|m: &mut Mlp| &mut m.b2[i], g.b2[i]);
+            }
+            assert!(checked > 45, "{loss:?}: only {checked} of 63 parameters away from a kink");
+            // a masked entry has no say: changing its label changes neither loss nor gradient
+            let mut y2 = y.clone();
+            y2[[0, 0]] += 0.5;
+            let (l2, g2) = loss_and_gradients(&m, x.view(), y2.view(), Some(mask.view()), loss);
+            assert_eq!((l2, g2.w2.clone()), (loss_of(&m), g.w2.clone()));
+        }
+    }
+
+    #[test]
+    fn a_linear_dataset_is_learnt_far_better_than_predicting_zero() {
+        let d = synthetic::linear(600, 5, 1);
+        let a = trained(&d, small());
+        let m = evaluate(&a, &d).unwrap();
+        assert!(m.zero_mae < m.baseline_mae, "sparse labels: 0 is the trivial predictor to beat ({} vs {})", m.zero_mae, m.baseline_mae);
+        assert!(m.ratio < 0.5, "test MAE {:.4} is {:.2} of predicting 0", m.test_mae, m.ratio);
+        assert!(m.mean_r.unwrap() > 0.8, "mean r {:?}", m.mean_r);
+        // and the same figures come with the adapter
+        assert_eq!(a.meta.metrics.test_mae, m.test_mae);
+    }
+
+    /// Fine-tuning on corrections of one blendshape moves that blendshape toward them and
+    /// leaves the others about where they were (the mask, and rehearsal of the original
+    /// data for what the user did not touch).
+    #[test]
+    fn finetuning_moves_the_adjusted_blendshape_and_keeps_the_others() {
+        let d = synthetic::linear(600, 5, 2);
+        let base = trained(&d, small());
+        let rows = d.rows(Split::Test);
+        let predict = |a: &Adapter, i: usize| a.predict(d.feature_row(i), d.pose_row(i)).unwrap();
+        let target = 2;
+        let feedback: Vec<FeedbackSample> = rows[..20]
+            .iter()
+            .map(|&i| {
+                let mut c = predict(&base, i);
+                c[target] = (c[target] + 0.3).min(1.0);
+                FeedbackSample { features: d.feature_row(i).to_vec(), pose: d.pose_row(i), coefficients: c, adjusted: vec![target] }
+            })
+            .collect();
+        let mut tuned = base.clone();
+        let report = finetune(&mut tuned, &feedback, Some(&d), &FinetuneConfig::default()).unwrap();
+        assert_eq!(report.feedback_samples, 20);
+        let (mut toward, mut before_gap, mut other_change) = (0.0, 0.0, 0.0f32);
+        for (f, &i) in feedback.iter().zip(&rows[..20]) {
+            let (b, t) = (predict(&base, i), predict(&tuned, i));
+            before_gap += (f.coefficients[target] - b[target]).abs();
+            toward += (f.coefficients[target] - t[target]).abs();
+            for j in (0..5).filter(|&j| j != target) {
+                other_change = other_change.max((t[j] - b[j]).abs());
+            }
+        }
+        assert!(toward < 0.6 * before_gap, "the adjusted blendshape moved from {before_gap:.3} to {toward:.3} away from the corrections");
+        assert!(other_change < 0.15, "an untouched blendshape moved by {other_change:.3}");
+        // bad feedback changes nothing
+        let mut same = base.clone();
+        let bad = FeedbackSample { features: vec![0.0; 3], ..feedback[0].clone() };
+        assert!(finetune(&mut same, &[bad], Some(&d), &FinetuneConfig::default()).is_err());
+        assert_eq!(same.mlp.w1, base.mlp.w1);
+    }
 }

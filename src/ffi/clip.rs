@@ -77,7 +77,7 @@ fn interpolation(v: u32) -> FfiResult<Interpolation> {
     }
 }
 
-fn settings(options: *const byoc_clip_options) -> FfiResult<ClipSettings> {
+pub(crate) fn settings(options: *const byoc_clip_options) -> FfiResult<ClipSettings> {
     if options.is_null() {
         return Ok(ClipSettings::default());
     }
@@ -111,6 +111,21 @@ fn estimate(face: *const byoc_face, coefficients: *const f32, count: usize, feat
         rotation: Quat::from_array(f.rotation),
         features: if feats.is_empty() { None } else { Some((feats.to_vec(), pose)) },
     }))
+}
+
+/// A caller's ramp (NULL: the default).
+pub(crate) fn ramp_arg(ramp: *const byoc_ramp) -> FfiResult<Ramp> {
+    if ramp.is_null() {
+        return Ok(Ramp::default());
+    }
+    // SAFETY: non-NULL; the caller promises a valid struct.
+    let r = unsafe { *ramp };
+    let easing = match r.easing {
+        BYOC_EASING_LINEAR => Easing::Linear,
+        BYOC_EASING_SMOOTH => Easing::Smooth,
+        k => return Err(Failure::invalid(format!("unknown easing {k}"))),
+    };
+    Ok(Ramp { rise: r.rise, hold: r.hold, fall: r.fall, easing, fps: r.fps })
 }
 
 fn names_of(adapter: *const byoc_adapter) -> FfiResult<Vec<String>> {
@@ -167,19 +182,7 @@ pub extern "C" fn byoc_clip_new_from_image(
         let out = out_ptr(out, "out")?;
         let names = names_of(adapter)?;
         let e = estimate(face, coefficients, count, features, features_len, names.len())?.ok_or_else(|| Failure::invalid("the picture's result has no face"))?;
-        let r = if ramp.is_null() {
-            Ramp::default()
-        } else {
-            // SAFETY: non-NULL; the caller promises a valid struct.
-            let r = unsafe { *ramp };
-            let easing = match r.easing {
-                BYOC_EASING_LINEAR => Easing::Linear,
-                BYOC_EASING_SMOOTH => Easing::Smooth,
-                k => return Err(Failure::invalid(format!("unknown easing {k}"))),
-            };
-            Ramp { rise: r.rise, hold: r.hold, fall: r.fall, easing, fps: r.fps }
-        };
-        let clip = Clip::from_image(names, settings(options)?, &e, r)?;
+        let clip = Clip::from_image(names, settings(options)?, &e, ramp_arg(ramp)?)?;
         write_opt(out, register::<byoc_clip>(clip));
         Ok(())
     })
@@ -367,19 +370,7 @@ pub extern "C" fn byoc_clip_adjust(clip: *mut byoc_clip, frame: usize, blendshap
             check_handle(log, "log")?;
         }
         with(clip, "clip", |c| {
-            let sample = c.adjust(frame, blendshape, value)?;
-            let mut wrote = false;
-            if let (false, Some(s)) = (log.is_null(), sample) {
-                match with(log, "log", |l| Ok(l.append(&s)?)) {
-                    Ok(id) => c.set_last_feedback_id(id),
-                    Err(e) => {
-                        // the clip must not hold an adjustment the log lost
-                        c.undo();
-                        return Err(e);
-                    }
-                }
-                wrote = true;
-            }
+            let wrote = if log.is_null() { crate::feedback::adjust_logged(c, frame, blendshape, value, None)? } else { with(log, "log", |l| Ok(crate::feedback::adjust_logged(c, frame, blendshape, value, Some(l))?))? };
             write_opt(logged, wrote as u32);
             Ok(())
         })
@@ -395,11 +386,8 @@ pub extern "C" fn byoc_clip_undo(clip: *mut byoc_clip, log: *mut byoc_feedback, 
             check_handle(log, "log")?;
         }
         with(clip, "clip", |c| {
-            let u = c.undo();
-            if let (false, Some(id)) = (log.is_null(), u.and_then(|u| u.feedback_id)) {
-                with(log, "log", |l| Ok(l.retract(id)?))?;
-            }
-            write_opt(undone, u.is_some() as u32);
+            let u = if log.is_null() { crate::feedback::undo_logged(c, None)? } else { with(log, "log", |l| Ok(crate::feedback::undo_logged(c, Some(l))?))? };
+            write_opt(undone, u as u32);
             Ok(())
         })
     })

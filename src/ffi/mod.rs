@@ -36,10 +36,11 @@ use crate::error::Error;
 pub mod adapter;
 pub mod binding;
 pub mod clip;
+pub mod recording;
 pub mod tracker;
 
 /// Bumped whenever a signature, a struct layout or a meaning changes.
-pub const BYOC_ABI_VERSION: u32 = 4;
+pub const BYOC_ABI_VERSION: u32 = 5;
 
 /// Values in one frame's expression features (feature layout 3: 1404 landmark offsets,
 /// then MediaPipe's 52 blendshape scores).
@@ -89,6 +90,7 @@ pub enum byoc_status {
 use byoc_status::*;
 
 /// A failed call: the status and its message.
+#[derive(Debug)]
 pub(crate) struct Failure {
     pub status: byoc_status,
     pub message: String,
@@ -448,6 +450,77 @@ mod tests {
 
     fn last() -> String {
         LAST_ERROR.with(|e| e.borrow().clone())
+    }
+
+    pub struct test_counter {
+        _opaque: [u8; 0],
+    }
+    opaque!(test_counter, u32, "counter");
+    pub struct test_other {
+        _opaque: [u8; 0],
+    }
+    opaque!(test_other, u32, "other thing");
+
+    fn status_of<R>(r: FfiResult<R>) -> (byoc_status, String) {
+        match r {
+            Ok(_) => (byoc_status::BYOC_OK, String::new()),
+            Err(f) => (f.status, f.message),
+        }
+    }
+
+    #[test]
+    fn a_freed_handle_is_refused_and_a_double_free_is_ignored() {
+        let p = register::<test_counter>(7);
+        assert_eq!(with(p, "counter", |v| Ok(*v)).unwrap(), 7);
+        release(p);
+        release(p);
+        let (s, m) = status_of(with(p, "counter", |v| Ok(*v)));
+        assert_eq!(s, byoc_status::BYOC_ERR_BAD_HANDLE);
+        assert!(m.contains("not a live counter handle"), "{m}");
+        assert_eq!(status_of(with(std::ptr::null::<test_counter>(), "counter", |v| Ok(*v))).0, byoc_status::BYOC_ERR_NULL);
+    }
+
+    #[test]
+    fn a_handle_of_another_kind_is_refused_and_survives_the_wrong_free() {
+        let p = register::<test_counter>(1);
+        let wrong = p as *mut test_other;
+        let (s, m) = status_of(with(wrong, "thing", |v| Ok(*v)));
+        assert_eq!(s, byoc_status::BYOC_ERR_BAD_HANDLE);
+        assert!(m.contains("is a counter handle, not a other thing"), "{m}");
+        release(wrong);
+        assert_eq!(with(p, "counter", |v| Ok(*v)).unwrap(), 1, "freeing through another kind's free frees nothing");
+        release(p);
+    }
+
+    #[test]
+    fn a_handle_in_use_is_busy_and_one_poisoned_by_a_panic_is_unusable() {
+        let p = register::<test_counter>(0);
+        let addr = p as usize;
+        // while one thread is inside a call on the handle, another gets BUSY
+        let (inside_tx, inside_rx) = std::sync::mpsc::channel();
+        let (go_tx, go_rx) = std::sync::mpsc::channel::<()>();
+        let holder = std::thread::spawn(move || {
+            with(addr as *const test_counter, "counter", |v| {
+                inside_tx.send(()).unwrap();
+                go_rx.recv().unwrap();
+                *v += 1;
+                Ok(())
+            })
+            .is_ok()
+        });
+        inside_rx.recv().unwrap();
+        let (s, m) = status_of(with(p, "counter", |v| Ok(*v)));
+        assert_eq!(s, byoc_status::BYOC_ERR_BUSY, "{m}");
+        go_tx.send(()).unwrap();
+        assert!(holder.join().unwrap());
+        assert_eq!(with(p, "counter", |v| Ok(*v)).unwrap(), 1);
+        // a panic inside a call poisons the handle: later calls fail, the free still frees
+        assert_eq!(guard(|| with(p, "counter", |_| -> FfiResult { panic!("inside") })), BYOC_ERR_PANIC);
+        let (s, m) = status_of(with(p, "counter", |v| Ok(*v)));
+        assert_eq!(s, byoc_status::BYOC_ERR_PANIC);
+        assert!(m.contains("unusable"), "{m}");
+        release(p);
+        assert_eq!(status_of(with(p, "counter", |v| Ok(*v))).0, byoc_status::BYOC_ERR_BAD_HANDLE);
     }
 
     #[test]

@@ -473,6 +473,49 @@ namespace Byoc.Tests
         }
 
         [Test]
+        static void RecordingMakesTheClipOfItsFrames()
+        {
+            using (var adapter = Adapter.Load(AdapterPath))
+            using (var tracker = Tracker.Open(Home))
+            using (var rec = Recording.Create(adapter, ClipNeutral.Auto))
+            {
+                var p = ThePhoto;
+                for (int i = 0; i < 4; i++)
+                {
+                    var f = PinnedFrame(p);
+                    Assert.True(rec.Push(tracker, ref f, i / 30.0), "frame " + i + " has the face");
+                    UnpinAll();
+                }
+                var back = PinnedFrame(p);
+                var e = Assert.Throws<ByocException>(() => rec.Push(tracker, ref back, 0.0), "time going backwards");
+                UnpinAll();
+                Assert.True(e.Status == ByocStatus.InvalidArgument, "backwards time: " + e.Status + " " + e.NativeMessage);
+                Assert.Equal(4, rec.FrameCount, "a refused frame is not recorded");
+                Assert.Equal(4, rec.FaceCount, "faces");
+                using (var clip = rec.Finish())
+                {
+                    Assert.Equal(4, clip.FrameCount, "one clip frame per recorded frame");
+                    var v = new float[52];
+                    clip.FrameValues(0, v, new float[4]);
+                    // the same picture four times is its own median: nothing moves
+                    Assert.True(v.All(x => Math.Abs(x) < 0.5f), "values of a still face against its own median");
+                }
+                Assert.Throws<ByocException>(() => rec.FinishPicture(), "a picture clip from four frames");
+            }
+            using (var adapter = Adapter.Load(AdapterPath))
+            using (var tracker = Tracker.Open(Home, null, StillOptions()))
+            using (var rec = Recording.Create(adapter, ClipNeutral.Generic))
+            {
+                var f = PinnedFrame(ThePhoto);
+                Assert.True(rec.Push(tracker, ref f, 0.0), "the photo has a face");
+                UnpinAll();
+                using (var clip = rec.FinishPicture())
+                    Assert.True(clip.FrameCount > 1, "a picture becomes a ramp of frames");
+            }
+            Assert.Throws<ArgumentNullException>(() => Recording.Create(null, ClipNeutral.Auto), "no adapter");
+        }
+
+        [Test]
         static void NoFaceLeavesBuffersAlone()
         {
             using (var adapter = Adapter.Load(AdapterPath))

@@ -29,6 +29,8 @@ namespace Byoc.EditorTools
         // native session (freed in OnDisable / on re-initialize)
         Adapter _adapter;
         Tracker _tracker;
+        // frames to the clip: the same route as `byoc animate` (raw adapter values, the clip's neutral)
+        Recording _recording;
         Clip _clip;
         FeedbackLog _log;
         CharacterStage _stage;
@@ -187,6 +189,7 @@ namespace Byoc.EditorTools
             if (_video != null) { _video.Dispose(); _video = null; }
             if (_log != null) { _log.Dispose(); _log = null; }
             if (_clip != null) { _clip.Dispose(); _clip = null; }
+            if (_recording != null) { _recording.Dispose(); _recording = null; }
             if (_tracker != null) { _tracker.Dispose(); _tracker = null; }
             if (_adapter != null) { _adapter.Dispose(); _adapter = null; }
             if (_stage != null) { _stage.Dispose(); _stage = null; }
@@ -208,21 +211,22 @@ namespace Byoc.EditorTools
                 var options = Tracker.DefaultOptions();
                 options.Still = inputVideo == null ? 1u : 0u;
                 _tracker = Tracker.Open(ByocEditorUtil.ModelsFolder(), ByocPlugins.OnnxRuntimePath(), options);
-                _tracker.SetAdapter(_adapter);
-                _tracker.WantFeatures = true;
                 if (inputVideo == null)
                 {
+                    // one picture is its own median: it is read against the generic face
+                    _recording = Recording.Create(_adapter, ClipNeutral.Generic);
                     var pixels = UnityFrames.ReadTexture(inputImage, 1280, null);
-                    ByocFace face = _tracker.Process(pixels.GetRawTextureData<byte>(), pixels.width, pixels.height, 0.0);
+                    bool found = _recording.Push(_tracker, pixels.GetRawTextureData<byte>(), pixels.width, pixels.height, 0.0);
                     _thumbs.Add(Thumbnail(pixels));
                     DestroyImmediate(pixels);
-                    if (!face.HasFace) throw new InvalidOperationException("No face found in " + inputImage.name + ".");
-                    _clip = Clip.FromImage(_adapter, face, _tracker.Coefficients, _tracker.Features);
+                    if (!found) throw new InvalidOperationException("No face found in " + inputImage.name + ".");
+                    _clip = _recording.FinishPicture();
                     OnClipReady();
                 }
                 else
                 {
-                    _clip = Clip.Create(_adapter);
+                    // the clip's own median face as the neutral, as `byoc animate` does by default
+                    _recording = Recording.Create(_adapter, ClipNeutral.Auto);
                     _video = new VideoReader(inputVideo, 640);
                     SetStatus("Reading " + inputVideo.name + " frame by frame...");
                 }
@@ -287,22 +291,23 @@ namespace Byoc.EditorTools
                 {
                     var pixels = UnityFrames.ReadTexture(frame, _video.MaxWidth, null);
                     double time = index / _video.FrameRate;
-                    ByocFace face = _tracker.Process(pixels.GetRawTextureData<byte>(), pixels.width, pixels.height, time);
-                    if (face.HasFace) _clip.Push(time, face, _tracker.Coefficients, _tracker.Features);
-                    else _clip.PushEmpty(time);
+                    _recording.Push(_tracker, pixels.GetRawTextureData<byte>(), pixels.width, pixels.height, time);
                     _thumbs.Add(Thumbnail(pixels));
                     DestroyImmediate(pixels);
-                    bool enough = maxVideoFrames > 0 && _clip.FrameCount >= maxVideoFrames;
+                    bool enough = maxVideoFrames > 0 && _recording.FrameCount >= maxVideoFrames;
                     if (enough) s = VideoReader.State.Done;
                     else _video.Next();
                 }
-                float progress = _video.FrameCount > 0 ? _clip.FrameCount / (float)_video.FrameCount : 0f;
-                if (s != VideoReader.State.Done && EditorUtility.DisplayCancelableProgressBar("BYOC", "Processing " + inputVideo.name + ": frame " + _clip.FrameCount + " of " + _video.FrameCount, progress))
+                int read = _recording.FrameCount;
+                float progress = _video.FrameCount > 0 ? read / (float)_video.FrameCount : 0f;
+                if (s != VideoReader.State.Done && EditorUtility.DisplayCancelableProgressBar("BYOC", "Processing " + inputVideo.name + ": frame " + read + " of " + _video.FrameCount, progress))
                     s = VideoReader.State.Done;
                 if (s == VideoReader.State.Done)
                 {
                     _video.Dispose();
                     _video = null;
+                    if (_recording.FrameCount == 0) throw new InvalidOperationException("The input gave no frames.");
+                    _clip = _recording.Finish();
                     OnClipReady();
                 }
             }

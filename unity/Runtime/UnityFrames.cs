@@ -27,6 +27,14 @@ namespace Byoc
             return tracker.Process(p, rgba.Length, width, height, width * 4, PixelFormat.Rgba8, true, time);
         }
 
+        /// <summary>A frame of RGBA32 texture memory (bottom row first) into a recording, tracked by
+        /// the tracker's base model; whether it has a face.</summary>
+        public static unsafe bool Push(this Recording recording, Tracker tracker, NativeArray<byte> rgba, int width, int height, double time)
+        {
+            IntPtr p = (IntPtr)NativeArrayUnsafeUtility.GetUnsafeReadOnlyPtr(rgba);
+            return recording.Push(tracker, p, rgba.Length, width, height, width * 4, PixelFormat.Rgba8, true, time);
+        }
+
         public static unsafe void SetRest(this DatasetBuilder dataset, NativeArray<byte> rgba, int width, int height)
         {
             IntPtr p = (IntPtr)NativeArrayUnsafeUtility.GetUnsafeReadOnlyPtr(rgba);

@@ -242,26 +242,27 @@ pub struct PredictArgs {
 
 pub fn predict(common: &crate::Common, a: PredictArgs) -> byoc::Result<()> {
     let adapter = file::load(&a.adapter)?;
-    adapter.check_features(byoc::features::FEATURE_VERSION, &byoc::reference::ReferenceFace::builtin().fingerprint())?;
     let mode = if a.still { Mode::Still } else { Mode::Video };
     let mut tracker = FaceTracker::open(common.home.as_deref(), common.tracker_options(mode, 1))?;
-    let mut shapes = Vec::new();
-    for f in FrameSource::open(&a.inputs, a.fps)? {
+    let mut recording = byoc::recording::Recording::new(&adapter, a.neutral, Default::default())?;
+    let mut sources = Vec::new();
+    for (i, f) in FrameSource::open(&a.inputs, a.fps)?.enumerate() {
         let f = f?;
         let face = tracker.process(&f.image.frame())?.into_iter().next();
-        shapes.push((f.name, f.time, face.map(|x| (x.head_shape, x.pose, x.scores))));
+        // the inputs' own times are printed; the recording only needs them in order (a
+        // second video starts again at 0)
+        recording.push(i as f64, face.as_ref().map(Into::into))?;
+        sources.push((f.name, f.time, face.map(|x| x.pose)));
     }
-    let neutral = a.neutral.resolve(shapes.iter().map(|(_, _, f)| f.as_ref().map(|x| byoc::features::Reading { shape: &x.0, scores: &x.2 })))?;
-    for (i, (name, time, face)) in shapes.iter().enumerate() {
-        let coefs = match face {
-            Some((shape, pose, scores)) => {
-                let c = adapter.predict(&neutral.features(byoc::features::Reading { shape, scores })?, [pose.yaw, pose.pitch, pose.roll])?;
-                let by_name: serde_json::Map<String, serde_json::Value> = adapter.meta.topology.iter().zip(&c).map(|(n, v)| (n.clone(), json!((*v as f64 * 1e4).round() / 1e4))).collect();
+    for (i, ((name, time, pose), (_, e))) in sources.iter().zip(recording.estimates(&adapter)?).enumerate() {
+        let face = match (pose, e) {
+            (Some(pose), Some(e)) => {
+                let by_name: serde_json::Map<String, serde_json::Value> = adapter.meta.topology.iter().zip(&e.coefficients).map(|(n, v)| (n.clone(), json!((*v as f64 * 1e4).round() / 1e4))).collect();
                 json!({"coefficients": by_name, "pose": {"yaw": pose.yaw, "pitch": pose.pitch, "roll": pose.roll}})
             }
-            None => serde_json::Value::Null,
+            _ => serde_json::Value::Null,
         };
-        println!("{}", json!({"frame": i, "time": time, "source": name, "face": coefs}));
+        println!("{}", json!({"frame": i, "time": time, "source": name, "face": face}));
     }
     Ok(())
 }

@@ -8,9 +8,10 @@ use std::path::PathBuf;
 
 use byoc::adapter::file;
 use byoc::character;
-use byoc::clip::{Clip, ClipSettings, Estimate, Interpolation, Ramp};
+use byoc::clip::{ClipSettings, Estimate, Interpolation, Ramp};
 use byoc::export;
 use byoc::features::NeutralChoice;
+use byoc::recording::Recording;
 use byoc::smoothing::Smoothing;
 use byoc::frame::RgbImage;
 use byoc::input::FrameSource;
@@ -120,34 +121,22 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
     }
     let mode = if a.still { Mode::Still } else { Mode::Video };
     let mut tracker = FaceTracker::open(common.home.as_deref(), common.tracker_options(mode, 1))?;
+    let settings = ClipSettings { key_every: a.key_every, interpolation: parse_interpolation(&a.interpolation)?, smoothing: parse_smoothing(&a.smoothing)? };
+    // unrelated pictures are not a clip: their times only order them
+    let mut recording = Recording::new(&adapter, a.neutral, settings)?;
     let mut frames = Vec::new();
-    for f in FrameSource::open(&a.inputs, 30.0)? {
+    for (i, f) in FrameSource::open(&a.inputs, 30.0)?.enumerate() {
         let f = f?;
         let face = tracker.process(&f.image.frame())?.into_iter().next();
-        frames.push((f, face));
+        recording.push(if a.still { i as f64 } else { f.time }, face.as_ref().map(Into::into))?;
+        frames.push(f);
     }
-    let neutral = a.neutral.resolve(frames.iter().map(|(_, f)| f.as_ref().map(Into::into)))?;
-    let settings = ClipSettings { key_every: a.key_every, interpolation: parse_interpolation(&a.interpolation)?, smoothing: parse_smoothing(&a.smoothing)? };
-    let mut estimates = Vec::with_capacity(frames.len());
-    for (_, face) in &frames {
-        estimates.push(match face {
-            Some(t) => {
-                let features = neutral.features(t.into())?;
-                let pose = [t.pose.yaw, t.pose.pitch, t.pose.roll];
-                Some(Estimate { coefficients: adapter.predict(&features, pose)?, rotation: Quat::from_array(t.pose.quaternion), features: Some((features, pose)) })
-            }
-            None => None,
-        });
-    }
+    let estimates: Vec<Option<Estimate>> = recording.estimates(&adapter)?.into_iter().map(|(_, e)| e).collect();
     // A clip: the frames of a video or sequence, or one picture as a ramp.
     let clip = if !a.still {
-        let mut clip = Clip::new(adapter.meta.topology.clone(), settings)?;
-        for ((f, _), e) in frames.iter().zip(&estimates) {
-            clip.push(f.time, e.as_ref())?;
-        }
-        Some(clip)
-    } else if let [Some(e)] = &estimates[..] {
-        Some(Clip::from_image(adapter.meta.topology.clone(), settings, e, Ramp::default())?)
+        Some(recording.clip(&adapter)?)
+    } else if recording.len() == 1 && recording.faces() == 1 {
+        Some(recording.picture_clip(&adapter, Ramp::default())?)
     } else {
         None
     };
@@ -167,7 +156,7 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
         Some(clip) => {
             for i in (0..clip.len()).step_by(a.every) {
                 let (coefs, rotation) = clip.frame_values(i)?;
-                let input = &frames[if a.still { 0 } else { i }].0.image;
+                let input = &frames[if a.still { 0 } else { i }].image;
                 preview(input, &coefs, rotation, i)?;
             }
             let results = a.out.join("results.json");
@@ -197,7 +186,7 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
         }
         None => {
             let mut lines = Vec::new();
-            for (i, ((f, _), e)) in frames.iter().zip(&estimates).enumerate() {
+            for (i, (f, e)) in frames.iter().zip(&estimates).enumerate() {
                 let (coefs, rotation) = e.as_ref().map_or((vec![0.0; c.blendshapes.len()], Quat::IDENTITY), |e| (e.coefficients.clone(), e.rotation));
                 let by_name: serde_json::Map<String, serde_json::Value> =
                     adapter.meta.topology.iter().zip(&coefs).map(|(n, v)| (n.clone(), json!((*v as f64 * 1e4).round() / 1e4))).collect();

@@ -45,6 +45,12 @@ namespace Byoc.Interop
         protected override bool ReleaseHandle() { ByocNative.byoc_clip_free(handle); return true; }
     }
 
+    public sealed class RecordingHandle : ByocHandle
+    {
+        [Preserve] public RecordingHandle() { }
+        protected override bool ReleaseHandle() { ByocNative.byoc_recording_free(handle); return true; }
+    }
+
     public sealed class DatasetHandle : ByocHandle
     {
         [Preserve] public DatasetHandle() { }

@@ -277,7 +277,7 @@ namespace Byoc.Interop
 #endif
 
         /// <summary>BYOC_ABI_VERSION of the header these declarations follow.</summary>
-        public const uint BYOC_ABI_VERSION = 4;
+        public const uint BYOC_ABI_VERSION = 5;
 
         public const uint BYOC_PIXEL_RGB8 = 0;
         public const uint BYOC_PIXEL_RGBA8 = 1;
@@ -295,6 +295,10 @@ namespace Byoc.Interop
         public const uint BYOC_SMOOTHING_EMA = 2;
         public const uint BYOC_NEUTRAL_GENERIC = 0;
         public const uint BYOC_NEUTRAL_FIRST_FACE = 1;
+        public const uint BYOC_CLIP_NEUTRAL_AUTO = 0;
+        public const uint BYOC_CLIP_NEUTRAL_GENERIC = 1;
+        public const uint BYOC_CLIP_NEUTRAL_FRAME = 2;
+        public const uint BYOC_CLIP_NEUTRAL_STORED = 3;
 
         /// <summary>The widest hidden layer byoc_trainer_new accepts.</summary>
         public const uint BYOC_MAX_HIDDEN = 4096;
@@ -550,5 +554,21 @@ namespace Byoc.Interop
 
         [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
         public static extern ByocStatus byoc_tracker_set_neutral(TrackerHandle tracker, float* neutral, UIntPtr len);
+
+        // ---- recording -----------------------------------------------------------------
+        [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
+        public static extern ByocStatus byoc_recording_new(AdapterHandle adapter, uint neutral, uint neutralFrame, float* stored, UIntPtr storedLen, ByocClipOptions* options, out IntPtr recording);
+
+        [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
+        public static extern void byoc_recording_free(IntPtr recording);
+
+        [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
+        public static extern ByocStatus byoc_recording_push(RecordingHandle recording, TrackerHandle tracker, ref ByocFrame frame, double time, out uint found);
+
+        [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
+        public static extern ByocStatus byoc_recording_counts(RecordingHandle recording, out UIntPtr frames, out UIntPtr faces);
+
+        [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
+        public static extern ByocStatus byoc_recording_finish(RecordingHandle recording, uint picture, ByocRamp* ramp, out IntPtr clip);
     }
 }

@@ -13,7 +13,7 @@ namespace Byoc.Interop
 
         Clip(ClipHandle h) { _handle = h; }
 
-        static Clip Adopt(IntPtr p)
+        internal static Clip Adopt(IntPtr p)
         {
             var h = new ClipHandle();
             h.Adopt(p);

@@ -1,0 +1,132 @@
+//! One route from frames to a clip: the same frames through `byoc animate` and through
+//! the C ABI's recording (what the Unity toolkit calls) give the same clip, byte for byte,
+//! for each neutral and clip setting.
+
+mod common;
+
+use std::ffi::{c_char, CString};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::ptr::{null, null_mut};
+
+use byoc::ffi::adapter::*;
+use byoc::ffi::byoc_status::{self, *};
+use byoc::ffi::clip::*;
+use byoc::ffi::recording::*;
+use byoc::ffi::tracker::*;
+use byoc::ffi::*;
+
+fn ok(s: byoc_status) {
+    if s != BYOC_OK {
+        let n = byoc_last_error(null_mut(), 0);
+        let mut buf = vec![0u8; n];
+        byoc_last_error(buf.as_mut_ptr() as *mut c_char, n);
+        panic!("{s:?}: {}", String::from_utf8_lossy(&buf[..n - 1]));
+    }
+}
+
+fn cpath(p: &Path) -> CString {
+    CString::new(p.to_str().unwrap()).unwrap()
+}
+
+/// The adapter `make test` trains for the sample character.
+fn sample_adapter() -> PathBuf {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join(".cache/adapters/astronaut_arkit52.byoc");
+    assert!(p.is_file(), "{} missing: this test needs the sample adapter that `make test` trains", p.display());
+    p
+}
+
+/// The first `n` frames of the provisioned sample sequence, in a folder of their own.
+fn frames(n: usize, dir: &Path) -> Vec<PathBuf> {
+    let mut all: Vec<PathBuf> = std::fs::read_dir(common::sequence_dir()).unwrap().map(|e| e.unwrap().path()).collect();
+    all.sort();
+    std::fs::create_dir_all(dir).unwrap();
+    all.iter()
+        .take(n)
+        .map(|p| {
+            let to = dir.join(p.file_name().unwrap());
+            std::fs::copy(p, &to).unwrap();
+            to
+        })
+        .collect()
+}
+
+struct Setting {
+    /// `byoc animate` arguments
+    cli: &'static [&'static str],
+    neutral: u32,
+    neutral_frame: u32,
+    options: byoc_clip_options,
+}
+
+fn abi_clip(home: &Path, adapter: *const byoc_adapter, frames: &[PathBuf], s: &Setting, out: &Path) {
+    let mut o = unsafe { std::mem::zeroed::<byoc_tracker_options>() };
+    ok(byoc_tracker_options_default(&mut o));
+    let mut tracker = null_mut();
+    ok(byoc_tracker_new(cpath(home).as_ptr(), null(), &o, &mut tracker));
+    let mut rec = null_mut();
+    ok(byoc_recording_new(adapter, s.neutral, s.neutral_frame, null(), 0, &s.options, &mut rec));
+    for (i, p) in frames.iter().enumerate() {
+        let img = image::open(p).unwrap().to_rgba8();
+        let f = byoc_frame { data: img.as_ptr(), data_len: img.len(), width: img.width(), height: img.height(), stride: img.width() * 4, format: BYOC_PIXEL_RGBA8, bottom_up: 0 };
+        let mut found = 9;
+        ok(byoc_recording_push(rec, tracker, &f, i as f64 / 30.0, &mut found));
+        assert!(found <= 1);
+    }
+    let (mut n, mut faces) = (0, 0);
+    ok(byoc_recording_counts(rec, &mut n, &mut faces));
+    assert_eq!(n, frames.len());
+    assert!(faces > n / 2, "the sample sequence shows a face: {faces} of {n} frames");
+    let mut clip = null_mut();
+    ok(byoc_recording_finish(rec, 0, null(), &mut clip));
+    ok(byoc_clip_export_json(clip, cpath(out).as_ptr()));
+    byoc_clip_free(clip);
+    byoc_recording_free(rec);
+    byoc_tracker_free(tracker);
+}
+
+#[test]
+fn the_cli_and_the_abi_make_the_same_clip_from_the_same_frames() {
+    let home = common::home();
+    let adapter_path = sample_adapter();
+    let dir = common::tmp_dir("clip-route");
+    let frames = frames(45, &dir.join("frames"));
+    let mut adapter = null_mut();
+    ok(byoc_adapter_load(cpath(&adapter_path).as_ptr(), &mut adapter));
+    let mut defaults = unsafe { std::mem::zeroed::<byoc_clip_options>() };
+    ok(byoc_clip_options_default(&mut defaults));
+    let mut one_euro = defaults;
+    one_euro.key_every = 3;
+    one_euro.interpolation = BYOC_INTERP_CATMULL_ROM;
+    one_euro.smoothing.kind = BYOC_SMOOTHING_ONE_EURO;
+    let settings = [
+        Setting { cli: &[], neutral: BYOC_CLIP_NEUTRAL_AUTO, neutral_frame: 0, options: defaults },
+        Setting { cli: &["--neutral", "4", "--smoothing", "one-euro", "--interpolation", "catmull-rom", "--key-every", "3"], neutral: BYOC_CLIP_NEUTRAL_FRAME, neutral_frame: 4, options: one_euro },
+        Setting { cli: &["--neutral", "none"], neutral: BYOC_CLIP_NEUTRAL_GENERIC, neutral_frame: 0, options: defaults },
+    ];
+    for (k, s) in settings.iter().enumerate() {
+        let cli_out = dir.join(format!("cli{k}"));
+        let run = Command::new(env!("CARGO_BIN_EXE_byoc"))
+            .env("BYOC_HOME", &home)
+            .args(["animate", "--adapter", adapter_path.to_str().unwrap(), "--character"])
+            .arg(common::sample_character("astronaut_arkit52"))
+            .args(["--every", "1000"])
+            .args(s.cli)
+            .arg(dir.join("frames"))
+            .arg("--out")
+            .arg(&cli_out)
+            .output()
+            .unwrap();
+        assert!(run.status.success(), "byoc animate {:?}: {}", s.cli, String::from_utf8_lossy(&run.stderr));
+        let abi_out = dir.join(format!("abi{k}.json"));
+        abi_clip(&home, adapter, &frames, s, &abi_out);
+        let (a, b) = (std::fs::read_to_string(cli_out.join("results.json")).unwrap(), std::fs::read_to_string(&abi_out).unwrap());
+        assert!(a.len() > 1000, "a clip of {} frames", frames.len());
+        assert!(a == b, "byoc animate {:?} and the ABI made different clips ({} and {} bytes; files in {})", s.cli, a.len(), b.len(), dir.display());
+    }
+    // and the neutral changes the clip: the three are not the same clip
+    let clips: Vec<String> = (0..settings.len()).map(|k| std::fs::read_to_string(dir.join(format!("abi{k}.json"))).unwrap()).collect();
+    assert!(clips[0] != clips[2], "the clip median and the generic neutral gave the same clip");
+    byoc_adapter_free(adapter);
+    let _ = std::fs::remove_dir_all(&dir);
+}
