@@ -37,7 +37,7 @@ $(ADAPTER): $(CHARS)/astronaut_arkit52.glb | models build
 demo: models build $(ADAPTER)
 	@rm -rf $(OUT) && mkdir -p $(OUT)
 	$(BIN) track $(BYOC_HOME)/samples/sequence --out $(OUT)/track.jsonl --overlay $(OUT)/overlay
-	$(BIN) clip --character $(CHARS)/obama_arkit52.glb --out $(OUT)/input_clip
+	$(BIN) perform --character $(CHARS)/obama_arkit52.glb --out $(OUT)/input_clip
 	$(BIN) animate --adapter $(ADAPTER) --character $(CHARS)/astronaut_arkit52.glb --neutral 0 --every 5 \
 	  $(OUT)/input_clip --out $(OUT)/animated
 	$(BIN) animate --adapter $(ADAPTER) --character $(CHARS)/astronaut_arkit52.glb --still --neutral none \

@@ -60,7 +60,7 @@ impl LiveFace {
     }
 }
 
-pub struct Live {
+pub struct LiveTracker {
     tracker: FaceTracker,
     adapter: Option<Adapter>,
     neutral: Neutral,
@@ -73,11 +73,11 @@ pub struct Live {
     last_shape: Option<(Vec<Vec3>, [f32; crate::blendshapes::NUM_SCORES])>,
 }
 
-impl Live {
-    pub fn open(home: Option<&Path>, options: LiveOptions) -> Result<Live> {
+impl LiveTracker {
+    pub fn open(home: Option<&Path>, options: LiveOptions) -> Result<LiveTracker> {
         let smoother = Smoother::new(options.smoothing)?;
         let tracker = FaceTracker::open(home, options.tracker)?;
-        Ok(Live {
+        Ok(LiveTracker {
             tracker,
             adapter: None,
             neutral: Neutral::generic(),
@@ -145,8 +145,8 @@ impl Live {
     }
 
     /// The face in a frame as the tracker reads it, for a [`crate::recording::Recording`]:
-    /// no neutral, adapter or smoothing. It shares the tracking state with [`Live::process`]
-    /// (one video at a time), and the face is the one [`Live::calibrate_now`] would take.
+    /// no neutral, adapter or smoothing. It shares the tracking state with [`LiveTracker::process`]
+    /// (one video at a time), and the face is the one [`LiveTracker::calibrate_now`] would take.
     pub fn track(&mut self, frame: &Frame) -> Result<Option<TrackedFace>> {
         let face = self.tracker.process(frame)?.into_iter().next();
         if let Some(f) = &face {

@@ -5,7 +5,7 @@ use super::*;
 use crate::features::{FEATURE_LEN, NEUTRAL_LEN};
 use crate::frame::{Frame, PixelFormat};
 use crate::landmarker::NUM_LANDMARKS;
-use crate::live::{Live, LiveOptions, NeutralMode};
+use crate::live::{LiveTracker, LiveOptions, NeutralMode};
 use crate::model::SessionOptions;
 use crate::smoothing::Smoothing;
 use crate::tracker::{Mode, TrackerOptions};
@@ -14,7 +14,7 @@ use crate::tracker::{Mode, TrackerOptions};
 pub struct byoc_tracker {
     _opaque: [u8; 0],
 }
-opaque!(byoc_tracker, Live, "tracker");
+opaque!(byoc_tracker, LiveTracker, "tracker");
 
 /// A picture in memory. `data_len` bytes at `data`; rows `stride` bytes apart;
 /// `bottom_up` = 1 when the first row is the bottom one (Unity textures).
@@ -179,7 +179,7 @@ pub extern "C" fn byoc_tracker_new(models_dir: *const c_char, ort_library: *cons
             smoothing: smoothing_from(&o.smoothing)?,
             neutral,
         };
-        let live = Live::open(home.as_deref(), options)?;
+        let live = LiveTracker::open(home.as_deref(), options)?;
         write_opt(out, register::<byoc_tracker>(live));
         Ok(())
     })

@@ -252,7 +252,7 @@ pub fn render(a: RenderArgs) -> byoc::Result<()> {
 }
 
 #[derive(clap::Args)]
-pub struct ClipArgs {
+pub struct PerformArgs {
     /// A character with ARKit blendshape names (jawOpen, mouthSmileLeft, ...)
     #[arg(long)]
     character: PathBuf,
@@ -280,8 +280,8 @@ const SCRIPT: &[(f32, &[(&str, f32)])] = &[
 ];
 
 /// Renders a scripted performance (expressions and a turning head) to numbered PNGs:
-/// an input clip for the demo and tests when no real video can be shipped.
-pub fn clip(a: ClipArgs) -> byoc::Result<()> {
+/// the demo's input performance when no real video can be shipped.
+pub fn perform(a: PerformArgs) -> byoc::Result<()> {
     let c = character::load(&a.character, None)?;
     let weights_at = |t: f32| -> byoc::Result<Vec<f32>> {
         let k = SCRIPT.windows(2).position(|w| t >= w[0].0 && t <= w[1].0).unwrap_or(SCRIPT.len() - 2);

@@ -40,7 +40,7 @@ enum Command {
     #[command(subcommand)]
     Character(character::Command),
     /// Render a scripted performance of an ARKit-named character to PNG frames
-    Clip(character::ClipArgs),
+    Perform(character::PerformArgs),
     /// Render a character with blendshape weights and a head pose to PNG
     Render(character::RenderArgs),
     /// Generate an adapter's training data: render, track, store features and labels
@@ -119,7 +119,7 @@ fn main() -> ExitCode {
         Command::Transfer(a) => transfer::run(&common, a),
         Command::Character(c) => character::run(&common, c),
         Command::Render(a) => character::render(a),
-        Command::Clip(a) => character::clip(a),
+        Command::Perform(a) => character::perform(a),
         Command::Dataset(a) => dataset::run(&common, a),
         Command::Adapt(a) => adapt::adapt(&common, a),
         Command::Animate(a) => animate::run(&common, a),
