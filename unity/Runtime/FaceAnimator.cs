@@ -40,17 +40,21 @@ namespace Byoc
 
         [Header("Smoothing")]
         public SmoothingKind smoothing = SmoothingKind.OneEuro;
+        [Tooltip("Off: the library's own settings for the kind above (byoc_tracker_options_default). On: the values below.")]
+        public bool customSmoothing = false;
+        // Filled from the library when the component is added (Reset), so that the Inspector
+        // shows its defaults; used only with customSmoothing.
         [Tooltip("One Euro: cutoff frequency at rest (Hz); lower is smoother.")]
-        public float minCutoff = 1f;
+        public float minCutoff;
         [Tooltip("One Euro: how fast the cutoff rises with speed; higher is snappier.")]
-        public float beta = 0.5f;
-        public float derivativeCutoff = 1f;
-        public float headMinCutoff = 1f;
-        public float headBeta = 0.5f;
+        public float beta;
+        public float derivativeCutoff;
+        public float headMinCutoff;
+        public float headBeta;
         [Tooltip("EMA: weight of the previous value for expressions (the paper's 0.6).")]
-        [Range(0f, 0.99f)] public float emaExpression = 0.6f;
+        [Range(0f, 0.99f)] public float emaExpression;
         [Tooltip("EMA: weight of the previous value for the head (the paper's 0.8).")]
-        [Range(0f, 0.99f)] public float emaHead = 0.8f;
+        [Range(0f, 0.99f)] public float emaHead;
 
         [Header("Neutral")]
         [Tooltip("Calibrated neutral faces are saved per user id under persistentDataPath/BYOC.")]
@@ -120,14 +124,38 @@ namespace Byoc
             o.Threads = (uint)Mathf.Clamp(threads, 1, 64);
             o.Still = stillImages ? 1u : 0u;
             o.Smoothing.Kind = smoothing;
-            o.Smoothing.MinCutoff = minCutoff;
-            o.Smoothing.Beta = beta;
-            o.Smoothing.DCutoff = derivativeCutoff;
-            o.Smoothing.HeadMinCutoff = headMinCutoff;
-            o.Smoothing.HeadBeta = headBeta;
-            o.Smoothing.EmaExpression = emaExpression;
-            o.Smoothing.EmaHead = emaHead;
+            if (customSmoothing)
+            {
+                o.Smoothing.MinCutoff = minCutoff;
+                o.Smoothing.Beta = beta;
+                o.Smoothing.DCutoff = derivativeCutoff;
+                o.Smoothing.HeadMinCutoff = headMinCutoff;
+                o.Smoothing.HeadBeta = headBeta;
+                o.Smoothing.EmaExpression = emaExpression;
+                o.Smoothing.EmaHead = emaHead;
+            }
             return o;
+        }
+
+        // Unity calls this when the component is added or reset: the smoothing fields show the
+        // library's defaults (left as they are when the library cannot load yet).
+        void Reset()
+        {
+            try
+            {
+                var d = Tracker.DefaultOptions().Smoothing;
+                minCutoff = d.MinCutoff;
+                beta = d.Beta;
+                derivativeCutoff = d.DCutoff;
+                headMinCutoff = d.HeadMinCutoff;
+                headBeta = d.HeadBeta;
+                emaExpression = d.EmaExpression;
+                emaHead = d.EmaHead;
+            }
+            catch (Exception e)
+            {
+                Debug.LogWarning("BYOC: smoothing defaults not read from the native library (" + e.Message + ")");
+            }
         }
 
         void OnEnable()

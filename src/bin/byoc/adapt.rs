@@ -13,35 +13,35 @@ use serde_json::json;
 #[derive(clap::Args, Clone)]
 pub struct ModelArgs {
     /// Hidden units
-    #[arg(long, default_value_t = 256)]
+    #[arg(long, default_value_t = train::TrainConfig::default().hidden)]
     pub hidden: usize,
     /// relu | leaky | leaky:SLOPE
-    #[arg(long, default_value = "leaky")]
+    #[arg(long, default_value_t = activation_arg(train::TrainConfig::default().activation))]
     pub activation: String,
     /// No clamp to [0, 1] after the last layer
     #[arg(long)]
     pub no_clamp: bool,
     /// pca:K (whitened) | pcaraw:K (one shared scale) | standardize
-    #[arg(long, default_value = "pcaraw:160")]
+    #[arg(long, default_value_t = normalization_arg(train::TrainConfig::default().normalization))]
     pub normalization: String,
-    #[arg(long, default_value_t = 120)]
+    #[arg(long, default_value_t = train::TrainConfig::default().max_epochs)]
     pub max_epochs: usize,
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = train::TrainConfig::default().seed)]
     pub train_seed: u64,
     /// l1 | mse
-    #[arg(long, default_value = "l1")]
+    #[arg(long, default_value_t = loss_arg(train::TrainConfig::default().loss))]
     pub loss: String,
     /// Learning rate
-    #[arg(long, default_value_t = 2e-3)]
+    #[arg(long, default_value_t = train::TrainConfig::default().learning_rate)]
     pub lr: f32,
     /// Decoupled weight decay
-    #[arg(long, default_value_t = 1e-4)]
+    #[arg(long, default_value_t = train::TrainConfig::default().weight_decay)]
     pub weight_decay: f32,
     /// Do not give the head pose to the model as inputs
     #[arg(long)]
     pub no_pose_inputs: bool,
     /// Feature blocks the model reads: scores (MediaPipe's blendshapes) | offsets (landmarks) | all
-    #[arg(long, default_value = train::TrainConfig::default().inputs.name())]
+    #[arg(long, default_value_t = train::TrainConfig::default().inputs.name().to_string())]
     pub inputs: String,
     /// Identity augmentation: scale each sample's scores by random per-channel gains in
     /// [e^-G, e^G] while training (0: off)
@@ -53,11 +53,39 @@ pub struct ModelArgs {
     pub mediapipe_prior: f32,
 }
 
+// The command line's spelling of each training choice; the defaults are the library's
+// (`TrainConfig::default()`), written out by these, so that they live in one place.
+fn activation_arg(a: Activation) -> String {
+    match a {
+        Activation::Relu => "relu".into(),
+        Activation::LeakyRelu { slope } if slope == LEAKY_SLOPE => "leaky".into(),
+        Activation::LeakyRelu { slope } => format!("leaky:{slope}"),
+    }
+}
+
+fn normalization_arg(n: NormalizationKind) -> String {
+    match n {
+        NormalizationKind::Standardize => "standardize".into(),
+        NormalizationKind::Pca { components, whiten: true } => format!("pca:{components}"),
+        NormalizationKind::Pca { components, whiten: false } => format!("pcaraw:{components}"),
+    }
+}
+
+fn loss_arg(l: train::Loss) -> String {
+    match l {
+        train::Loss::L1 => "l1".into(),
+        train::Loss::Mse => "mse".into(),
+    }
+}
+
+/// What `--activation leaky` means.
+const LEAKY_SLOPE: f32 = 0.01;
+
 impl ModelArgs {
     pub fn config(&self) -> byoc::Result<train::TrainConfig> {
         let activation = match self.activation.as_str() {
             "relu" => Activation::Relu,
-            "leaky" => Activation::LeakyRelu { slope: 0.01 },
+            "leaky" => Activation::LeakyRelu { slope: LEAKY_SLOPE },
             s => match s.strip_prefix("leaky:").and_then(|v| v.parse::<f32>().ok()) {
                 Some(slope) => Activation::LeakyRelu { slope },
                 None => return Err(byoc::Error::invalid("--activation takes relu, leaky or leaky:SLOPE")),
@@ -414,4 +442,25 @@ pub fn finetune(a: FinetuneArgs) -> byoc::Result<()> {
         );
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        model: super::ModelArgs,
+    }
+
+    #[test]
+    fn the_command_line_defaults_are_the_librarys() {
+        let cli = Cli::parse_from(["byoc"]);
+        assert_eq!(cli.model.config().unwrap(), byoc::adapter::train::TrainConfig::default());
+        let other = Cli::parse_from(["byoc", "--activation", "leaky:0.2", "--normalization", "pca:20", "--loss", "mse"]).model.config().unwrap();
+        assert_eq!(super::activation_arg(other.activation), "leaky:0.2");
+        assert_eq!(super::normalization_arg(other.normalization), "pca:20");
+        assert_eq!(super::loss_arg(other.loss), "mse");
+    }
 }
