@@ -74,8 +74,10 @@ test: test-rust test-header test-unity
 $(TEST_EXPORTS): build
 	$(CARGO) build --release --locked -p byoc-test-exports
 
+# BYOC_REQUIRE_MODELS=1: a test whose models, adapter or tools are missing fails (by
+# hand, `cargo test` without them runs the model-free tier and says what it skipped)
 test-rust: models tools build $(ADAPTER) $(PHOTO_RGB) $(TEST_EXPORTS)
-	$(CARGO) test --release --locked
+	BYOC_REQUIRE_MODELS=1 $(CARGO) test --release --locked
 
 test-header:
 	@command -v $(CARGO) >/dev/null || { echo "make: FAILED: cargo (Rust) is not installed"; exit 1; }

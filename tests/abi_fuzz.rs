@@ -3057,6 +3057,9 @@ fn thread_run(fx: &Fix, sh: &Shared, cfg: &Config, tid: usize, per_thread: u64, 
 
 #[test]
 fn random_call_sequences_keep_the_abi_contract() {
+    if !common::models() {
+        return;
+    }
     let cfg = Config::from_env();
     let fx = fixtures();
     let sh = shared_handles(&fx);

@@ -276,6 +276,9 @@ fn a_clip_refuses_nan_infinity_and_indices_past_the_end() {
 
 #[test]
 fn frames_are_checked_before_any_work() {
+    if !common::models() {
+        return;
+    }
     let home = CString::new(common::home().to_str().unwrap()).unwrap();
     let mut t = null_mut();
     ok(byoc_tracker_new(home.as_ptr(), null(), null(), &mut t));

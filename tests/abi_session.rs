@@ -266,6 +266,9 @@ fn performance() -> Vec<(f64, HostFrame)> {
 
 #[test]
 fn a_headless_session_drives_a_mock_mesh_through_the_c_abi() {
+    if !common::models() {
+        return;
+    }
     assert_eq!(byoc_abi_version(), BYOC_ABI_VERSION);
     let dir = common::tmp_dir("abi-session");
     let adapter = adapter_through_the_abi(&dir);
@@ -459,6 +462,9 @@ fn normalize_like_artist(s: &str) -> String {
 
 #[test]
 fn a_persisted_neutral_restores_the_same_coefficients() {
+    if !common::models() {
+        return;
+    }
     let dir = common::tmp_dir("abi-neutral");
     let adapter = adapter_through_the_abi(&dir);
     let frames = performance();
@@ -500,6 +506,9 @@ fn a_persisted_neutral_restores_the_same_coefficients() {
 
 #[test]
 fn different_handles_work_from_different_threads_at_once() {
+    if !common::models() {
+        return;
+    }
     let dir = common::tmp_dir("abi-threads");
     let adapter = adapter_through_the_abi(&dir);
     let frames = performance();
@@ -536,6 +545,9 @@ fn different_handles_work_from_different_threads_at_once() {
 
 #[test]
 fn a_clip_from_one_picture_ramps_up_and_back() {
+    if !common::models() {
+        return;
+    }
     let dir = common::tmp_dir("abi-picture");
     let adapter = adapter_through_the_abi(&dir);
     let mut face = byoc_face { found: 1, rotation: [0.0, 0.0, 0.0, 1.0], ..Default::default() };

@@ -40,6 +40,9 @@ fn trained() -> &'static Adapter {
 
 #[test]
 fn learns_better_than_both_trivial_predictors() {
+    if !common::models() {
+        return;
+    }
     let m = &trained().meta.metrics;
     eprintln!("{}", m.summary());
     assert!(m.test_mae.is_finite() && m.baseline_mae > 0.0 && m.zero_mae > 0.0);
@@ -60,6 +63,9 @@ fn learns_better_than_both_trivial_predictors() {
 
 #[test]
 fn stepping_reports_progress_until_done() {
+    if !common::models() {
+        return;
+    }
     let mut t = Trainer::new(data(), TrainConfig { max_epochs: 6, patience: 100, ..Default::default() }).unwrap();
     let p1 = t.step(2);
     assert_eq!((p1.epoch, p1.done), (2, false));
@@ -71,6 +77,9 @@ fn stepping_reports_progress_until_done() {
 
 #[test]
 fn training_is_deterministic_for_a_seed() {
+    if !common::models() {
+        return;
+    }
     let run = |seed: u64| {
         let mut t = Trainer::new(data(), TrainConfig { max_epochs: 3, patience: 100, seed, ..Default::default() }).unwrap();
         t.step(3);
@@ -85,6 +94,9 @@ fn training_is_deterministic_for_a_seed() {
 
 #[test]
 fn predict_one_frame_matches_the_batch_path_and_checks_input() {
+    if !common::models() {
+        return;
+    }
     let a = trained();
     let d = data();
     let i = d.rows(Split::Test)[0];
@@ -104,6 +116,9 @@ fn predict_one_frame_matches_the_batch_path_and_checks_input() {
 
 #[test]
 fn the_adapter_file_round_trips_and_refuses_damage() {
+    if !common::models() {
+        return;
+    }
     let a = trained();
     let dir = common::tmp_dir("adapterfile");
     let p = dir.join("a.byoc");
@@ -139,6 +154,9 @@ fn the_adapter_file_round_trips_and_refuses_damage() {
 /// the other blendshapes stay as good as they were.
 #[test]
 fn finetuning_learns_a_consistent_preference_without_forgetting() {
+    if !common::models() {
+        return;
+    }
     let base = trained();
     let d = data();
     let smile: Vec<usize> = base.meta.topology.iter().enumerate().filter(|(_, n)| n.starts_with("mouthSmile")).map(|(i, _)| i).collect();
@@ -166,6 +184,9 @@ fn finetuning_learns_a_consistent_preference_without_forgetting() {
 /// other's), and the saved adapter keeps it.
 #[test]
 fn finetuning_reaches_a_preference_beyond_the_prior() {
+    if !common::models() {
+        return;
+    }
     use byoc::features::SHAPE_LEN;
     let base = trained();
     let d = data();
@@ -203,6 +224,9 @@ fn finetuning_reaches_a_preference_beyond_the_prior() {
 /// a frame): the speaking photo must open the jaw, the calibration frame must not.
 #[test]
 fn a_real_open_mouth_drives_jaw_open() {
+    if !common::models() {
+        return;
+    }
     let a = trained();
     let jaw_index = a.meta.topology.iter().position(|n| n == "jawOpen").unwrap();
     let mut t = FaceTracker::open(Some(&common::home()), TrackerOptions { mode: Mode::Still, ..Default::default() }).unwrap();
@@ -224,6 +248,9 @@ fn a_real_open_mouth_drives_jaw_open() {
 /// adapter's alone.
 #[test]
 fn the_mediapipe_prior_mixes_mediapipes_own_scores_by_name() {
+    if !common::models() {
+        return;
+    }
     use byoc::blendshapes::NAMES;
     use byoc::features::SHAPE_LEN;
     let d = data();
@@ -255,6 +282,9 @@ fn the_mediapipe_prior_mixes_mediapipes_own_scores_by_name() {
 /// and scored against the weights captured from the performer. It must beat doing nothing.
 #[test]
 fn a_real_take_on_another_face_drives_the_adapter_better_than_doing_nothing() {
+    if !common::models() {
+        return;
+    }
     use byoc::performance::{play, score, Performance};
     let path = common::home().join("samples/performance/facecap.glb");
     let perf = Performance::load(&path).unwrap_or_else(|e| panic!("{e} (run `make models`)"));

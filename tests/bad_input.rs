@@ -15,6 +15,9 @@ fn byoc_cli() -> Command {
 
 #[test]
 fn empty_truncated_and_non_image_files_are_errors() {
+    if !common::models() {
+        return;
+    }
     let dir = common::tmp_dir("badfiles");
     let good = std::fs::read(common::photo("astronaut.png")).unwrap();
     let cases = [("empty.png", Vec::new()), ("truncated.png", good[..good.len() / 3].to_vec()), ("text.jpg", b"not a picture".to_vec())];
@@ -35,6 +38,9 @@ fn empty_truncated_and_non_image_files_are_errors() {
 
 #[test]
 fn unusable_frames_are_rejected_before_any_model_runs() {
+    if !common::models() {
+        return;
+    }
     let buf = vec![0u8; 64];
     assert!(Frame::new(&buf, 0, 4, 12, PixelFormat::Rgb8, false).is_err());
     assert!(Frame::new(&buf, 4, 0, 12, PixelFormat::Rgb8, false).is_err());
@@ -47,6 +53,9 @@ fn unusable_frames_are_rejected_before_any_model_runs() {
 
 #[test]
 fn a_photo_without_a_face_yields_null_not_an_error() {
+    if !common::models() {
+        return;
+    }
     let out = byoc_cli().args(["track", "--still", "--neutral", "none"]).arg(common::photo("coffee.png")).arg(common::photo("chelsea.png")).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let lines: Vec<serde_json::Value> = String::from_utf8(out.stdout).unwrap().lines().map(|l| serde_json::from_str(l).unwrap()).collect();
@@ -67,6 +76,9 @@ fn home_copy(tag: &str) -> std::path::PathBuf {
 
 #[test]
 fn missing_corrupt_and_wrong_models_are_clear_errors() {
+    if !common::models() {
+        return;
+    }
     // the copies hold models only; ONNX Runtime comes from the real folder
     let lib = common::home().join("lib/libonnxruntime.so");
     let opts = || TrackerOptions { ort_library: Some(lib.clone()), ..Default::default() };

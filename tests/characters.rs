@@ -262,6 +262,9 @@ fn no_blendshape_throws_vertices_out_of_the_face() {
 
 #[test]
 fn a_gltf_made_elsewhere_loads_renders_and_morphs() {
+    if !common::models() {
+        return;
+    }
     let foreign = foreign_characters();
     assert!(!foreign.is_empty(), "no foreign characters in the samples manifest");
     for (path, targets) in foreign {
@@ -284,6 +287,9 @@ fn a_gltf_made_elsewhere_loads_renders_and_morphs() {
 
 #[test]
 fn the_morph_cube_moves_where_its_file_says() {
+    if !common::models() {
+        return;
+    }
     // AnimatedMorphCube: node scale 100 and a rotation; target 0 ("thin") moves four
     // vertices by up to 0.0189 in mesh space, i.e. ~1.89 world units after the node.
     let (path, _) = foreign_characters().into_iter().find(|(p, _)| p.ends_with("AnimatedMorphCube.gltf")).expect("AnimatedMorphCube");
@@ -523,6 +529,9 @@ fn cli() -> Command {
 
 #[test]
 fn render_cli_writes_the_library_picture() {
+    if !common::models() {
+        return;
+    }
     let dir = common::tmp_dir("chars-cli");
     let character = sample("astronaut_arkit52");
     let run = |out: &Path, weights: &str| {
@@ -675,6 +684,9 @@ fn ktx2_textures_and_texture_transforms_are_applied() {
 /// `eyeBlink_L`). Not ours to commit: provisioning puts it in the samples when it can.
 #[test]
 fn the_compressed_facecap_head_loads_textured_with_its_52_arkit_shapes() {
+    if !common::models() {
+        return;
+    }
     let path = common::home().join("samples/performance/facecap.glb");
     if !path.is_file() {
         eprintln!("note: {} is absent; skipping the facecap test", path.display());

@@ -17,6 +17,9 @@ fn mean_abs(v: &serde_json::Value) -> f64 {
 
 #[test]
 fn json_lines_have_the_documented_fields() {
+    if !common::models() {
+        return;
+    }
     let p = common::photo("obama2.jpg");
     let lines = track(&["--still", "--neutral", "none", p.to_str().unwrap()]);
     assert_eq!(lines.len(), 1);
@@ -44,6 +47,9 @@ fn json_lines_have_the_documented_fields() {
 /// below the generic neutral's (which is somebody else's face).
 #[test]
 fn auto_neutral_cancels_identity_and_pose() {
+    if !common::models() {
+        return;
+    }
     let seq = common::sequence_dir();
     let frames: Vec<String> = (0..60).step_by(3).map(|i| seq.join(format!("frame_{i:04}.jpg")).to_string_lossy().into_owned()).collect();
     let args = |n: &'static str| -> Vec<String> { ["--neutral", n].iter().map(|s| s.to_string()).chain(frames.iter().cloned()).collect() };
@@ -62,6 +68,9 @@ fn auto_neutral_cancels_identity_and_pose() {
 
 #[test]
 fn neutral_frame_without_a_face_is_an_error_and_overlays_are_written() {
+    if !common::models() {
+        return;
+    }
     let coffee = common::photo("coffee.png");
     let out = Command::new(env!("CARGO_BIN_EXE_byoc")).env("BYOC_HOME", common::home()).args(["track", "--neutral", "0"]).arg(&coffee).output().unwrap();
     assert!(!out.status.success());

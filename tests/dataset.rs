@@ -119,36 +119,57 @@ fn check_character(stem: &str) {
 
 #[test]
 fn dataset_astronaut_simple25() {
+    if !common::models() {
+        return;
+    }
     check_character("astronaut_simple25");
 }
 
 #[test]
 fn dataset_astronaut_arkit52() {
+    if !common::models() {
+        return;
+    }
     check_character("astronaut_arkit52");
 }
 
 #[test]
 fn dataset_astronaut_unity66() {
+    if !common::models() {
+        return;
+    }
     check_character("astronaut_unity66");
 }
 
 #[test]
 fn dataset_astronaut_vroid113() {
+    if !common::models() {
+        return;
+    }
     check_character("astronaut_vroid113");
 }
 
 #[test]
 fn dataset_obama_arkit52() {
+    if !common::models() {
+        return;
+    }
     check_character("obama_arkit52");
 }
 
 #[test]
 fn dataset_obama2_arkit52() {
+    if !common::models() {
+        return;
+    }
     check_character("obama2_arkit52");
 }
 
 #[test]
 fn the_same_seed_gives_the_same_dataset_and_another_seed_another() {
+    if !common::models() {
+        return;
+    }
     let c = character::load(&sample("astronaut_simple25"), None).unwrap();
     let mut t = tracker();
     let a = generate(&c, &mut t, &Spec::new(40, 3));
@@ -186,6 +207,9 @@ fn the_same_seed_gives_the_same_dataset_and_another_seed_another() {
 /// sampler.
 #[test]
 fn rules_shape_the_labels() {
+    if !common::models() {
+        return;
+    }
     let c = character::load(&sample("astronaut_arkit52"), None).unwrap();
     let names = c.topology();
     let suggested = sampling::suggest(&names);
@@ -239,6 +263,9 @@ fn cli() -> Command {
 
 #[test]
 fn rules_suggest_cli_prints_the_suggested_rules() {
+    if !common::models() {
+        return;
+    }
     let path = sample("astronaut_arkit52");
     let out = cli().args(["rules", "suggest"]).arg(&path).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
@@ -258,6 +285,9 @@ fn rules_suggest_cli_prints_the_suggested_rules() {
 
 #[test]
 fn dataset_cli_reports_json_figures_and_writes_a_loadable_dataset() {
+    if !common::models() {
+        return;
+    }
     let dir = common::tmp_dir("dataset-cli");
     let out_dir = dir.join("d");
     let out = cli()
@@ -293,6 +323,9 @@ fn dataset_cli_reports_json_figures_and_writes_a_loadable_dataset() {
 /// rest, and with the jaw open and the head turned (where the face box moves and grows).
 #[test]
 fn pinned_landmarks_predict_the_settled_region() {
+    if !common::models() {
+        return;
+    }
     use byoc::anchors::LandmarkAnchors;
     use byoc::render::{Camera, Renderer};
     for stem in ["astronaut_arkit52", "obama_arkit52"] {

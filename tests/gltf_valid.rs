@@ -13,10 +13,18 @@ use byoc::clip::{Clip, ClipSettings, Estimate};
 use byoc::export;
 use glam::Quat;
 
+fn modules() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(".cache/node/node_modules")
+}
+
+/// The pinned validator (`make tools` installs it with node).
+fn validator() -> bool {
+    common::provided("the glTF validator (`make tools` installs it)", modules().join("gltf-validator").is_dir())
+}
+
 fn validate(files: &[PathBuf]) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let modules = root.join(".cache/node/node_modules");
-    assert!(modules.join("gltf-validator").is_dir(), "the glTF validator is not installed: run `make tools` (or `make test`)");
+    let modules = modules();
     let out = Command::new("node")
         .arg(root.join("tools/gltf-validator/validate.js"))
         .args(files)
@@ -43,6 +51,9 @@ fn sweep(c: &character::Character) -> Clip {
 
 #[test]
 fn sample_characters_and_animated_exports_are_valid_gltf() {
+    if !validator() || !common::models() {
+        return;
+    }
     let dir = common::tmp_dir("gltf-valid");
     let mut files: Vec<PathBuf> = std::fs::read_dir(common::sample_characters_dir())
         .unwrap()
@@ -78,6 +89,9 @@ fn sample_characters_and_animated_exports_are_valid_gltf() {
 /// composed with the node's rest rotation.
 #[test]
 fn a_head_node_gets_the_head_rotation() {
+    if !validator() {
+        return;
+    }
     let dir = common::tmp_dir("gltf-head");
     let src = common::sample_character("astronaut_arkit52");
     let bytes = std::fs::read(&src).unwrap();

@@ -154,6 +154,9 @@ fn the_abi_trainer_finished_at_once_gives_an_adapter_that_loads_again() {
 
 #[test]
 fn byoc_train_writes_an_adapter_that_loads_even_without_test_faces() {
+    if !common::models() {
+        return;
+    }
     let dir = saved_dataset("rel-train-cli", &synthetic(60, false));
     let out = dir.with_file_name("cli.byoc");
     let o = byoc_cli()
@@ -233,6 +236,9 @@ fn concurrent_saves_and_loads_of_one_adapter_file_never_tear() {
 
 #[test]
 fn a_huge_hidden_layer_is_refused_not_allocated() {
+    if !common::models() {
+        return;
+    }
     let d = synthetic(60, true);
     let e = train::Trainer::new(&d, TrainConfig { hidden: u32::MAX as usize, ..quick() }).err().expect("refused");
     assert!(e.to_string().contains("hidden"), "{e}");
@@ -290,6 +296,9 @@ fn glb_with_index_type(tag: &str, component_type: u64) -> PathBuf {
 
 #[test]
 fn a_glb_with_float_indices_is_an_error_not_a_panic() {
+    if !common::models() {
+        return;
+    }
     let p = glb_with_index_type("rel-float-index", 5126);
     let e = byoc::character::load(&p, None).err().expect("refused").to_string();
     assert!(e.contains("float_indices.glb") && e.contains("indices"), "{e}");
@@ -346,6 +355,9 @@ fn an_index_accessor_running_past_its_buffer_view_is_an_error() {
 
 #[test]
 fn a_dataset_whose_split_exceeds_n_is_refused_on_load() {
+    if !common::models() {
+        return;
+    }
     let d = synthetic(60, true);
     let dir = saved_dataset("rel-split", &d);
     let ap = dir.with_file_name("a.byoc");
@@ -367,6 +379,9 @@ fn a_dataset_whose_split_exceeds_n_is_refused_on_load() {
 #[cfg(unix)]
 #[test]
 fn the_cli_exits_quietly_when_its_output_pipe_is_closed() {
+    if !common::models() {
+        return;
+    }
     use std::os::fd::FromRawFd;
     use std::os::unix::process::ExitStatusExt;
     let mut fds = [0i32; 2];
@@ -449,6 +464,9 @@ fn predicting_from_extreme_features_is_refused_not_nan() {
 
 #[test]
 fn a_neutral_of_extreme_values_is_refused_and_coefficients_stay_finite() {
+    if !common::models() {
+        return;
+    }
     let home = cstr(&common::home());
     let mut t = null_mut();
     ok(byoc_tracker_new(home.as_ptr(), null(), null(), &mut t));

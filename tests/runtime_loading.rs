@@ -8,6 +8,9 @@ use byoc::runtime::environment;
 
 #[test]
 fn wrong_libraries_are_errors_and_the_right_one_still_loads() {
+    if !common::models() {
+        return;
+    }
     let dir = common::tmp_dir("ortlib");
     let e = environment(Some(&dir.join("libonnxruntime.so")), None).err().unwrap().to_string();
     assert!(e.contains("not found"), "{e}");

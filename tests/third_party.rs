@@ -11,6 +11,15 @@ use byoc::dataset::{self, Spec};
 use byoc::render::{Camera, RenderOptions, Renderer};
 use byoc::tracker::{FaceTracker, Mode, TrackerOptions};
 
+fn shared_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/characters")
+}
+
+/// The third-party characters beside the checkout (CI has them).
+fn characters_ready() -> bool {
+    common::provided("the third-party characters in ../shared/characters beside the checkout", shared_dir().is_dir())
+}
+
 fn shared(name: &str) -> PathBuf {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/characters").join(name);
     assert!(p.is_file(), "{} is missing: the third-party characters live in ../shared/characters beside the checkout", p.display());
@@ -49,6 +58,9 @@ fn luminance_around(img: &byoc::render::Rgba, points: &[glam::Vec3], radius: i32
 /// its face is skinned (bind pose differs from rest) and its eyes are alpha-blended.
 #[test]
 fn the_compressed_skinned_vroid_loads_and_shows_its_face() {
+    if !characters_ready() || !common::models() {
+        return;
+    }
     let all = character::load(&shared("vroid.glb"), None).unwrap();
     assert_eq!(all.blendshapes.len(), 124);
     let c = character::load_with(&shared("vroid.glb"), Some(&TopologyChoice::Arkit)).unwrap();
@@ -83,6 +95,9 @@ fn the_compressed_skinned_vroid_loads_and_shows_its_face() {
 /// VRM 0.x faces -Z and its face is small in a T-posed body: it is turned and framed.
 #[test]
 fn the_vrm0_cartoon_faces_the_camera_and_its_head_is_framed() {
+    if !characters_ready() || !common::models() {
+        return;
+    }
     let c = character::load(&shared("Godette_vrm_v4.vrm"), None).unwrap();
     let names = c.topology();
     assert!(names.iter().any(|n| n.eq_ignore_ascii_case("blink")), "the VRM 0.x blend-shape groups are the topology: {names:?}");
@@ -100,6 +115,9 @@ fn the_vrm0_cartoon_faces_the_camera_and_its_head_is_framed() {
 
 #[test]
 fn non_expression_morphs_are_left_out_by_the_suggested_rules() {
+    if !characters_ready() {
+        return;
+    }
     let raw = character::load_with(&shared("Godette_vrm_v4.vrm"), Some(&TopologyChoice::Raw)).unwrap();
     let r = byoc::sampling::suggest(&raw.topology());
     for n in ["HideHairBalls", "HdieEarRings", "HideBlush"] {
@@ -114,6 +132,9 @@ fn non_expression_morphs_are_left_out_by_the_suggested_rules() {
 /// to about ±0.7%, hence 97% here.
 #[test]
 fn datasets_of_third_party_characters_read_their_faces() {
+    if !characters_ready() || !common::models() {
+        return;
+    }
     for (file, topology) in [("vroid.glb", Some(TopologyChoice::Arkit)), ("Godette_vrm_v4.vrm", None)] {
         let c = character::load_with(&shared(file), topology.as_ref()).unwrap();
         let mut spec = Spec::new(400, 3);
@@ -129,6 +150,9 @@ fn datasets_of_third_party_characters_read_their_faces() {
 /// No human face: refused before any dataset is made, saying what was tried.
 #[test]
 fn the_robot_is_refused_with_a_clear_message_and_nothing_is_written() {
+    if !characters_ready() || !common::models() {
+        return;
+    }
     let c = character::load(&shared("RobotExpressive.glb"), None).unwrap();
     let err = dataset::generate(&c, &mut tracker(Mode::Video), &Spec::new(50, 1), |_, _| panic!("no sample may be made")).unwrap_err().to_string();
     assert!(err.contains("no face the base model can read") && err.contains("presence") && err.contains("detector"), "{err}");
@@ -154,6 +178,9 @@ fn the_robot_is_refused_with_a_clear_message_and_nothing_is_written() {
 /// anything is written.
 #[test]
 fn an_adapter_of_a_topology_subset_animates_its_character() {
+    if !characters_ready() || !common::models() {
+        return;
+    }
     let dir = common::tmp_dir("vroid-subset");
     let exe = env!("CARGO_BIN_EXE_byoc");
     let byoc = |args: &[&std::ffi::OsStr]| std::process::Command::new(exe).arg("--home").arg(common::home()).args(args).output().unwrap();
@@ -180,6 +207,9 @@ fn an_adapter_of_a_topology_subset_animates_its_character() {
 /// outside, the background. Regions turned, cut by the picture's edge and wholly outside.
 #[test]
 fn a_scissored_render_draws_the_region_exactly_as_the_whole_picture() {
+    if !characters_ready() {
+        return;
+    }
     use byoc::roi::{Border, Roi};
     for (stem, path) in [("astronaut", common::sample_character("astronaut_arkit52")), ("vroid", shared("vroid.glb"))] {
         let c = if stem == "vroid" {

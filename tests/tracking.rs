@@ -13,6 +13,9 @@ fn tracker(mode: Mode, max_faces: usize) -> FaceTracker {
 
 #[test]
 fn finds_the_face_in_every_portrait_and_none_in_the_others() {
+    if !common::models() {
+        return;
+    }
     let mut t = tracker(Mode::Still, 1);
     let photos = common::photos();
     assert!(photos.len() >= 6, "expected the sample photos");
@@ -35,6 +38,9 @@ fn finds_the_face_in_every_portrait_and_none_in_the_others() {
 /// at the brows; the mesh reaches the forehead).
 #[test]
 fn landmarks_fall_inside_the_detected_face_box() {
+    if !common::models() {
+        return;
+    }
     let home = common::home();
     let env = byoc::runtime::environment(None, Some(&home)).unwrap();
     let mut det = FaceDetector::open(&env, &home.join("models").join(FaceDetector::FILE), SessionOptions::default()).unwrap();
@@ -59,6 +65,9 @@ fn landmarks_fall_inside_the_detected_face_box() {
 
 #[test]
 fn all_faces_on_request_in_a_group_photo() {
+    if !common::models() {
+        return;
+    }
     let mut t = tracker(Mode::Still, 10);
     let img = RgbImage::load(&common::photo("group_t1.jpg")).unwrap();
     let faces = t.process(&img.frame()).unwrap();
@@ -77,6 +86,9 @@ fn all_faces_on_request_in_a_group_photo() {
 /// Unity hands over bottom-up RGBA rows with padding; the result must not change.
 #[test]
 fn layout_of_the_frame_does_not_change_the_result() {
+    if !common::models() {
+        return;
+    }
     let img = RgbImage::load(&common::photo("obama.jpg")).unwrap();
     let (w, h) = (img.width as usize, img.height as usize);
     let stride = w * 4 + 12;
@@ -98,6 +110,9 @@ fn layout_of_the_frame_does_not_change_the_result() {
 /// Mirroring the picture mirrors the head: yaw and roll change sign, pitch stays.
 #[test]
 fn pose_follows_a_mirrored_picture() {
+    if !common::models() {
+        return;
+    }
     let img = RgbImage::load(&common::photo("obama2.jpg")).unwrap();
     let mut flipped = img.clone();
     let w = img.width as usize;
@@ -119,6 +134,9 @@ fn pose_follows_a_mirrored_picture() {
 /// roll must follow it, and video mode must run the detector only to acquire the face.
 #[test]
 fn video_mode_tracks_the_known_camera_roll() {
+    if !common::models() {
+        return;
+    }
     let manifest = common::samples_manifest();
     let truth = manifest["sequences"]["sequence"]["frames"].as_array().unwrap();
     let dir = common::sequence_dir();
@@ -143,6 +161,9 @@ fn video_mode_tracks_the_known_camera_roll() {
 /// With the face mesh's own, a fully closed eye on a render read as eyeBlink +0.04.
 #[test]
 fn a_closed_eye_on_a_render_reads_as_a_blink() {
+    if !common::models() {
+        return;
+    }
     use byoc::blendshapes::NAMES;
     use byoc::render::{Camera, RenderOptions, Renderer};
     let c = byoc::character::load(&common::sample_character("astronaut_arkit52"), None).unwrap();

@@ -16,6 +16,9 @@ fn ffmpeg_available() -> bool {
 
 #[test]
 fn without_ffmpeg_a_video_is_a_clear_error() {
+    if !common::models() {
+        return;
+    }
     let dir = common::tmp_dir("noffmpeg");
     let clip = dir.join("clip.mp4");
     std::fs::write(&clip, b"\x00\x00\x00\x18ftypmp42").unwrap();
@@ -29,6 +32,9 @@ fn without_ffmpeg_a_video_is_a_clear_error() {
 /// error above is what a user gets, and this test says it did not run.
 #[test]
 fn a_video_is_tracked_frame_by_frame_with_its_timestamps() {
+    if !common::models() {
+        return;
+    }
     if !ffmpeg_available() {
         eprintln!("ffmpeg not installed: video decoding not exercised here");
         return;

@@ -1,10 +1,42 @@
 //! Shared helpers for the integration tests: the provisioned folder and its samples.
 #![allow(dead_code)]
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// The provisioned folder. `make test` provisions it first; running `cargo test` by hand
-/// without it fails here with the fix, rather than skipping silently.
+/// Set by `make test`: a test whose needs are not provisioned fails instead of skipping.
+pub const REQUIRE_ENV: &str = "BYOC_REQUIRE_MODELS";
+
+/// Whether a test's need (`what`) is met. When it is not, the test says what it needs and
+/// its caller returns without running: `cargo test` on a fresh clone runs the tier that
+/// needs no models. With `BYOC_REQUIRE_MODELS=1` (`make test` sets it) an unmet need fails
+/// the test with the fix instead, so that CI never passes by skipping.
+pub fn provided(what: &str, present: bool) -> bool {
+    if present {
+        return true;
+    }
+    if std::env::var_os(REQUIRE_ENV).is_some_and(|v| v == "1") {
+        panic!("this test needs {what}, which is missing ({REQUIRE_ENV}=1 makes that a failure)");
+    }
+    // straight to stderr, past the test harness's capture: the run shows what it skipped
+    let _ = writeln!(std::io::stderr(), "skipped: {}: this test needs {what} (`make test` provides it)", std::thread::current().name().unwrap_or("a test"));
+    false
+}
+
+/// The provisioned models, photos and sequences (`make models`): start a test that needs
+/// them with `if !common::models() { return; }`.
+pub fn models() -> bool {
+    provided("the provisioned models and samples", byoc::runtime::find_home(None).is_ok())
+}
+
+/// The adapter `make test` trains for the sample character (`.cache/adapters`), when a test
+/// needs it (and the models): `let Some(adapter) = common::sample_adapter() else { return };`.
+pub fn sample_adapter() -> Option<PathBuf> {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join(".cache/adapters/astronaut_arkit52.byoc");
+    (models() && provided(&format!("the sample adapter {} (`make test` trains it)", p.display()), p.is_file())).then_some(p)
+}
+
+/// The provisioned folder; a test that uses it starts with [`models`].
 pub fn home() -> PathBuf {
     byoc::runtime::find_home(None).unwrap_or_else(|e| panic!("{e}\n(run `make models` first)"))
 }
