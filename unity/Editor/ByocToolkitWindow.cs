@@ -221,6 +221,8 @@ namespace Byoc.EditorTools
                     DestroyImmediate(pixels);
                     if (!found) throw new InvalidOperationException("No face found in " + inputImage.name + ".");
                     _clip = _recording.FinishPicture();
+                    _recording.Dispose();
+                    _recording = null;
                     OnClipReady();
                 }
                 else
@@ -308,6 +310,8 @@ namespace Byoc.EditorTools
                     _video = null;
                     if (_recording.FrameCount == 0) throw new InvalidOperationException("The input gave no frames.");
                     _clip = _recording.Finish();
+                    _recording.Dispose();
+                    _recording = null;
                     OnClipReady();
                 }
             }
