@@ -38,6 +38,8 @@ pub const READER_VERSION: u32 = 3;
 /// known region is), so a uniform quarter measures it to within a fraction of a percent
 /// and saves its share of the base model's time.
 pub const DETECTOR_EVERY: usize = 4;
+/// Samples that share one identity warp (and one rest reading of it).
+pub const IDENTITY_GROUP: usize = 25;
 const READ_TWICE: u32 = 1;
 
 fn read_twice() -> u32 {
@@ -99,13 +101,18 @@ pub struct Spec {
     /// the detector misses can still be read, and the presence score says whether it was.
     #[serde(default)]
     pub known_roi: bool,
+    /// Identity augmentation (`identity`): every [`IDENTITY_GROUP`] samples share a random
+    /// warp of the head of this strength (0: off), each group relative to its own warped
+    /// rest pose.
+    #[serde(default)]
+    pub identity_warp: f32,
 }
 
 impl Spec {
     pub fn new(n: usize, seed: u64) -> Spec {
         let test = n / 10;
         let val = n / 10;
-        Spec { n, split: [n - val - test, val, test], seed, sampler: Sampler::default(), rules: Rules::default(), augment: Augment::default(), size: 256, known_roi: true }
+        Spec { n, split: [n - val - test, val, test], seed, sampler: Sampler::default(), rules: Rules::default(), augment: Augment::default(), size: 256, known_roi: true, identity_warp: 0.0 }
     }
 
     fn validate(&self) -> Result<()> {
@@ -114,6 +121,9 @@ impl Spec {
         }
         if self.size < 64 || self.size > 2048 {
             return Err(Error::invalid("render size must be 64..=2048"));
+        }
+        if !(0.0..=0.5).contains(&self.identity_warp) {
+            return Err(Error::invalid(format!("identity warp {} must be within 0..=0.5", self.identity_warp)));
         }
         Ok(())
     }
@@ -253,6 +263,35 @@ impl Dataset {
         }
         Ok(Dataset { manifest, features, coefficients, pose, found: found_b.into_iter().map(|b| b != 0).collect() })
     }
+}
+
+/// One dataset from several of one topology (e.g. several characters' renders, for an
+/// adapter that has seen many faces): each split is the same split of every part, in
+/// order. The manifest is the first part's, with the character named after all of them.
+pub fn pooled(parts: &[&Dataset]) -> Result<Dataset> {
+    let first = parts.first().ok_or_else(|| Error::invalid("pooling needs at least one dataset"))?;
+    if let Some(d) = parts.iter().find(|d| d.manifest.topology != first.manifest.topology || d.manifest.feature_version != first.manifest.feature_version || d.manifest.reference != first.manifest.reference) {
+        return Err(Error::invalid(format!("{} and {} differ in topology or features: they cannot be pooled", first.manifest.character, d.manifest.character)));
+    }
+    let mut m = first.manifest.clone();
+    m.character = parts.iter().map(|d| d.manifest.character.as_str()).collect::<Vec<_>>().join("+");
+    let mut out = Dataset { manifest: m, features: Vec::new(), coefficients: Vec::new(), pose: Vec::new(), found: Vec::new() };
+    let mut split = [0usize; 3];
+    for (k, s) in [Split::Train, Split::Val, Split::Test].into_iter().enumerate() {
+        for d in parts {
+            let r = d.range(s);
+            split[k] += r.len();
+            out.features.extend_from_slice(&d.features[r.start * FEATURE_LEN..r.end * FEATURE_LEN]);
+            let n = d.n_outputs();
+            out.coefficients.extend_from_slice(&d.coefficients[r.start * n..r.end * n]);
+            out.pose.extend_from_slice(&d.pose[r.start * 3..r.end * 3]);
+            out.found.extend_from_slice(&d.found[r.clone()]);
+        }
+    }
+    out.manifest.n = split.iter().sum();
+    out.manifest.spec.n = out.manifest.n;
+    out.manifest.spec.split = split;
+    Ok(out)
 }
 
 /// Coefficients and render options of sample `i`: a pure function of the spec, so any
@@ -566,6 +605,10 @@ pub fn read_rest(c: &Character, tracker: &mut FaceTracker, camera: &Camera, base
     Ok(Rest { face, detected, fit, presence: best.map(|(p, _)| p) })
 }
 
+fn n_groups(n: usize) -> usize {
+    n.div_ceil(IDENTITY_GROUP)
+}
+
 /// Generates a dataset. `progress(done, total)` is called after each sample.
 pub fn generate(c: &Character, tracker: &mut FaceTracker, spec: &Spec, progress: impl FnMut(usize, usize)) -> Result<Dataset> {
     generate_with(c, std::slice::from_mut(tracker), spec, progress)
@@ -593,6 +636,25 @@ pub fn generate_with(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, m
     let rest_face = rest.face;
     let neutral = Neutral::calibrated((&rest_face).into())?;
     let anchors = fit.and_then(|_| LandmarkAnchors::pin(c, &camera, &base, &rest_face.landmarks));
+    // one warp per group of samples, each read at rest for its own neutral; a warp whose
+    // rest the base model cannot read is left out (its group shows the character as it is)
+    let identities: Vec<(Option<crate::identity::IdentityWarp>, Neutral)> = if spec.identity_warp > 0.0 {
+        (0..n_groups(spec.n))
+            .map(|g| -> Result<_> {
+                let w = crate::identity::IdentityWarp::random(c, spec.identity_warp, &mut Rng::for_item(spec.seed ^ 0x1D5E_7717, g as u64));
+                let mut posed = c.pose(&vec![0.0; names.len()])?;
+                w.apply(&mut posed);
+                let img = Renderer::new().render_posed(c, &posed, &camera, &base)?;
+                let (face, _) = read_render(&mut trackers[0], &mut |_| Ok(img.clone()), known(&base).as_ref(), None, false)?;
+                Ok(match face {
+                    Some(f) => (Some(w), Neutral::calibrated((&f).into())?),
+                    None => (None, neutral.clone()),
+                })
+            })
+            .collect::<Result<_>>()?
+    } else {
+        Vec::new()
+    };
 
     let n = spec.n;
     let mut features = vec![0.0f32; n * FEATURE_LEN];
@@ -607,7 +669,7 @@ pub fn generate_with(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, m
     let next = std::sync::atomic::AtomicUsize::new(0);
     let stop = std::sync::atomic::AtomicBool::new(false);
     std::thread::scope(|s| -> Result<()> {
-        let (rules, camera, base, names, known, anchors, neutral, next, stop) = (&rules, &camera, &base, &names, &known, &anchors, &neutral, &next, &stop);
+        let (rules, camera, base, names, known, anchors, neutral, identities, next, stop) = (&rules, &camera, &base, &names, &known, &anchors, &neutral, &identities, &next, &stop);
         let (rtx, rrx) = std::sync::mpsc::channel::<Result<Read>>();
         for t in trackers.iter_mut() {
             let rtx = rtx.clone();
@@ -620,7 +682,14 @@ pub fn generate_with(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, m
                     }
                     let read = (|| {
                         let (coefs, o) = sample_inputs(spec, rules, names, base, i);
-                        let posed = c.pose(&coefs)?;
+                        let mut posed = c.pose(&coefs)?;
+                        let (warp, neutral) = match identities.get(i / IDENTITY_GROUP) {
+                            Some((w, n)) => (w.as_ref(), n),
+                            None => (None, neutral),
+                        };
+                        if let Some(w) = warp {
+                            w.apply(&mut posed);
+                        }
                         let settled = anchors.as_ref().and_then(|a| a.roi(&posed, camera, &o));
                         let mut render = |region: Option<&crate::roi::Roi>| {
                             let scissor = region.map(|roi| roi.pixel_bounds(2, o.width, o.height));
@@ -760,5 +829,27 @@ pub(crate) mod synthetic {
             renders_per_s: 0.0,
             reader_version: READER_VERSION,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pooled_datasets_keep_each_split_of_every_part() {
+        let (a, b) = (synthetic::linear(50, 3, 1), synthetic::linear(30, 3, 2));
+        let p = pooled(&[&a, &b]).unwrap();
+        assert_eq!(p.manifest.n, 80);
+        assert_eq!(p.manifest.spec.split, [40 + 24, 5 + 3, 5 + 3]);
+        assert_eq!((p.features.len(), p.coefficients.len(), p.pose.len(), p.found.len()), (80 * FEATURE_LEN, 80 * 3, 80 * 3, 80));
+        // the test split is a's test rows, then b's
+        let t = p.range(Split::Test).start;
+        assert_eq!(p.label_row(t), a.label_row(a.range(Split::Test).start));
+        assert_eq!(p.label_row(t + 5), b.label_row(b.range(Split::Test).start));
+        assert_eq!(p.feature_row(0), a.feature_row(0));
+        assert_eq!(p.manifest.character, "synthetic+synthetic");
+        assert!(pooled(&[]).is_err());
+        assert!(pooled(&[&a, &synthetic::linear(20, 4, 3)]).is_err(), "another topology");
     }
 }

@@ -38,6 +38,8 @@ pub mod ffi;
 /// cbindgen:ignore
 pub mod fsutil;
 /// cbindgen:ignore
+pub mod identity;
+/// cbindgen:ignore
 pub mod indices;
 /// cbindgen:ignore
 pub mod input;

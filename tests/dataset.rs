@@ -165,6 +165,31 @@ fn dataset_obama2_arkit52() {
     check_character("obama2_arkit52");
 }
 
+/// Identity augmentation: the labels are the same, the faces (and so the features) are
+/// not, each group of samples is read against its own warped rest pose, and the warps are
+/// a function of the spec (the same dataset again).
+#[test]
+fn identity_warps_change_the_faces_not_the_labels() {
+    if !common::models() {
+        return;
+    }
+    let c = character::load(&sample("astronaut_arkit52"), None).unwrap();
+    let mut t = tracker();
+    let n = 2 * dataset::IDENTITY_GROUP;
+    let plain = generate(&c, &mut t, &Spec::new(n, 3));
+    let mut spec = Spec::new(n, 3);
+    spec.identity_warp = 0.1;
+    let warped = generate(&c, &mut t, &spec);
+    assert_eq!(warped.coefficients, plain.coefficients);
+    assert!(warped.manifest.presence_rate > 0.95, "warped faces are still read: {}", warped.manifest.presence_rate);
+    let differing = (0..n).filter(|&i| warped.found[i] && plain.found[i] && warped.feature_row(i) != plain.feature_row(i)).count();
+    assert!(differing >= n - 2, "only {differing} of {n} feature rows changed");
+    assert!(generate(&c, &mut t, &spec).features == warped.features, "the same spec, another dataset");
+    assert!(!plain.manifest.made_like(&spec, &c.topology()), "a cache must not take one for the other");
+    spec.identity_warp = 0.9;
+    assert!(dataset::generate(&c, &mut t, &spec, |_, _| {}).is_err(), "a warp beyond 0.5 is refused");
+}
+
 #[test]
 fn the_same_seed_gives_the_same_dataset_and_another_seed_another() {
     if !common::models() {

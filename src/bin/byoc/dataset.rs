@@ -37,6 +37,10 @@ pub struct DataArgs {
     /// Scale the head-rotation jitter (default ±12° yaw, ±8° pitch, ±8° roll)
     #[arg(long, default_value_t = 1.0)]
     pub augment_scale: f32,
+    /// Identity augmentation: every 25 samples share a random warp of the head, up to this
+    /// relative change (0: off)
+    #[arg(long, default_value_t = Spec::new(1, 1).identity_warp)]
+    pub identity_warp: f32,
 }
 
 impl DataArgs {
@@ -63,6 +67,7 @@ impl DataArgs {
         spec.augment.yaw *= self.augment_scale;
         spec.augment.pitch *= self.augment_scale;
         spec.augment.roll *= self.augment_scale;
+        spec.identity_warp = self.identity_warp;
         Ok(spec)
     }
 

@@ -26,6 +26,9 @@ pub struct Args {
     n: usize,
     #[arg(long, default_value = "default")]
     sampler: String,
+    /// Identity augmentation of every character's dataset (see `byoc dataset --help`)
+    #[arg(long, default_value_t = Spec::new(1, 1).identity_warp)]
+    identity_warp: f32,
     /// Which blendshapes of every character: arkit | vrm | raw | a JSON list of names | a
     /// topology JSON file (e.g. `arkit` for a VRoid export that carries several sets)
     #[arg(long)]
@@ -38,6 +41,11 @@ pub struct Args {
     /// captured weights beside MediaPipe's raw scores
     #[arg(long)]
     performance: Option<PathBuf>,
+    /// Also, for each character, an adapter trained on the renders of all the *other*
+    /// characters at once (leave one out) and tested on that one: how much seeing many
+    /// faces helps reading a new one
+    #[arg(long)]
+    pool: bool,
     /// Datasets are cached here between runs
     #[arg(long, default_value = "out/transfer")]
     work: PathBuf,
@@ -48,7 +56,8 @@ pub struct Args {
 fn dataset_for(common: &crate::Common, work: &Path, glb: &Path, topology: Option<&character::TopologyChoice>, spec: &Spec) -> byoc::Result<Dataset> {
     let stem = glb.file_stem().unwrap_or_default().to_string_lossy().into_owned();
     let sampler: String = serde_json::to_string(&spec.sampler).unwrap_or_default().chars().filter(|c| c.is_alphanumeric() || *c == '.').collect();
-    let dir = work.join(format!("{stem}_{}_{sampler}", spec.n));
+    let warp = if spec.identity_warp > 0.0 { format!("_warp{}", spec.identity_warp) } else { String::new() };
+    let dir = work.join(format!("{stem}_{}_{sampler}{warp}", spec.n));
     if let Ok(d) = Dataset::load(&dir) {
         let names = character::load_with(glb, topology)?.topology();
         if d.manifest.made_like(spec, &names) {
@@ -207,14 +216,23 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
     let mut spec = Spec::new(a.n, 1);
     spec.sampler = Sampler::parse(&a.sampler)?;
     let cfg: TrainConfig = a.model.config()?;
+    // adapters are tested on the characters as they are; with identity augmentation they
+    // are trained on warped renders of them
     let data: Vec<Dataset> = a.characters.iter().map(|c| dataset_for(common, &a.work, c, a.topology.as_ref(), &spec)).collect::<byoc::Result<_>>()?;
+    let warped: Vec<Dataset> = if a.identity_warp > 0.0 {
+        let spec = Spec { identity_warp: a.identity_warp, ..spec.clone() };
+        a.characters.iter().map(|c| dataset_for(common, &a.work, c, a.topology.as_ref(), &spec)).collect::<byoc::Result<_>>()?
+    } else {
+        Vec::new()
+    };
+    let train_data = if warped.is_empty() { &data } else { &warped };
     if data.iter().any(|d| d.manifest.topology != data[0].manifest.topology) {
         return Err(byoc::Error::invalid("the characters must share one topology (names and order)"));
     }
     let names: Vec<String> = data.iter().map(|d| d.manifest.character.clone()).collect();
     let mut matrix = vec![vec![Metrics::default(); data.len()]; data.len()];
     let mut adapters = Vec::new();
-    for (i, d) in data.iter().enumerate() {
+    for (i, d) in train_data.iter().enumerate() {
         eprintln!("transfer: training on {} ...", names[i]);
         let mut t = Trainer::new(d, cfg.clone())?;
         while !t.step(5).done {}
@@ -224,18 +242,39 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
         }
         adapters.push(adapter);
     }
+    // leave one out: every other face's renders at once, tested on this one's
+    let pooled: Vec<Metrics> = if a.pool {
+        (0..data.len())
+            .map(|i| {
+                let others: Vec<&Dataset> = train_data.iter().enumerate().filter(|(j, _)| *j != i).map(|(_, d)| d).collect();
+                let p = dataset::pooled(&others)?;
+                eprintln!("transfer: training on every face but {} ...", names[i]);
+                let mut t = Trainer::new(&p, cfg.clone())?;
+                while !t.step(5).done {}
+                train::evaluate(&t.finish(&p)?, &data[i])
+            })
+            .collect::<byoc::Result<_>>()?
+    } else {
+        Vec::new()
+    };
     let real = match &a.performance {
         Some(p) => Some(performance_section(common, p, &a.characters, a.topology.as_ref(), &adapters)?),
         None => None,
     };
     let peer: Vec<Metrics> = data.iter().map(train::mediapipe_peer).collect();
-    println!("cross-face transfer ({} samples per character, sampler {}, inputs {:?}); each cell: ratio to the better trivial predictor, mean r", a.n, a.sampler, cfg.inputs);
+    println!(
+        "cross-face transfer ({} samples per character, sampler {}, inputs {:?}, MediaPipe prior {}, trained with identity warp {}); each cell: ratio to the better trivial predictor, mean r",
+        a.n, a.sampler, cfg.inputs, cfg.mediapipe_prior, a.identity_warp
+    );
     // columns as wide as the longest name, with a gap
     let wc = names.iter().map(|n| n.len()).max().unwrap_or(0).max(12) + 2;
     let wr = wc.max(28);
     println!("{:<wr$}{}", "trained on \\ tested on", names.iter().map(|n| format!("{n:>wc$}")).collect::<String>());
     for (i, row) in matrix.iter().enumerate() {
         println!("{:<wr$}{}", names[i], row.iter().map(|s| format!("{:>wc$}", cell(s))).collect::<String>());
+    }
+    if !pooled.is_empty() {
+        println!("{:<wr$}{}", "all the other faces (pooled)", pooled.iter().map(|s| format!("{:>wc$}", cell(s))).collect::<String>());
     }
     println!("{:<wr$}{}", "MediaPipe's scores (none)", peer.iter().map(|s| format!("{:>wc$}", cell(s))).collect::<String>());
     let off: Vec<&Metrics> = matrix.iter().enumerate().flat_map(|(i, r)| r.iter().enumerate().filter(move |(j, _)| *j != i).map(|(_, s)| s)).collect();
@@ -251,6 +290,15 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
         avg(&peer.iter().collect::<Vec<_>>(), &|s| Some(s.ratio)),
         avg(&peer.iter().collect::<Vec<_>>(), &|s| s.key_r),
     );
+    if !pooled.is_empty() {
+        let p: Vec<&Metrics> = pooled.iter().collect();
+        println!(
+            "pooled, leave one out: mean ratio {:.2} (worst {:.2}), key r {:.2}",
+            avg(&p, &|s| Some(s.ratio)),
+            pooled.iter().map(|s| s.ratio).fold(0.0, f64::max),
+            avg(&p, &|s| s.key_r)
+        );
+    }
     if let Some(r) = &real {
         print_performance(r);
     }
@@ -261,6 +309,7 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
                 "performance": real.as_ref().map(performance_json),
                 "matrix": matrix.iter().map(|r| r.iter().map(|m| crate::adapt::metrics_json(m, &data[0].manifest.topology)).collect::<Vec<_>>()).collect::<Vec<_>>(),
                 "mediapipe": peer.iter().map(|m| crate::adapt::metrics_json(m, &data[0].manifest.topology)).collect::<Vec<_>>(),
+                "pooled": pooled.iter().map(|m| crate::adapt::metrics_json(m, &data[0].manifest.topology)).collect::<Vec<_>>(),
             })
         );
     }
