@@ -605,6 +605,38 @@ pub fn read_rest(c: &Character, tracker: &mut FaceTracker, camera: &Camera, base
     Ok(Rest { face, detected, fit, presence: best.map(|(p, _)| p) })
 }
 
+type Identity = (Option<crate::identity::IdentityWarp>, Neutral);
+
+/// One identity warp per group of samples, each read at rest for its own neutral, the
+/// groups shared out among the trackers; a warp whose rest the base model cannot read is
+/// left out (its group shows the character as it is, against `plain`).
+fn read_identities(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, camera: &Camera, base: &RenderOptions, known: Option<&crate::roi::Roi>, plain: &Neutral) -> Result<Vec<Identity>> {
+    let groups = n_groups(spec.n);
+    let workers = trackers.len();
+    let read = |t: &mut FaceTracker, g: usize| -> Result<Identity> {
+        let w = crate::identity::IdentityWarp::random(c, spec.identity_warp, &mut Rng::for_item(spec.seed ^ 0x1D5E_7717, g as u64));
+        let mut posed = c.pose(&vec![0.0; c.blendshapes.len()])?;
+        w.apply(&mut posed);
+        let img = Renderer::new().render_posed(c, &posed, camera, base)?;
+        let (face, _) = read_render(t, &mut |_| Ok(img.clone()), known, None, false)?;
+        Ok(match face {
+            Some(f) => (Some(w), Neutral::calibrated((&f).into())?),
+            None => (None, plain.clone()),
+        })
+    };
+    // worker k reads groups k, k + workers, ...: the result does not depend on how many
+    let parts: Vec<Result<Vec<(usize, Identity)>>> = std::thread::scope(|s| {
+        let handles: Vec<_> = trackers.iter_mut().enumerate().map(|(k, t)| s.spawn(move || (k..groups).step_by(workers).map(|g| Ok((g, read(t, g)?))).collect())).collect();
+        handles.into_iter().map(|h| h.join().unwrap_or_else(|_| Err(Error::invalid("an identity reader stopped")))).collect()
+    });
+    let mut all: Vec<(usize, Identity)> = Vec::with_capacity(groups);
+    for p in parts {
+        all.extend(p?);
+    }
+    all.sort_by_key(|(g, _)| *g);
+    Ok(all.into_iter().map(|(_, i)| i).collect())
+}
+
 fn n_groups(n: usize) -> usize {
     n.div_ceil(IDENTITY_GROUP)
 }
@@ -638,23 +670,7 @@ pub fn generate_with(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, m
     let anchors = fit.and_then(|_| LandmarkAnchors::pin(c, &camera, &base, &rest_face.landmarks));
     // one warp per group of samples, each read at rest for its own neutral; a warp whose
     // rest the base model cannot read is left out (its group shows the character as it is)
-    let identities: Vec<(Option<crate::identity::IdentityWarp>, Neutral)> = if spec.identity_warp > 0.0 {
-        (0..n_groups(spec.n))
-            .map(|g| -> Result<_> {
-                let w = crate::identity::IdentityWarp::random(c, spec.identity_warp, &mut Rng::for_item(spec.seed ^ 0x1D5E_7717, g as u64));
-                let mut posed = c.pose(&vec![0.0; names.len()])?;
-                w.apply(&mut posed);
-                let img = Renderer::new().render_posed(c, &posed, &camera, &base)?;
-                let (face, _) = read_render(&mut trackers[0], &mut |_| Ok(img.clone()), known(&base).as_ref(), None, false)?;
-                Ok(match face {
-                    Some(f) => (Some(w), Neutral::calibrated((&f).into())?),
-                    None => (None, neutral.clone()),
-                })
-            })
-            .collect::<Result<_>>()?
-    } else {
-        Vec::new()
-    };
+    let identities = if spec.identity_warp > 0.0 { read_identities(c, trackers, spec, &camera, &base, known(&base).as_ref(), &neutral)? } else { Vec::new() };
 
     let n = spec.n;
     let mut features = vec![0.0f32; n * FEATURE_LEN];

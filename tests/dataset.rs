@@ -185,6 +185,8 @@ fn identity_warps_change_the_faces_not_the_labels() {
     let differing = (0..n).filter(|&i| warped.found[i] && plain.found[i] && warped.feature_row(i) != plain.feature_row(i)).count();
     assert!(differing >= n - 2, "only {differing} of {n} feature rows changed");
     assert!(generate(&c, &mut t, &spec).features == warped.features, "the same spec, another dataset");
+    let mut two = [tracker(), tracker()];
+    assert!(dataset::generate_with(&c, &mut two, &spec, |_, _| {}).unwrap().features == warped.features, "two trackers read the identities differently");
     assert!(!plain.manifest.made_like(&spec, &c.topology()), "a cache must not take one for the other");
     spec.identity_warp = 0.9;
     assert!(dataset::generate(&c, &mut t, &spec, |_, _| {}).is_err(), "a warp beyond 0.5 is refused");

@@ -29,7 +29,7 @@ pub struct DataArgs {
     #[arg(long)]
     pub rules: Option<PathBuf>,
     /// Render size in pixels
-    #[arg(long, default_value_t = 256)]
+    #[arg(long, default_value_t = Spec::new(1, 1).size)]
     pub size: u32,
     /// Render without head, light and background variation
     #[arg(long)]
