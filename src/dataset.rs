@@ -404,6 +404,10 @@ pub struct DatasetBuilder {
     pose: Vec<f32>,
     found: Vec<bool>,
     start: Instant,
+    /// Where the base model comes from, and the tracker, opened at the first picture.
+    models: Option<std::path::PathBuf>,
+    ort_library: Option<std::path::PathBuf>,
+    tracker: Option<FaceTracker>,
 }
 
 impl DatasetBuilder {
@@ -428,7 +432,24 @@ impl DatasetBuilder {
             pose: Vec::new(),
             found: Vec::new(),
             start: Instant::now(),
+            models: None,
+            ort_library: None,
+            tracker: None,
         })
+    }
+
+    /// The models folder and ONNX Runtime library the pictures are read with (None: the
+    /// library's search); the tracker opens at the first picture.
+    pub fn with_models(self, models: Option<std::path::PathBuf>, ort_library: Option<std::path::PathBuf>) -> DatasetBuilder {
+        DatasetBuilder { models, ort_library, tracker: None, ..self }
+    }
+
+    fn tracker(&mut self) -> Result<&mut FaceTracker> {
+        if self.tracker.is_none() {
+            let o = crate::tracker::TrackerOptions { mode: crate::tracker::Mode::Still, ort_library: self.ort_library.clone(), ..Default::default() };
+            self.tracker = Some(FaceTracker::open(self.models.as_deref(), o)?);
+        }
+        Ok(self.tracker.as_mut().expect("just opened"))
     }
 
     /// A saved dataset, to rehearse on or to add to (adding needs the rest pose again).
@@ -450,6 +471,9 @@ impl DatasetBuilder {
             pose: d.pose.clone(),
             found: d.found.clone(),
             start: Instant::now(),
+            models: None,
+            ort_library: None,
+            tracker: None,
         })
     }
 
@@ -484,7 +508,8 @@ impl DatasetBuilder {
     }
 
     /// The character at rest, straight on: becomes the neutral of every sample.
-    pub fn set_rest(&mut self, tracker: &mut FaceTracker, frame: &Frame) -> Result<()> {
+    pub fn set_rest(&mut self, frame: &Frame) -> Result<()> {
+        let tracker = self.tracker()?;
         tracker.reset();
         let face = settled_frame(tracker, frame)?
             .ok_or_else(|| Error::invalid(format!("the base model finds no face in {}'s rest pose: not a usable face character (or the camera misses the face)", self.character)))?;
@@ -493,20 +518,28 @@ impl DatasetBuilder {
     }
 
     /// Adds one rendered sample; returns whether the base model found the face.
-    pub fn add(&mut self, tracker: &mut FaceTracker, frame: &Frame, coefficients: &[f32]) -> Result<bool> {
-        let neutral = self.neutral.as_ref().ok_or_else(|| Error::invalid("add the rest pose first: it is the neutral of the samples"))?;
+    pub fn add(&mut self, frame: &Frame, coefficients: &[f32]) -> Result<bool> {
+        if self.neutral.is_none() {
+            return Err(Error::invalid("add the rest pose first: it is the neutral of the samples"));
+        }
         if coefficients.len() != self.names.len() {
             return Err(Error::invalid(format!("{} coefficients for {} blendshapes", coefficients.len(), self.names.len())));
         }
         if coefficients.iter().any(|c| !c.is_finite() || !(0.0..=1.0).contains(c)) {
             return Err(Error::invalid("sample coefficients must be numbers in [0, 1]"));
         }
-        let face = settled_frame(tracker, frame)?;
+        let face = settled_frame(self.tracker()?, frame)?;
+        let neutral = self.neutral.as_ref().expect("checked above");
+        // everything that can fail before anything is stored
+        let read = match face {
+            Some(f) => Some((neutral.features((&f).into())?, [f.pose.yaw, f.pose.pitch, f.pose.roll])),
+            None => None,
+        };
         self.coefficients.extend_from_slice(coefficients);
-        match face {
-            Some(f) => {
-                self.features.extend(neutral.features((&f).into())?);
-                self.pose.extend([f.pose.yaw, f.pose.pitch, f.pose.roll]);
+        match read {
+            Some((x, pose)) => {
+                self.features.extend(x);
+                self.pose.extend(pose);
                 self.found.push(true);
             }
             None => {

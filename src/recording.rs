@@ -181,7 +181,7 @@ mod tests {
         let cfg = TrainConfig { hidden: 8, normalization: NormalizationKind::Pca { components: 8, whiten: false }, max_epochs: 3, mediapipe_prior: 0.0, ..TrainConfig::default() };
         let mut t = Trainer::new(&d, cfg).unwrap();
         while !t.step(3).done {}
-        t.finish(&d).unwrap()
+        t.finish().unwrap()
     }
 
     /// The generic face with its mouth region moved by `open`.

@@ -34,7 +34,7 @@ fn trained() -> &'static Adapter {
     A.get_or_init(|| {
         let mut t = Trainer::new(data(), quick()).unwrap();
         while !t.step(5).done {}
-        t.finish(data()).unwrap()
+        t.finish().unwrap()
     })
 }
 
@@ -83,7 +83,7 @@ fn training_is_deterministic_for_a_seed() {
     let run = |seed: u64| {
         let mut t = Trainer::new(data(), TrainConfig { max_epochs: 3, patience: 100, seed, ..Default::default() }).unwrap();
         t.step(3);
-        file::to_bytes(&t.finish(data()).unwrap())
+        file::to_bytes(&t.finish().unwrap())
     };
     let (a, b, c) = (run(5), run(5), run(6));
     // bytes differ only in the recorded training time: compare the weights

@@ -33,7 +33,7 @@ fn inputs() -> &'static (PathBuf, PathBuf, PathBuf) {
         let mut tr = Trainer::new(&d, TrainConfig { max_epochs: 5, ..Default::default() }).unwrap();
         while !tr.step(5).done {}
         let adapter = dir.join("adapter.byoc");
-        file::save(&tr.finish(&d).unwrap(), &adapter).unwrap();
+        file::save(&tr.finish().unwrap(), &adapter).unwrap();
         let img = RgbImage::load(&common::photo("obama.jpg")).unwrap();
         let mut raw = Vec::with_capacity(8 + img.data.len());
         raw.extend_from_slice(&img.width.to_le_bytes());

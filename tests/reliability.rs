@@ -93,7 +93,7 @@ fn quick() -> TrainConfig {
 fn trained(d: &Dataset) -> Adapter {
     let mut t = train::Trainer::new(d, quick()).unwrap();
     while !t.step(1).done {}
-    t.finish(d).unwrap()
+    t.finish().unwrap()
 }
 
 fn saved_dataset(tag: &str, d: &Dataset) -> PathBuf {
@@ -107,7 +107,7 @@ fn saved_dataset(tag: &str, d: &Dataset) -> PathBuf {
 #[test]
 fn an_adapter_finished_before_any_step_saves_and_loads() {
     let d = synthetic(60, true);
-    let a = train::Trainer::new(&d, quick()).unwrap().finish(&d).unwrap();
+    let a = train::Trainer::new(&d, quick()).unwrap().finish().unwrap();
     assert!(!a.meta.metrics.val_mae.is_finite(), "no epoch ran: the validation MAE is unknown");
     let back = file::from_bytes(&file::to_bytes(&a), "finished early").unwrap();
     assert!(back.meta.metrics.val_mae.is_nan(), "unknown stays unknown");

@@ -276,6 +276,10 @@ pub struct Trainer {
     y_train: Array2<f32>,
     x_val: Array2<f32>,
     y_val: Array2<f32>,
+    /// The test split and the training labels' mean: what `finish` scores the adapter on
+    /// (so that the trainer needs no copy of the dataset).
+    test: SplitArrays,
+    train_mean: Array1<f32>,
     epoch: usize,
     best_val: f64,
     since_best: usize,
@@ -308,6 +312,8 @@ impl Trainer {
         let x_val = normalizer.apply(va.x.view(), va.pose.view());
         let raw_train = if config.score_gain_jitter > 0.0 { (tr.x, tr.pose) } else { (Array2::zeros((0, 0)), Array2::zeros((0, 0))) };
         let (y_train, y_val) = (tr.y, va.y);
+        let test = split_arrays(d, Split::Test);
+        let train_mean = y_train.mean_axis(Axis(0)).unwrap_or_else(|| Array1::zeros(d.n_outputs()));
         let mlp = Mlp::new(normalizer.output_len(), config.hidden, d.n_outputs(), config.activation, config.clamp, config.seed);
         let meta = AdapterMeta {
             character: d.manifest.character.clone(),
@@ -336,6 +342,8 @@ impl Trainer {
             y_train,
             x_val,
             y_val,
+            test,
+            train_mean,
             epoch: 0,
             best_val: f64::INFINITY,
             since_best: 0,
@@ -412,18 +420,19 @@ impl Trainer {
     }
 
     /// The adapter with the best validation epoch's weights, evaluated on the test split.
-    pub fn finish(self, d: &Dataset) -> Result<Adapter> {
+    /// The adapter with the best validation figure, scored on the dataset's test split.
+    pub fn finish(self) -> Result<Adapter> {
         let seconds = self.started.elapsed().as_secs_f64();
         let prior_map = super::prior_map(&self.meta.topology);
-        let mut a = Adapter { meta: self.meta, normalizer: self.normalizer, mlp: self.best, prior_map };
         // never hand out an adapter that cannot predict: finite weights, and finite
-        // predictions on the samples it was trained on
-        let tr = split_arrays(d, Split::Train);
-        let finite = a.mlp.is_finite() && a.predict_batch(tr.x.view(), tr.pose.view()).iter().all(|v| v.is_finite());
+        // network outputs on the samples it was trained on (the prior mixes in scores the
+        // dataset's check already found finite)
+        let finite = self.best.is_finite() && self.best.predict(self.x_train.view()).iter().all(|v| v.is_finite());
+        let mut a = Adapter { meta: self.meta, normalizer: self.normalizer, mlp: self.best, prior_map };
         if !finite {
             return Err(Error::invalid("training gave an adapter whose predictions are not finite numbers (refused: check the dataset for extreme values)"));
         }
-        let mut m = evaluate(&a, d)?;
+        let mut m = score_split(&a, &self.test, &self.train_mean);
         // before the first epoch there is no validation figure: unknown, not infinite
         m.val_mae = if self.best_val.is_finite() { self.best_val } else { f64::NAN };
         m.epochs = self.epoch;
@@ -439,13 +448,15 @@ pub fn evaluate(a: &Adapter, d: &Dataset) -> Result<Metrics> {
         return Err(Error::invalid(format!("dataset topology ({} blendshapes of {}) differs from the adapter's ({} of {})", d.n_outputs(), d.manifest.character, a.outputs(), a.meta.character)));
     }
     a.check_features(d.manifest.feature_version, &d.manifest.reference)?;
-    let te = split_arrays(d, Split::Test);
     let y_train = split_arrays(d, Split::Train).y;
-    let y = te.y;
-    let mean = y_train.mean_axis(Axis(0)).unwrap_or_else(|| Array1::zeros(y.ncols()));
-    let pred = a.predict_batch(te.x.view(), te.pose.view());
-    let s = super::metrics::score(pred.view(), y.view(), mean.view(), &a.meta.topology);
-    Ok(Metrics::from_scores(&s))
+    let mean = y_train.mean_axis(Axis(0)).unwrap_or_else(|| Array1::zeros(d.n_outputs()));
+    Ok(score_split(a, &split_arrays(d, Split::Test), &mean))
+}
+
+/// The figures of an adapter on one split, beside the trivial predictors (0, and `mean`).
+fn score_split(a: &Adapter, split: &SplitArrays, mean: &Array1<f32>) -> Metrics {
+    let pred = a.predict_batch(split.x.view(), split.pose.view());
+    Metrics::from_scores(&super::metrics::score(pred.view(), split.y.view(), mean.view(), &a.meta.topology))
 }
 
 /// The peer with no adapter at all, on a dataset's test split: MediaPipe's blendshape
@@ -752,7 +763,7 @@ mod tests {
     fn trained(d: &Dataset, cfg: TrainConfig) -> Adapter {
         let mut t = Trainer::new(d, cfg).unwrap();
         while !t.step(5).done {}
-        t.finish(d).unwrap()
+        t.finish().unwrap()
     }
 
     /// Each parameter's gradient against a central difference of the loss, for both

@@ -7,7 +7,6 @@ use crate::adapter::train::{FinetuneConfig, Progress, TrainConfig, Trainer};
 use crate::adapter::{file, Adapter};
 use crate::dataset::{Dataset, DatasetBuilder};
 use crate::feedback;
-use crate::tracker::{FaceTracker, Mode, TrackerOptions};
 
 /// A per-character adapter (features -> blendshape coefficients).
 pub struct byoc_adapter {
@@ -138,29 +137,11 @@ pub extern "C" fn byoc_adapter_get_metrics(adapter: *const byoc_adapter, out: *m
 
 /// A dataset being filled from renders the host makes, plus a still-mode tracker of
 /// its own so that samples never inherit tracking state from a live session.
-pub struct DatasetState {
-    builder: DatasetBuilder,
-    tracker: Option<FaceTracker>,
-    home: Option<PathBuf>,
-    ort: Option<PathBuf>,
-}
-
-impl DatasetState {
-    /// The builder and the tracker (opened on first use), borrowed together.
-    fn parts(&mut self) -> FfiResult<(&mut DatasetBuilder, &mut FaceTracker)> {
-        if self.tracker.is_none() {
-            let o = TrackerOptions { mode: Mode::Still, ort_library: self.ort.clone(), ..Default::default() };
-            self.tracker = Some(FaceTracker::open(self.home.as_deref(), o)?);
-        }
-        Ok((&mut self.builder, self.tracker.as_mut().expect("just opened")))
-    }
-}
-
 /// A training dataset being filled from the host's renders.
 pub struct byoc_dataset {
     _opaque: [u8; 0],
 }
-opaque!(byoc_dataset, DatasetState, "dataset");
+opaque!(byoc_dataset, DatasetBuilder, "dataset");
 
 /// Starts a dataset for a character with `count` blendshapes named `names`, planning
 /// `planned` samples. `models_dir` / `ort_library` as for `byoc_tracker_new`.
@@ -179,9 +160,8 @@ pub extern "C" fn byoc_dataset_new(
         let out = out_ptr(out, "out")?;
         let character = string_arg(character, "character")?;
         let names = strings_arg(names, count, "names")?;
-        let builder = DatasetBuilder::new(&character, names, planned, seed)?;
-        let state = DatasetState { builder, tracker: None, home: opt_path_arg(models_dir, "models_dir")?, ort: opt_path_arg(ort_library, "ort_library")? };
-        write_opt(out, register::<byoc_dataset>(state));
+        let builder = DatasetBuilder::new(&character, names, planned, seed)?.with_models(opt_path_arg(models_dir, "models_dir")?, opt_path_arg(ort_library, "ort_library")?);
+        write_opt(out, register::<byoc_dataset>(builder));
         Ok(())
     })
 }
@@ -196,8 +176,8 @@ pub extern "C" fn byoc_dataset_free(dataset: *mut byoc_dataset) {
 pub extern "C" fn byoc_dataset_sample(dataset: *const byoc_dataset, index: usize, out: *mut f32, len: usize) -> byoc_status {
     guard(|| {
         with(dataset, "dataset", |d| {
-            let o = slice_out(out, len, d.builder.names().len(), "out")?;
-            o.copy_from_slice(&d.builder.sample(index)?);
+            let o = slice_out(out, len, d.names().len(), "out")?;
+            o.copy_from_slice(&d.sample(index)?);
             Ok(())
         })
     })
@@ -210,8 +190,7 @@ pub extern "C" fn byoc_dataset_set_rest(dataset: *mut byoc_dataset, frame: *cons
     guard(|| {
         let f = frame_from(frame)?;
         with(dataset, "dataset", |d| {
-            let (builder, tracker) = d.parts()?;
-            Ok(builder.set_rest(tracker, &f)?)
+            Ok(d.set_rest(&f)?)
         })
     })
 }
@@ -224,8 +203,7 @@ pub extern "C" fn byoc_dataset_add(dataset: *mut byoc_dataset, frame: *const byo
         let f = frame_from(frame)?;
         let c = slice_in(coefficients, count, "coefficients")?;
         with(dataset, "dataset", |d| {
-            let (builder, tracker) = d.parts()?;
-            let ok = builder.add(tracker, &f, c)?;
+            let ok = d.add(&f, c)?;
             write_opt(found, ok as u32);
             Ok(())
         })
@@ -237,8 +215,8 @@ pub extern "C" fn byoc_dataset_add(dataset: *mut byoc_dataset, frame: *const byo
 pub extern "C" fn byoc_dataset_count(dataset: *const byoc_dataset, samples: *mut usize, found: *mut usize) -> byoc_status {
     guard(|| {
         with(dataset, "dataset", |d| {
-            write_opt(samples, d.builder.len());
-            write_opt(found, d.builder.found());
+            write_opt(samples, d.len());
+            write_opt(found, d.found());
             Ok(())
         })
     })
@@ -251,9 +229,8 @@ pub extern "C" fn byoc_dataset_load(dir: *const c_char, models_dir: *const c_cha
     guard(|| {
         let out = out_ptr(out, "out")?;
         let dir = path_arg(dir, "dir")?;
-        let builder = DatasetBuilder::from_dataset(&Dataset::load(&dir)?)?;
-        let state = DatasetState { builder, tracker: None, home: opt_path_arg(models_dir, "models_dir")?, ort: opt_path_arg(ort_library, "ort_library")? };
-        write_opt(out, register::<byoc_dataset>(state));
+        let builder = DatasetBuilder::from_dataset(&Dataset::load(&dir)?)?.with_models(opt_path_arg(models_dir, "models_dir")?, opt_path_arg(ort_library, "ort_library")?);
+        write_opt(out, register::<byoc_dataset>(builder));
         Ok(())
     })
 }
@@ -264,7 +241,7 @@ pub extern "C" fn byoc_dataset_blendshape_count(dataset: *const byoc_dataset, ou
     guard(|| {
         let out = out_ptr(out, "out")?;
         with(dataset, "dataset", |d| {
-            write_opt(out, d.builder.names().len());
+            write_opt(out, d.names().len());
             Ok(())
         })
     })
@@ -275,7 +252,7 @@ pub extern "C" fn byoc_dataset_blendshape_count(dataset: *const byoc_dataset, ou
 pub extern "C" fn byoc_dataset_name(dataset: *const byoc_dataset, index: usize, buf: *mut c_char, len: usize, needed: *mut usize) -> byoc_status {
     guard(|| {
         with(dataset, "dataset", |d| {
-            let names = d.builder.names();
+            let names = d.names();
             let n = names.get(index).ok_or_else(|| Failure::invalid(format!("blendshape {index} is out of range ({})", names.len())))?;
             write_string(n, buf, len, needed)
         })
@@ -287,15 +264,16 @@ pub extern "C" fn byoc_dataset_name(dataset: *const byoc_dataset, index: usize, 
 pub extern "C" fn byoc_dataset_save(dataset: *const byoc_dataset, dir: *const c_char) -> byoc_status {
     guard(|| {
         let dir = path_arg(dir, "dir")?;
-        with(dataset, "dataset", |d| Ok(d.builder.build()?.save(&dir)?))
+        with(dataset, "dataset", |d| Ok(d.build()?.save(&dir)?))
     })
 }
 
 // ---- training, stepped by the host -----------------------------------------------------
 
+/// The trainer until it is finished (it keeps what it trains and tests on; no copy of
+/// the dataset is held here).
 pub struct TrainerState {
     trainer: Option<Trainer>,
-    dataset: Dataset,
 }
 
 /// Adapter training, stepped by the host.
@@ -367,9 +345,9 @@ pub extern "C" fn byoc_trainer_new(dataset: *const byoc_dataset, options: *const
             config.learning_rate = o.learning_rate;
             config.seed = o.seed;
         }
-        let data = with(dataset, "dataset", |d| Ok(d.builder.build()?))?;
+        let data = with(dataset, "dataset", |d| Ok(d.build()?))?;
         let trainer = Trainer::new(&data, config)?;
-        write_opt(out, register::<byoc_trainer>(TrainerState { trainer: Some(trainer), dataset: data }));
+        write_opt(out, register::<byoc_trainer>(TrainerState { trainer: Some(trainer) }));
         Ok(())
     })
 }
@@ -395,7 +373,7 @@ pub extern "C" fn byoc_trainer_finish(trainer: *mut byoc_trainer, out: *mut *mut
         let out = out_ptr(out, "out")?;
         let a = with(trainer, "trainer", |t| {
             let tr = t.trainer.take().ok_or_else(|| Failure::new(byoc_status::BYOC_ERR_STATE, "the trainer has finished"))?;
-            Ok(tr.finish(&t.dataset)?)
+            Ok(tr.finish()?)
         })?;
         write_opt(out, register::<byoc_adapter>(a));
         Ok(())
@@ -427,7 +405,7 @@ pub extern "C" fn byoc_adapter_finetune(adapter: *mut byoc_adapter, feedback_log
     guard(|| {
         let path = path_arg(feedback_log, "feedback_log")?;
         let log = feedback::read(&path)?;
-        let data = if rehearsal.is_null() { None } else { Some(with(rehearsal, "rehearsal", |d| Ok(d.builder.build()?))?) };
+        let data = if rehearsal.is_null() { None } else { Some(with(rehearsal, "rehearsal", |d| Ok(d.build()?))?) };
         let mut cfg = FinetuneConfig::default();
         if epochs > 0 {
             cfg.epochs = epochs as usize;

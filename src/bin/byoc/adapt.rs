@@ -160,7 +160,7 @@ pub fn train_with_progress(d: &Dataset, cfg: train::TrainConfig) -> byoc::Result
         }
     }
     pb.finish_and_clear();
-    t.finish(d)
+    t.finish()
 }
 
 /// The figures of `m` as JSON (the same fields everywhere `--json` prints them).

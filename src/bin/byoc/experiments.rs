@@ -36,7 +36,7 @@ fn run_training(d: &Dataset, cfg: TrainConfig) -> byoc::Result<(Adapter, f64)> {
     let t = Instant::now();
     let mut tr = Trainer::new(d, cfg)?;
     while !tr.step(5).done {}
-    let a = tr.finish(d)?;
+    let a = tr.finish()?;
     Ok((a, t.elapsed().as_secs_f64()))
 }
 

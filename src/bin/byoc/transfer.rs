@@ -236,7 +236,7 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
         eprintln!("transfer: training on {} ...", names[i]);
         let mut t = Trainer::new(d, cfg.clone())?;
         while !t.step(5).done {}
-        let adapter = t.finish(d)?;
+        let adapter = t.finish()?;
         for (j, e) in data.iter().enumerate() {
             matrix[i][j] = train::evaluate(&adapter, e)?;
         }
@@ -251,7 +251,7 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
                 eprintln!("transfer: training on every face but {} ...", names[i]);
                 let mut t = Trainer::new(&p, cfg.clone())?;
                 while !t.step(5).done {}
-                train::evaluate(&t.finish(&p)?, &data[i])
+                train::evaluate(&t.finish()?, &data[i])
             })
             .collect::<byoc::Result<_>>()?
     } else {
