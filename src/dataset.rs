@@ -404,7 +404,8 @@ pub struct DatasetBuilder {
     pose: Vec<f32>,
     found: Vec<bool>,
     start: Instant,
-    /// Where the base model comes from, and the tracker, opened at the first picture.
+    /// Where the base model comes from, and the tracker, opened at the first picture (in
+    /// still mode: samples never inherit tracking state from a live session).
     models: Option<std::path::PathBuf>,
     ort_library: Option<std::path::PathBuf>,
     tracker: Option<FaceTracker>,

@@ -135,8 +135,6 @@ pub extern "C" fn byoc_adapter_get_metrics(adapter: *const byoc_adapter, out: *m
 
 // ---- dataset from the host's renders ------------------------------------------------------
 
-/// A dataset being filled from renders the host makes, plus a still-mode tracker of
-/// its own so that samples never inherit tracking state from a live session.
 /// A training dataset being filled from the host's renders.
 pub struct byoc_dataset {
     _opaque: [u8; 0],
