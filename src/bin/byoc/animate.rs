@@ -131,7 +131,6 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
         recording.push(if a.still { i as f64 } else { f.time }, face.as_ref().map(Into::into))?;
         frames.push(f);
     }
-    let estimates: Vec<Option<Estimate>> = recording.estimates(&adapter)?.into_iter().map(|(_, e)| e).collect();
     // A clip: the frames of a video or sequence, or one picture as a ramp.
     let clip = if !a.still {
         Some(recording.clip(&adapter)?)
@@ -186,6 +185,8 @@ pub fn run(common: &crate::Common, a: Args) -> byoc::Result<()> {
         }
         None => {
             let mut lines = Vec::new();
+            // unrelated pictures: one estimate each, no clip
+            let estimates: Vec<Option<Estimate>> = recording.estimates(&adapter)?.into_iter().map(|(_, e)| e).collect();
             for (i, (f, e)) in frames.iter().zip(&estimates).enumerate() {
                 let (coefs, rotation) = e.as_ref().map_or((vec![0.0; c.blendshapes.len()], Quat::IDENTITY), |e| (e.coefficients.clone(), e.rotation));
                 let by_name: serde_json::Map<String, serde_json::Value> =
