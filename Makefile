@@ -57,7 +57,9 @@ $(PHOTO_RGB): | models
 	@mkdir -p $(dir $@)
 	.cache/venv/bin/python -c "import struct,sys;from PIL import Image;im=Image.open(sys.argv[1]).convert('RGB');w,h=im.size;open(sys.argv[2],'wb').write(struct.pack('<III',w,h,w*3)+im.tobytes())" $(BYOC_HOME)/samples/photos/obama.jpg $@
 
-# One release build serves the product and the tests. The Unity package's checks run on the
+# One release build serves the product and the tests: `cargo build` at the top builds the
+# workspace's default members (the C ABI, the core, the command line), and `cargo test`
+# reuses them with the same features. The Unity package's checks run on the
 # library as the package ships it (target/release/libbyoc.so: its export table must match
 # every DllImport); only the panic-boundary test runs on crates/byoc-test-exports, the same
 # library linked with one deliberately panicking export (target/release/libbyoc_test_exports.so).

@@ -26,13 +26,6 @@
 // Values in a stored neutral face (468 points × xyz, then its 52 blendshape scores).
 #define BYOC_NEUTRAL_LEN 1456
 
-// Pixel formats of byoc_frame.format.
-#define BYOC_PIXEL_RGB8 0
-
-#define BYOC_PIXEL_RGBA8 1
-
-#define BYOC_PIXEL_BGRA8 2
-
 // The widest hidden layer `byoc_trainer_new` accepts.
 #define BYOC_MAX_HIDDEN 4096
 
@@ -69,6 +62,13 @@
 #define BYOC_EASING_LINEAR 0
 
 #define BYOC_EASING_SMOOTH 1
+
+// Pixel formats of byoc_frame.format.
+#define BYOC_PIXEL_RGB8 0
+
+#define BYOC_PIXEL_RGBA8 1
+
+#define BYOC_PIXEL_BGRA8 2
 
 // The per-coordinate median of the recording's faces (the default of `byoc animate`).
 #define BYOC_CLIP_NEUTRAL_AUTO 0
@@ -115,7 +115,8 @@ enum byoc_status
   BYOC_ERR_INFERENCE = 8,
   // An image could not be decoded.
   BYOC_ERR_IMAGE = 9,
-  // An external tool (ffmpeg) is missing or failed.
+  // Not returned by this version: external tools (ffmpeg) are the command line's, not
+  // the library's. Kept so that the numbers after it do not move.
   BYOC_ERR_TOOL = 10,
   // An internal error; the handle involved is unusable and should be freed.
   BYOC_ERR_PANIC = 11,
@@ -314,11 +315,6 @@ extern "C" {
 
 // The ABI version this library implements; compare with `BYOC_ABI_VERSION`.
 uint32_t byoc_abi_version(void);
-
-// Copies the calling thread's last error message into `buf` (truncated to `len - 1`
-// bytes, always NUL-terminated when `len > 0`). Returns the size the whole message
-// needs, terminator included (1 when there is none).
-size_t byoc_last_error(char *buf, size_t len);
 
 byoc_status byoc_adapter_load(const char *path, struct byoc_adapter **out);
 
@@ -712,6 +708,11 @@ byoc_status byoc_tracker_get_neutral(const struct byoc_tracker *tracker,
 byoc_status byoc_tracker_set_neutral(struct byoc_tracker *tracker,
                                      const float *neutral,
                                      size_t len);
+
+// Copies the calling thread's last error message into `buf` (truncated to `len - 1`
+// bytes, always NUL-terminated when `len > 0`). Returns the size the whole message
+// needs, terminator included (1 when there is none).
+size_t byoc_last_error(char *buf, size_t len);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -1,80 +1,52 @@
-//! BYOC: facial animation for characters people bring themselves.
+//! The C ABI: a thin layer over the core (which knows nothing of C).
 //!
-//! The core knows nothing of C; `ffi` is a thin layer over it.
-//! Pipeline: [`frame`] -> [`tracker`] ([`detector`], [`roi`], [`landmarker`], [`pose`])
-//! ([`blendshapes`]) -> [`features`] -> [`adapter`] (per character) -> [`live`] driving, or a [`recording`] of
-//! frames made into a [`clip`]
-//! (keyframes, [`smoothing`], adjustments, [`feedback`]) -> [`binding`] to a mesh, [`export`].
+//! Conventions, for every export:
+//! - Fallible calls return a [`byoc_status`] (numbers are stable, never reused). On
+//!   failure the message is kept per thread; copy it with [`byoc_last_error`].
+//! - Handles are opaque. `byoc_x_new(..., byoc_x **out)` writes `*out` only on
+//!   success; `byoc_x_free(NULL)` is a no-op, and freeing a handle twice is detected
+//!   and ignored (handles are registered while alive, which also catches a freed or
+//!   wrong-kind handle passed to any other call).
+//! - Every export runs inside a panic boundary: a panic becomes `BYOC_ERR_PANIC` and the
+//!   handle it happened in refuses further use (free it). The library installs its own
+//!   panic hook (once, on the first call), so that the message of a caught panic goes to
+//!   `byoc_last_error`, not to the host's stderr; other panics of a Rust host still reach
+//!   the hook it had.
+//! - Output buffers belong to the caller and come with their lengths. No Rust `bool`:
+//!   flags are `uint32_t` (0 or 1).
+//! - Threads: one handle is used by one thread at a time (a second thread gets
+//!   `BYOC_ERR_BUSY` rather than a race); different handles work from different threads
+//!   at once. Nothing ever calls back into the host: long work is stepped by the caller.
+#![allow(non_camel_case_types)]
+// Exports are called from C: the pointer contracts are the caller's, documented per
+// function and checked (NULL, alignment, registered handles) before any use.
+#![allow(clippy::not_unsafe_ptr_arg_deref)]
 
-/// cbindgen:ignore
 pub mod adapter;
-/// cbindgen:ignore
-pub mod anchors;
-/// cbindgen:ignore
 pub mod binding;
-/// cbindgen:ignore
-pub mod blendshapes;
-/// cbindgen:ignore
-pub mod character;
-/// cbindgen:ignore
 pub mod clip;
-/// cbindgen:ignore
-pub mod dataset;
-/// cbindgen:ignore
-pub mod detector;
-/// cbindgen:ignore
-pub mod error;
-/// cbindgen:ignore
-pub mod export;
-/// cbindgen:ignore
-pub mod expressions;
-/// cbindgen:ignore
-pub mod features;
-/// cbindgen:ignore
-pub mod feedback;
-/// cbindgen:ignore
 pub mod frame;
-pub mod ffi;
-/// cbindgen:ignore
-pub mod fsutil;
-/// cbindgen:ignore
-pub mod identity;
-/// cbindgen:ignore
-pub mod indices;
-/// cbindgen:ignore
-pub mod input;
-/// cbindgen:ignore
-pub mod landmarker;
-/// cbindgen:ignore
-pub mod linalg;
-/// cbindgen:ignore
-pub mod live;
-/// cbindgen:ignore
 pub mod recording;
-/// cbindgen:ignore
-pub mod model;
-/// cbindgen:ignore
-pub mod overlay;
-/// cbindgen:ignore
-pub mod pose;
-/// cbindgen:ignore
-pub mod reference;
-/// cbindgen:ignore
-pub mod render;
-/// cbindgen:ignore
-pub mod rng;
-/// cbindgen:ignore
-pub mod roi;
-/// cbindgen:ignore
-pub mod runtime;
-/// cbindgen:ignore
-pub mod sampling;
-/// cbindgen:ignore
-pub mod smoothing;
-/// cbindgen:ignore
-pub mod stats;
-/// cbindgen:ignore
-pub mod performance;
 pub mod tracker;
 
-pub use error::{Error, Result};
+mod arguments;
+mod boundary;
+mod handles;
+
+pub use boundary::{byoc_last_error, byoc_status, panic_inside_boundary};
+
+/// Bumped whenever a signature, a struct layout or a meaning changes.
+pub const BYOC_ABI_VERSION: u32 = 5;
+
+/// Values in one frame's expression features (feature layout 3: 1404 landmark offsets,
+/// then MediaPipe's 52 blendshape scores).
+pub const BYOC_FEATURE_LEN: usize = 1456;
+/// Values in a stored neutral face (468 points × xyz, then its 52 blendshape scores).
+pub const BYOC_NEUTRAL_LEN: usize = 1456;
+const _: () = assert!(BYOC_FEATURE_LEN == byoc_core::face::features::FEATURE_LEN && BYOC_NEUTRAL_LEN == byoc_core::face::features::NEUTRAL_LEN);
+
+/// The ABI version this library implements; compare with `BYOC_ABI_VERSION`.
+#[no_mangle]
+pub extern "C" fn byoc_abi_version() -> u32 {
+    BYOC_ABI_VERSION
+}

@@ -1,255 +1,121 @@
-//! Frames to a clip: the one route from a tracked video, picture sequence or picture to a
-//! character's clip. `byoc animate` and `byoc predict`, the C ABI's recording handle and
-//! the Unity toolkit all go through it, so the same frames give the same clip whichever
-//! front end read them.
-//!
-//! A recording keeps each frame's tracked face (head-frame shape, blendshape scores,
-//! pose) until the clip is made, because the neutral may depend on all of them:
-//! - `Auto`: the per-coordinate median of the recording's faces (generic when none);
-//! - `Generic`: the built-in reference face, nobody's in particular;
-//! - `Frame(k)`: the face of frame `k`, a calibration frame the user picked;
-//! - a stored neutral (`Recording::with_neutral`), e.g. one calibrated earlier.
-//!
-//! A clip frame's **raw** values are the adapter's coefficients for that frame's features
-//! relative to the neutral, and its head rotation as tracked: nothing smoothed. The clip's
-//! own smoothing ([`ClipSettings::smoothing`]) is applied after, when the clip is made;
-//! live driving (`live`) smooths as it goes instead.
+//! Recording exports: the one route from frames to a clip (`recording`). Frames go
+//! through a tracker handle's base model, raw (no neutral, adapter or smoothing of the
+//! tracker's own); the recording makes the clip with its neutral and the clip's settings,
+//! exactly as `byoc animate` does.
 
-use glam::{Quat, Vec3};
+use crate::adapter::byoc_adapter;
+use crate::clip::{byoc_clip, byoc_clip_options, byoc_ramp, ramp_arg, settings};
+use crate::tracker::byoc_tracker;
+use crate::arguments::*;
+use crate::frame::{byoc_frame, frame_from};
+use crate::boundary::{byoc_status, guard, guard_void, Failure};
+use crate::handles::*;
+use byoc_core::adapter::Adapter;
+use byoc_core::face::features::{Neutral, NeutralChoice, NEUTRAL_LEN};
+use byoc_core::anim::recording::Recording;
 
-use crate::adapter::Adapter;
-use crate::blendshapes::NUM_SCORES;
-use crate::clip::{Clip, ClipSettings, Estimate, Ramp};
-use crate::error::{Error, Result};
-use crate::features::{Neutral, NeutralChoice, Reading, FEATURE_VERSION};
-use crate::pose::HeadPose;
-use crate::reference::ReferenceFace;
-use crate::tracker::TrackedFace;
+/// Frames on their way to a clip; the adapter it was made for rides along.
+pub struct byoc_recording {
+    _opaque: [u8; 0],
+}
+opaque!(byoc_recording, RecordingState, "recording");
 
-/// What a recording keeps of one frame's face.
-#[derive(Clone, Debug)]
-pub struct RecordedFace {
-    pub shape: Vec<Vec3>,
-    pub scores: [f32; NUM_SCORES],
-    pub pose: HeadPose,
+pub struct RecordingState {
+    recording: Recording,
+    adapter: Adapter,
 }
 
-impl From<&TrackedFace> for RecordedFace {
-    fn from(f: &TrackedFace) -> Self {
-        RecordedFace { shape: f.head_shape.clone(), scores: f.scores, pose: f.pose }
-    }
-}
+/// The per-coordinate median of the recording's faces (the default of `byoc animate`).
+pub const BYOC_CLIP_NEUTRAL_AUTO: u32 = 0;
+/// The built-in generic face.
+pub const BYOC_CLIP_NEUTRAL_GENERIC: u32 = 1;
+/// The face of frame `neutral_frame` (0-based), a calibration frame.
+pub const BYOC_CLIP_NEUTRAL_FRAME: u32 = 2;
+/// The stored neutral given (`BYOC_NEUTRAL_LEN` values, as `byoc_tracker_get_neutral` gave them).
+pub const BYOC_CLIP_NEUTRAL_STORED: u32 = 3;
 
-impl RecordedFace {
-    fn reading(&self) -> Reading<'_> {
-        Reading { shape: &self.shape, scores: &self.scores }
-    }
-}
-
-#[derive(Clone, Debug)]
-enum NeutralSetting {
-    Choice(NeutralChoice),
-    Stored(Box<Neutral>),
-}
-
-/// Tracked frames on their way to a clip (see the module's documentation).
-#[derive(Clone, Debug)]
-pub struct Recording {
-    topology: Vec<String>,
-    neutral: NeutralSetting,
-    settings: ClipSettings,
-    frames: Vec<(f64, Option<RecordedFace>)>,
-}
-
-impl Recording {
-    /// A recording for `adapter`'s clips; refuses an adapter whose features are of another
-    /// layout than this build's tracker gives ("retrain").
-    pub fn new(adapter: &Adapter, neutral: NeutralChoice, settings: ClipSettings) -> Result<Recording> {
-        Self::make(adapter, NeutralSetting::Choice(neutral), settings)
-    }
-
-    /// The same with a neutral given (a stored calibration).
-    pub fn with_neutral(adapter: &Adapter, neutral: Neutral, settings: ClipSettings) -> Result<Recording> {
-        Self::make(adapter, NeutralSetting::Stored(Box::new(neutral)), settings)
-    }
-
-    fn make(adapter: &Adapter, neutral: NeutralSetting, settings: ClipSettings) -> Result<Recording> {
-        adapter.check_features(FEATURE_VERSION, &ReferenceFace::builtin().fingerprint())?;
-        // the settings are checked now, not after a whole video was tracked
-        Clip::new(adapter.meta.topology.clone(), settings.clone())?;
-        Ok(Recording { topology: adapter.meta.topology.clone(), neutral, settings, frames: Vec::new() })
-    }
-
-    /// Appends the frame taken at `time` seconds (not before the previous one) and its
-    /// face (None: the tracker found none).
-    pub fn push(&mut self, time: f64, face: Option<RecordedFace>) -> Result<()> {
-        self.check_time(time)?;
-        if let Some(f) = &face {
-            crate::features::check_reading(f.reading())?;
-        }
-        self.frames.push((time, face));
+/// A recording for `adapter`'s clips (a copy of the adapter is kept). `neutral` is a
+/// `BYOC_CLIP_NEUTRAL_*`; `neutral_frame` is read for `FRAME`, `stored` / `stored_len` for
+/// `STORED` (NULL / 0 otherwise). `options`: the clip's settings (NULL: the defaults,
+/// no smoothing). Refuses an adapter of another feature layout ("retrain").
+#[no_mangle]
+pub extern "C" fn byoc_recording_new(
+    adapter: *const byoc_adapter,
+    neutral: u32,
+    neutral_frame: u32,
+    stored: *const f32,
+    stored_len: usize,
+    options: *const byoc_clip_options,
+    out: *mut *mut byoc_recording,
+) -> byoc_status {
+    guard(|| {
+        let out = out_ptr(out, "out")?;
+        let adapter = with(adapter, "adapter", |a| Ok(a.clone()))?;
+        let settings = settings(options)?;
+        let recording = match neutral {
+            BYOC_CLIP_NEUTRAL_AUTO => Recording::new(&adapter, NeutralChoice::Auto, settings)?,
+            BYOC_CLIP_NEUTRAL_GENERIC => Recording::new(&adapter, NeutralChoice::Generic, settings)?,
+            BYOC_CLIP_NEUTRAL_FRAME => Recording::new(&adapter, NeutralChoice::Frame(neutral_frame as usize), settings)?,
+            BYOC_CLIP_NEUTRAL_STORED => {
+                if stored_len != NEUTRAL_LEN {
+                    return Err(Failure::invalid(format!("a stored neutral has {NEUTRAL_LEN} values, got {stored_len}")));
+                }
+                Recording::with_neutral(&adapter, Neutral::from_values(slice_in(stored, stored_len, "stored")?)?, settings)?
+            }
+            k => return Err(Failure::invalid(format!("unknown clip neutral {k}"))),
+        };
+        write_opt(out, register::<byoc_recording>(RecordingState { recording, adapter }));
         Ok(())
-    }
-
-    /// Whether a frame at `time` may come next: a finite time, not before the last frame's
-    /// (checked before a frame is tracked, so that a refused frame changes nothing).
-    pub fn check_time(&self, time: f64) -> Result<()> {
-        if !time.is_finite() {
-            return Err(Error::invalid(format!("frame time must be a finite number, got {time}")));
-        }
-        match self.frames.last() {
-            Some(&(last, _)) if time < last => Err(Error::invalid(format!("frame times must not go backwards ({time} s after {last} s)"))),
-            _ => Ok(()),
-        }
-    }
-
-    pub fn len(&self) -> usize {
-        self.frames.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.frames.is_empty()
-    }
-
-    /// How many frames have a face.
-    pub fn faces(&self) -> usize {
-        self.frames.iter().filter(|(_, f)| f.is_some()).count()
-    }
-
-    /// The neutral the clip's features are relative to.
-    pub fn neutral(&self) -> Result<Neutral> {
-        match &self.neutral {
-            NeutralSetting::Stored(n) => Ok((**n).clone()),
-            NeutralSetting::Choice(c) => c.resolve(self.frames.iter().map(|(_, f)| f.as_ref().map(RecordedFace::reading))),
-        }
-    }
-
-    /// Each frame's time and raw estimate (None without a face).
-    pub fn estimates(&self, adapter: &Adapter) -> Result<Vec<(f64, Option<Estimate>)>> {
-        if adapter.meta.topology != self.topology {
-            return Err(Error::invalid("the adapter is not the one this recording was made for"));
-        }
-        let neutral = self.neutral()?;
-        self.frames
-            .iter()
-            .map(|(t, face)| {
-                let e = match face {
-                    Some(f) => {
-                        let features = neutral.features(f.reading())?;
-                        let pose = [f.pose.yaw, f.pose.pitch, f.pose.roll];
-                        Some(Estimate { coefficients: adapter.predict(&features, pose)?, rotation: Quat::from_array(f.pose.quaternion).normalize(), features: Some((features, pose)) })
-                    }
-                    None => None,
-                };
-                Ok((*t, e))
-            })
-            .collect()
-    }
-
-    /// The clip of the recorded frames.
-    pub fn clip(&self, adapter: &Adapter) -> Result<Clip> {
-        if self.frames.is_empty() {
-            return Err(Error::invalid("the recording has no frames"));
-        }
-        let mut clip = Clip::new(self.topology.clone(), self.settings.clone())?;
-        for (t, e) in self.estimates(adapter)? {
-            clip.push(t, e.as_ref())?;
-        }
-        Ok(clip)
-    }
-
-    /// A single picture's clip: its face as a 0 -> peak -> 0 ramp.
-    pub fn picture_clip(&self, adapter: &Adapter, ramp: Ramp) -> Result<Clip> {
-        match &self.estimates(adapter)?[..] {
-            [(_, Some(e))] => Clip::from_image(self.topology.clone(), self.settings.clone(), e, ramp),
-            [(_, None)] => Err(Error::invalid("the picture has no face the tracker can read")),
-            frames => Err(Error::invalid(format!("a picture's clip is made from one picture, the recording has {}", frames.len()))),
-        }
-    }
+    })
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::adapter::train::{TrainConfig, Trainer};
-    use crate::adapter::NormalizationKind;
-    use crate::dataset::synthetic;
-    use crate::landmarker::NUM_LANDMARKS;
+#[no_mangle]
+pub extern "C" fn byoc_recording_free(recording: *mut byoc_recording) {
+    guard_void(|| release(recording))
+}
 
-    fn adapter() -> Adapter {
-        let d = synthetic::linear(200, 3, 5);
-        let cfg = TrainConfig { hidden: 8, normalization: NormalizationKind::Pca { components: 8, whiten: false }, max_epochs: 3, mediapipe_prior: 0.0, ..TrainConfig::default() };
-        let mut t = Trainer::new(&d, cfg).unwrap();
-        while !t.step(3).done {}
-        t.finish().unwrap()
-    }
+/// Tracks `frame`, taken at `time` seconds (not before the previous frame), with
+/// `tracker`'s base model and appends it; `found` (may be NULL) gets 1 when it has a face.
+/// The tracker's tracking state follows the video; its neutral, adapter and smoothing are
+/// not used.
+#[no_mangle]
+pub extern "C" fn byoc_recording_push(recording: *mut byoc_recording, tracker: *mut byoc_tracker, frame: *const byoc_frame, time: f64, found: *mut u32) -> byoc_status {
+    guard(|| {
+        let frame = frame_from(frame)?;
+        with(recording, "recording", |r| {
+            r.recording.check_time(time)?;
+            let face = with(tracker, "tracker", |t| Ok(t.track(&frame)?))?;
+            r.recording.push(time, face.as_ref().map(Into::into))?;
+            write_opt(found, face.is_some() as u32);
+            Ok(())
+        })
+    })
+}
 
-    /// The generic face with its mouth region moved by `open`.
-    fn face(open: f32) -> RecordedFace {
-        let n = Neutral::generic();
-        let shape = n.points.iter().enumerate().map(|(i, p)| Vec3::new(p[0], p[1] + if i % 7 == 0 { open } else { 0.0 }, p[2])).collect::<Vec<_>>();
-        assert_eq!(shape.len(), NUM_LANDMARKS);
-        RecordedFace { shape, scores: [0.0; NUM_SCORES], pose: HeadPose { yaw: 0.0, pitch: 0.0, roll: 0.0, quaternion: [0.0, 0.0, 0.0, 1.0], translation: [0.0; 3], scale: 1.0 } }
-    }
+/// How many frames were pushed, and how many of them have a face (either may be NULL).
+#[no_mangle]
+pub extern "C" fn byoc_recording_counts(recording: *const byoc_recording, frames: *mut usize, faces: *mut usize) -> byoc_status {
+    guard(|| {
+        with(recording, "recording", |r| {
+            write_opt(frames, r.recording.len());
+            write_opt(faces, r.recording.faces());
+            Ok(())
+        })
+    })
+}
 
-    #[test]
-    fn frames_become_a_clip_of_the_adapter_values_relative_to_the_neutral() {
-        let a = adapter();
-        let mut r = Recording::new(&a, NeutralChoice::Frame(0), ClipSettings::default()).unwrap();
-        r.push(0.0, Some(face(0.0))).unwrap();
-        r.push(1.0 / 30.0, None).unwrap();
-        r.push(2.0 / 30.0, Some(face(0.05))).unwrap();
-        assert_eq!((r.len(), r.faces()), (3, 2));
-        let clip = r.clip(&a).unwrap();
-        assert_eq!(clip.len(), 3);
-        // frame 2 is the adapter's answer for its offsets from frame 0, unsmoothed
-        let mut x = Neutral::calibrated(face(0.0).reading()).unwrap().features(face(0.05).reading()).unwrap();
-        let want = a.predict(&x, [0.0; 3]).unwrap();
-        let (got, _) = clip.frame_values(2).unwrap();
-        assert_eq!(got, want);
-        assert!(!clip.found(1).unwrap(), "the frame without a face");
-        // the neutral is the choice's: the generic face gives other features here
-        let mut g = Recording::new(&a, NeutralChoice::Generic, ClipSettings::default()).unwrap();
-        g.push(0.0, Some(face(0.05))).unwrap();
-        x = Neutral::generic().features(face(0.05).reading()).unwrap();
-        assert_eq!(g.estimates(&a).unwrap()[0].1.as_ref().unwrap().coefficients, a.predict(&x, [0.0; 3]).unwrap());
-        // a stored neutral is used as given
-        let s = Recording::with_neutral(&a, Neutral::calibrated(face(0.05).reading()).unwrap(), ClipSettings::default()).unwrap();
-        assert!(s.neutral().unwrap().source == crate::features::NeutralSource::Calibrated);
-    }
-
-    #[test]
-    fn a_refused_frame_or_setting_changes_nothing() {
-        let a = adapter();
-        assert!(Recording::new(&a, NeutralChoice::Auto, ClipSettings { key_every: 0, ..ClipSettings::default() }).is_err());
-        let mut r = Recording::new(&a, NeutralChoice::Auto, ClipSettings::default()).unwrap();
-        assert!(r.clip(&a).is_err(), "no frames");
-        r.push(1.0, Some(face(0.0))).unwrap();
-        assert!(r.push(0.5, Some(face(0.0))).is_err(), "time going backwards");
-        assert!(r.push(f64::NAN, None).is_err());
-        let mut bad = face(0.0);
-        bad.shape[3].x = f32::NAN;
-        assert!(r.push(2.0, Some(bad)).is_err());
-        bad = face(0.0);
-        bad.shape.pop();
-        assert!(r.push(2.0, Some(bad)).is_err());
-        assert_eq!(r.len(), 1);
-        // a calibration frame without a face, and a picture clip of two frames, are errors
-        let mut f = Recording::new(&a, NeutralChoice::Frame(1), ClipSettings::default()).unwrap();
-        f.push(0.0, Some(face(0.0))).unwrap();
-        f.push(0.1, None).unwrap();
-        assert!(f.clip(&a).is_err());
-        assert!(r.picture_clip(&a, Ramp::default()).is_ok());
-        r.push(2.0, None).unwrap();
-        assert!(r.picture_clip(&a, Ramp::default()).is_err());
-        // an adapter of other blendshapes is not the recording's
-        let mut other = a.clone();
-        other.meta.topology.push("extra".into());
-        assert!(r.clip(&other).is_err());
-        // an adapter of another feature layout is refused up front ("retrain")
-        let mut old = a.clone();
-        old.meta.feature_version -= 1;
-        let e = Recording::new(&old, NeutralChoice::Auto, ClipSettings::default()).unwrap_err();
-        assert!(e.to_string().contains("retrain"), "{e}");
-    }
+/// Makes the clip of the frames pushed (the recording stays usable). `picture` = 1: the
+/// recording is one picture, made into a 0 -> peak -> 0 clip shaped by `ramp` (NULL: the
+/// default); 0: `ramp` is not read.
+#[no_mangle]
+pub extern "C" fn byoc_recording_finish(recording: *const byoc_recording, picture: u32, ramp: *const byoc_ramp, out: *mut *mut byoc_clip) -> byoc_status {
+    guard(|| {
+        let out = out_ptr(out, "out")?;
+        let picture = flag(picture, "picture")?;
+        let clip = with(recording, "recording", |r| {
+            Ok(if picture { r.recording.picture_clip(&r.adapter, ramp_arg(ramp)?)? } else { r.recording.clip(&r.adapter)? })
+        })?;
+        write_opt(out, register::<byoc_clip>(clip));
+        Ok(())
+    })
 }

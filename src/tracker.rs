@@ -1,260 +1,287 @@
-//! Frame -> faces: detector, landmark model, head pose and head-frame shape, with
-//! MediaPipe-style tracking in video mode (the next ROI comes from this frame's
-//! landmarks; the detector runs only when the landmark model loses the face).
+//! Tracker exports: frames in, coefficients of the loaded adapter and head pose out.
 
-use std::path::{Path, PathBuf};
-use std::time::Instant;
+use crate::adapter::byoc_adapter;
+use std::ffi::c_char;
 
-use glam::{Vec2, Vec3};
+use crate::arguments::*;
+use crate::frame::{byoc_frame, frame_from};
+use crate::boundary::{byoc_status, guard, guard_void, FfiResult, Failure};
+use crate::handles::*;
+use byoc_core::face::features::{FEATURE_LEN, NEUTRAL_LEN};
+use byoc_core::face::landmarker::NUM_LANDMARKS;
+use byoc_core::anim::live::{LiveTracker, LiveOptions, NeutralMode};
+use byoc_core::onnx::model::SessionOptions;
+use byoc_core::anim::smoothing::Smoothing;
+use byoc_core::face::tracker::{Mode, TrackerOptions};
 
-use crate::blendshapes::{BlendshapeModel, NUM_SCORES};
-use crate::detector::FaceDetector;
-use crate::error::Result;
-use crate::frame::Frame;
-use crate::landmarker::{FaceLandmarker, Landmarks};
-use crate::model::SessionOptions;
-use crate::pose::{to_camera, HeadPose};
-use crate::reference::ReferenceFace;
-use crate::roi::Roi;
+/// The base model plus an adapter, a neutral face and smoothing: live driving.
+pub struct byoc_tracker {
+    _opaque: [u8; 0],
+}
+opaque!(byoc_tracker, LiveTracker, "tracker");
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Mode {
-    /// Every frame stands alone: the detector always runs.
-    Still,
-    /// Consecutive frames of one video: track from the previous landmarks.
-    Video,
+
+pub const BYOC_SMOOTHING_NONE: u32 = 0;
+pub const BYOC_SMOOTHING_ONE_EURO: u32 = 1;
+pub const BYOC_SMOOTHING_EMA: u32 = 2;
+
+/// Smoothing per channel. One Euro: cutoffs in Hz, beta per unit of speed (defaults
+/// 1.0, 0.5, 1.0); EMA: weight of the previous value (the paper's 0.6 and 0.8).
+#[repr(C)]
+#[derive(Clone, Copy)]
+pub struct byoc_smoothing {
+    /// `BYOC_SMOOTHING_*`
+    pub kind: u32,
+    pub min_cutoff: f32,
+    pub beta: f32,
+    pub d_cutoff: f32,
+    pub head_min_cutoff: f32,
+    pub head_beta: f32,
+    pub ema_expression: f32,
+    pub ema_head: f32,
 }
 
-#[derive(Clone, Debug)]
-pub struct TrackerOptions {
-    pub mode: Mode,
-    /// How many faces to return; 1 = the largest face. Above 1 (and for stills where
-    /// the whole-frame pass finds nothing) the detector also searches tiles for small
-    /// faces, which costs about 40 detector runs.
-    pub max_faces: usize,
-    pub min_detection_score: f32,
-    /// Below this face-presence probability a face counts as lost.
-    pub min_presence: f32,
-    pub session: SessionOptions,
-    /// Explicit ONNX Runtime library; None = the documented search order.
-    pub ort_library: Option<PathBuf>,
+pub const BYOC_NEUTRAL_GENERIC: u32 = 0;
+pub const BYOC_NEUTRAL_FIRST_FACE: u32 = 1;
+
+#[repr(C)]
+#[derive(Clone, Copy)]
+pub struct byoc_tracker_options {
+    /// ONNX Runtime intra-op threads (1-2 on a laptop next to a game engine).
+    pub threads: u32,
+    /// 1: every frame is an unrelated picture (no tracking between frames).
+    pub still: u32,
+    pub smoothing: byoc_smoothing,
+    /// `BYOC_NEUTRAL_*`
+    pub neutral: u32,
 }
 
-impl Default for TrackerOptions {
-    fn default() -> Self {
-        TrackerOptions {
-            mode: Mode::Video,
-            max_faces: 1,
-            min_detection_score: 0.5,
-            min_presence: 0.5,
-            session: SessionOptions::default(),
-            ort_library: None,
-        }
-    }
-}
-
-#[derive(Clone, Debug)]
-pub struct TrackedFace {
-    /// Face-presence probability of the landmark model.
+/// What one frame gave.
+#[repr(C)]
+#[derive(Clone, Copy, Default)]
+pub struct byoc_face {
+    pub found: u32,
+    /// Face-presence probability.
     pub score: f32,
-    /// Bounding box of the landmarks, image pixels (min, max).
-    pub bbox: (Vec2, Vec2),
-    pub landmarks: Landmarks,
-    pub pose: HeadPose,
-    /// The landmarks in the head frame (input of the expression features).
-    pub head_shape: Vec<Vec3>,
-    /// MediaPipe's blendshape scores for this face (`blendshapes::NAMES` order).
-    pub scores: [f32; NUM_SCORES],
+    /// This frame's head pose in degrees (what the adapter saw).
+    pub yaw: f32,
+    pub pitch: f32,
+    pub roll: f32,
+    /// Smoothed head rotation (x, y, z, w); right-handed camera frame. For Unity
+    /// negate x and y.
+    pub rotation: [f32; 4],
+    /// Head position in image pixels (x right, y down) and relative depth.
+    pub translation: [f32; 3],
+    /// Image pixels per reference unit (one outer inter-ocular distance).
+    pub scale: f32,
+    /// How many coefficients were written (the adapter's outputs; 0 without one).
+    pub coefficient_count: u32,
 }
 
-#[derive(Clone, Copy, Debug, Default)]
-pub struct Timings {
-    pub detect_ms: f64,
-    pub landmarks_ms: f64,
-    /// The blendshape model, pose and head-frame shape.
-    pub blendshapes_ms: f64,
-    pub total_ms: f64,
-    pub detector_ran: bool,
+pub(crate) fn smoothing_from(s: &byoc_smoothing) -> FfiResult<Smoothing> {
+    let k = match s.kind {
+        BYOC_SMOOTHING_NONE => Smoothing::None,
+        BYOC_SMOOTHING_ONE_EURO => Smoothing::OneEuro { min_cutoff: s.min_cutoff, beta: s.beta, d_cutoff: s.d_cutoff, head_min_cutoff: s.head_min_cutoff, head_beta: s.head_beta },
+        BYOC_SMOOTHING_EMA => Smoothing::Ema { expression: s.ema_expression, head: s.ema_head },
+        k => return Err(Failure::invalid(format!("unknown smoothing kind {k}"))),
+    };
+    k.validate()?;
+    Ok(k)
 }
 
-pub struct FaceTracker {
-    detector: FaceDetector,
-    landmarker: FaceLandmarker,
-    blendshapes: BlendshapeModel,
-    options: TrackerOptions,
-    tracked: Vec<Roi>,
-    last: Timings,
+pub(crate) fn smoothing_default(kind: u32) -> byoc_smoothing {
+    let d = byoc_core::anim::smoothing::ONE_EURO_MIN_CUTOFF;
+    byoc_smoothing {
+        kind,
+        min_cutoff: d,
+        beta: byoc_core::anim::smoothing::ONE_EURO_BETA,
+        d_cutoff: byoc_core::anim::smoothing::ONE_EURO_D_CUTOFF,
+        head_min_cutoff: d,
+        head_beta: byoc_core::anim::smoothing::ONE_EURO_BETA,
+        ema_expression: byoc_core::anim::smoothing::EMA_EXPRESSION,
+        ema_head: byoc_core::anim::smoothing::EMA_HEAD,
+    }
 }
 
-impl FaceTracker {
-    /// Opens the models of the provisioned folder `home` (None: BYOC_HOME or the cache).
-    pub fn open(home: Option<&Path>, options: TrackerOptions) -> Result<Self> {
-        if options.max_faces == 0 {
-            return Err(crate::Error::invalid("max_faces must be at least 1"));
+
+/// Defaults: 1 thread, video mode, One Euro smoothing, generic neutral.
+#[no_mangle]
+pub extern "C" fn byoc_tracker_options_default(out: *mut byoc_tracker_options) -> byoc_status {
+    guard(|| {
+        let out = out_ptr(out, "out")?;
+        write_opt(out, byoc_tracker_options { threads: 1, still: 0, smoothing: smoothing_default(BYOC_SMOOTHING_ONE_EURO), neutral: BYOC_NEUTRAL_GENERIC });
+        Ok(())
+    })
+}
+
+/// Opens the base model. `models_dir`: the folder with `models/` and `lib/` (NULL: the
+/// documented search, `BYOC_HOME` first); `ort_library`: an explicit ONNX Runtime
+/// library (NULL: next to this library, then the models folder's `lib/`);
+/// `options`: NULL for the defaults.
+#[no_mangle]
+pub extern "C" fn byoc_tracker_new(models_dir: *const c_char, ort_library: *const c_char, options: *const byoc_tracker_options, out: *mut *mut byoc_tracker) -> byoc_status {
+    guard(|| {
+        let out = out_ptr(out, "out")?;
+        let home = opt_path_arg(models_dir, "models_dir")?;
+        let ort = opt_path_arg(ort_library, "ort_library")?;
+        let o = if options.is_null() {
+            let mut o = std::mem::MaybeUninit::uninit();
+            byoc_tracker_options_default(o.as_mut_ptr());
+            // SAFETY: just written.
+            unsafe { o.assume_init() }
+        } else {
+            // SAFETY: non-NULL; the caller promises a valid struct.
+            unsafe { *options }
+        };
+        if o.threads == 0 || o.threads > 64 {
+            return Err(Failure::invalid(format!("threads must be 1..=64, got {}", o.threads)));
         }
-        let home = crate::runtime::find_home(home)?;
-        let env = crate::runtime::environment(options.ort_library.as_deref(), Some(&home))?;
-        let models = home.join("models");
-        let mut detector = FaceDetector::open(&env, &models.join(FaceDetector::FILE), options.session)?;
-        detector.min_score = options.min_detection_score;
-        let landmarker = FaceLandmarker::open(&env, &models.join(FaceLandmarker::FILE), options.session)?;
-        let blendshapes = BlendshapeModel::open(&env, &models.join(BlendshapeModel::FILE), options.session)?;
-        Ok(FaceTracker { detector, landmarker, blendshapes, options, tracked: Vec::new(), last: Timings::default() })
-    }
+        let neutral = match o.neutral {
+            BYOC_NEUTRAL_GENERIC => NeutralMode::Generic,
+            BYOC_NEUTRAL_FIRST_FACE => NeutralMode::FirstFace,
+            k => return Err(Failure::invalid(format!("unknown neutral mode {k}"))),
+        };
+        let options = LiveOptions {
+            tracker: TrackerOptions {
+                mode: if flag(o.still, "still")? { Mode::Still } else { Mode::Video },
+                session: SessionOptions { intra_threads: o.threads as usize, spinning: false },
+                ort_library: ort,
+                ..Default::default()
+            },
+            smoothing: smoothing_from(&o.smoothing)?,
+            neutral,
+        };
+        let live = LiveTracker::open(home.as_deref(), options)?;
+        write_opt(out, register::<byoc_tracker>(live));
+        Ok(())
+    })
+}
 
-    pub fn options(&self) -> &TrackerOptions {
-        &self.options
-    }
+#[no_mangle]
+pub extern "C" fn byoc_tracker_free(tracker: *mut byoc_tracker) {
+    guard_void(|| release(tracker))
+}
 
-    /// Forgets tracked faces; the next frame runs the detector.
-    pub fn reset(&mut self) {
-        self.tracked.clear();
-    }
+/// Loads (a copy of) `adapter` into the tracker, replacing the previous one; NULL
+/// unloads. The tracker keeps its state; smoothing restarts.
+#[no_mangle]
+pub extern "C" fn byoc_tracker_set_adapter(tracker: *mut byoc_tracker, adapter: *const byoc_adapter) -> byoc_status {
+    guard(|| {
+        let a = if adapter.is_null() { None } else { Some(with(adapter, "adapter", |a| Ok(a.clone()))?) };
+        with(tracker, "tracker", |t| Ok(t.set_adapter(a)?))
+    })
+}
 
-    pub fn last_timings(&self) -> Timings {
-        self.last
-    }
+/// How many coefficients `process` writes (the loaded adapter's outputs).
+#[no_mangle]
+pub extern "C" fn byoc_tracker_output_count(tracker: *const byoc_tracker, out: *mut usize) -> byoc_status {
+    guard(|| {
+        let out = out_ptr(out, "out")?;
+        with(tracker, "tracker", |t| {
+            write_opt(out, t.outputs());
+            Ok(())
+        })
+    })
+}
 
-    pub fn process(&mut self, frame: &Frame) -> Result<Vec<TrackedFace>> {
-        let start = Instant::now();
-        let found = self.find_landmarks(frame)?;
-        let reference = ReferenceFace::builtin();
-        let mut faces = Vec::with_capacity(found.len());
-        let t0 = Instant::now();
-        for lm in found {
-            faces.push(self.read_face(lm, reference)?);
-        }
-        self.last.blendshapes_ms = ms(t0);
-        self.last.total_ms = ms(start);
-        Ok(faces)
-    }
-
-    /// Blendshape scores, pose and head-frame shape of landmarks found in a frame.
-    fn read_face(&mut self, lm: Landmarks, reference: &ReferenceFace) -> Result<TrackedFace> {
-        let scores = self.blendshapes.run(&lm.points, &lm.iris)?;
-        let camera: Vec<Vec3> = lm.points.iter().map(|&p| to_camera(p)).collect();
-        let fit = reference.fit(&camera)?;
-        let head_shape = crate::features::head_shape(&lm.points, &fit);
-        Ok(TrackedFace { score: lm.presence, bbox: lm.bounds(), pose: HeadPose::from_fit(&fit), head_shape, scores, landmarks: lm })
-    }
-
-    /// The face inside a region the caller already knows (a render whose head is where
-    /// the renderer put it): the landmark model on that region, without the detector.
-    /// None when the model's presence score says it read no face there. In video mode
-    /// the next frame is tracked from these landmarks.
-    pub fn process_in(&mut self, frame: &Frame, roi: &Roi) -> Result<Option<TrackedFace>> {
-        let start = Instant::now();
-        let mut t = Timings::default();
-        let lm = self.landmarker.run(frame, roi)?;
-        t.landmarks_ms = ms(start);
-        self.tracked.clear();
-        if lm.presence < self.options.min_presence {
-            t.total_ms = ms(start);
-            self.last = t;
-            return Ok(None);
-        }
-        if self.options.mode == Mode::Video {
-            self.tracked.push(lm.next_roi());
-        }
-        let t0 = Instant::now();
-        let face = self.read_face(lm, ReferenceFace::builtin())?;
-        t.blendshapes_ms = ms(t0);
-        t.total_ms = ms(start);
-        self.last = t;
-        Ok(Some(face))
-    }
-
-    /// The landmark model alone inside `roi`; None below the presence threshold.
-    pub fn landmarks_in(&mut self, frame: &Frame, roi: &Roi) -> Result<Option<Landmarks>> {
-        let lm = self.landmarker.run(frame, roi)?;
-        Ok((lm.presence >= self.options.min_presence).then_some(lm))
-    }
-
-    /// The landmark model's face-presence probability inside `roi` (nothing else runs).
-    pub fn presence_in(&mut self, frame: &Frame, roi: &Roi) -> Result<f32> {
-        Ok(self.landmarker.run(frame, roi)?.presence)
-    }
-
-    /// The detector alone on `frame` (whole frame, one pass), largest face first.
-    pub fn detect(&mut self, frame: &Frame) -> Result<Vec<crate::detector::Detection>> {
-        let mut d = self.detector.detect(frame)?;
-        d.sort_by(|a, b| b.area().total_cmp(&a.area()));
-        Ok(d)
-    }
-
-    /// Detector + landmark model only (no pose), largest face first.
-    pub fn find_landmarks(&mut self, frame: &Frame) -> Result<Vec<Landmarks>> {
-        let start = Instant::now();
-        let mut t = Timings::default();
-        let mut found: Vec<Landmarks> = Vec::new();
-        if self.options.mode == Mode::Video {
-            let rois = std::mem::take(&mut self.tracked);
-            let t0 = Instant::now();
-            for roi in rois {
-                let lm = self.landmarker.run(frame, &roi)?;
-                if lm.presence >= self.options.min_presence {
-                    found.push(lm);
+/// Processes one frame taken at `time` seconds (must not go backwards). `face` gets
+/// the result; when a face is found, `coefficients` (at least the output count) gets
+/// the adapter's coefficients, and `landmarks` (468 × xyz image pixels) and `features`
+/// (`BYOC_FEATURE_LEN` values) are filled when not NULL. Buffers are checked before any work and
+/// left untouched when no face is found.
+#[no_mangle]
+pub extern "C" fn byoc_tracker_process(
+    tracker: *mut byoc_tracker,
+    frame: *const byoc_frame,
+    time: f64,
+    face: *mut byoc_face,
+    coefficients: *mut f32,
+    coefficients_len: usize,
+    landmarks: *mut f32,
+    landmarks_len: usize,
+    features: *mut f32,
+    features_len: usize,
+) -> byoc_status {
+    guard(|| {
+        let face_out = out_ptr(face, "face")?;
+        let frame = frame_from(frame)?;
+        with(tracker, "tracker", |t| {
+            let coefs = slice_out(coefficients, coefficients_len, t.outputs(), "coefficients")?;
+            let lms = if landmarks.is_null() { None } else { Some(slice_out(landmarks, landmarks_len, NUM_LANDMARKS * 3, "landmarks")?) };
+            let feats = if features.is_null() { None } else { Some(slice_out(features, features_len, FEATURE_LEN, "features")?) };
+            let result = t.process(&frame, time)?;
+            let mut r = byoc_face::default();
+            if let Some(f) = result {
+                coefs.copy_from_slice(&f.coefficients);
+                if let Some(l) = lms {
+                    for (dst, p) in l.chunks_mut(3).zip(&f.landmarks) {
+                        dst.copy_from_slice(&p.to_array());
+                    }
                 }
+                if let Some(x) = feats {
+                    x.copy_from_slice(&f.features);
+                }
+                r = byoc_face {
+                    found: 1,
+                    score: f.score,
+                    yaw: f.pose.yaw,
+                    pitch: f.pose.pitch,
+                    roll: f.pose.roll,
+                    rotation: f.rotation.to_array(),
+                    translation: f.pose.translation,
+                    scale: f.pose.scale,
+                    coefficient_count: f.coefficients.len() as u32,
+                };
             }
-            t.landmarks_ms += ms(t0);
-        }
-        if found.len() < self.options.max_faces {
-            let t0 = Instant::now();
-            // Small faces need the tiled search: always when several faces are asked
-            // for, and for stills when the whole-frame pass found nothing. Video keeps
-            // to the single pass so a lost face never costs a frame 40 detector runs.
-            let mut tiled = self.options.max_faces > 1;
-            let mut dets = if tiled {
-                self.detector.detect_multiscale(frame)?
-            } else {
-                let d = self.detector.detect(frame)?;
-                tiled = d.is_empty() && self.options.mode == Mode::Still;
-                if tiled { self.detector.detect_multiscale(frame)? } else { d }
-            };
-            t.detect_ms = ms(t0);
-            t.detector_ran = true;
-            // largest first; skip faces already tracked
-            dets.sort_by(|a, b| b.area().total_cmp(&a.area()));
-            let t0 = Instant::now();
-            for d in dets {
-                if found.len() >= self.options.max_faces {
-                    break;
-                }
-                let centre = (d.min + d.max) * 0.5;
-                if found.iter().any(|f| {
-                    let (lo, hi) = f.bounds();
-                    centre.cmpge(lo).all() && centre.cmple(hi).all()
-                }) {
-                    continue;
-                }
-                let lm = self.landmarker.run(frame, &d.roi())?;
-                if lm.presence < self.options.min_presence {
-                    continue;
-                }
-                // The landmark model's presence head says "face" for nearly any face-like
-                // crop, and the tiled search looks at ~40 windows: a face it found must
-                // also be found again by the detector in the face's own region.
-                if tiled && self.detector.best_score_in(frame, &lm.next_roi())? < CONFIRM_SCORE {
-                    continue;
-                }
-                found.push(lm);
-            }
-            t.landmarks_ms += ms(t0);
-        }
-        if self.options.mode == Mode::Video {
-            self.tracked = found.iter().map(|f| f.next_roi()).collect();
-        }
-        t.total_ms = ms(start);
-        self.last = t;
-        Ok(found)
-    }
+            write_opt(face_out, r);
+            Ok(())
+        })
+    })
 }
 
-/// The detector's score a face from the tiled search needs in its own region. Measured:
-/// the faces of the sample photos score 0.89-0.95 there; the group photo's one false
-/// find (a glass on the table, landmark presence 0.9999) 0.56.
-const CONFIRM_SCORE: f32 = 0.75;
+/// Makes the last face seen the neutral (ask the user to relax first).
+#[no_mangle]
+pub extern "C" fn byoc_tracker_calibrate(tracker: *mut byoc_tracker) -> byoc_status {
+    guard(|| with(tracker, "tracker", |t| Ok(t.calibrate_now()?)))
+}
 
-fn ms(t: Instant) -> f64 {
-    t.elapsed().as_secs_f64() * 1000.0
+/// Back to the generic (or first-face) neutral and fresh tracking, for a new clip.
+#[no_mangle]
+pub extern "C" fn byoc_tracker_reset(tracker: *mut byoc_tracker) -> byoc_status {
+    guard(|| {
+        with(tracker, "tracker", |t| {
+            t.reset();
+            Ok(())
+        })
+    })
+}
+
+/// Copies the neutral face (`BYOC_NEUTRAL_LEN` values: its 468 points, then its 52
+/// blendshape scores) to persist it; `calibrated` (may be NULL)
+/// gets 1 when it came from the user's face.
+#[no_mangle]
+pub extern "C" fn byoc_tracker_get_neutral(tracker: *const byoc_tracker, out: *mut f32, len: usize, calibrated: *mut u32) -> byoc_status {
+    guard(|| {
+        with(tracker, "tracker", |t| {
+            let o = slice_out(out, len, NEUTRAL_LEN, "out")?;
+            o.copy_from_slice(&t.neutral().to_values());
+            write_opt(calibrated, t.is_calibrated() as u32);
+            Ok(())
+        })
+    })
+}
+
+/// Restores a neutral saved with `byoc_tracker_get_neutral`: `BYOC_NEUTRAL_LEN` finite
+/// values within ±1000 (a face is about 2 units wide).
+#[no_mangle]
+pub extern "C" fn byoc_tracker_set_neutral(tracker: *mut byoc_tracker, neutral: *const f32, len: usize) -> byoc_status {
+    guard(|| {
+        with(tracker, "tracker", |t| {
+            if len != NEUTRAL_LEN {
+                return Err(Failure::invalid(format!("a neutral face has {NEUTRAL_LEN} values, got {len}")));
+            }
+            let v = slice_in(neutral, len, "neutral")?;
+            Ok(t.set_neutral(v)?)
+        })
+    })
 }

@@ -38,20 +38,21 @@ use std::ptr::{null, null_mut};
 use std::sync::{Mutex, OnceLock};
 use std::time::Instant;
 
-use byoc::ffi::adapter::*;
-use byoc::ffi::binding::*;
-use byoc::ffi::byoc_status::{self, *};
-use byoc::ffi::clip::*;
-use byoc::ffi::recording::*;
-use byoc::ffi::tracker::*;
-use byoc::ffi::*;
+use byoc::adapter::*;
+use byoc::binding::*;
+use byoc::byoc_status::{self, *};
+use byoc::clip::*;
+use byoc::recording::*;
+use byoc::frame::*;
+use byoc::tracker::*;
+use byoc::*;
 
 // ---- the exports ---------------------------------------------------------------------
 
 /// What the test export of crates/byoc-test-exports does: a panic inside an export, which
 /// must become a status while other threads keep calling.
 fn byoc_debug_panic() -> byoc_status {
-    byoc::ffi::panic_inside_boundary("byoc_debug_panic was called")
+    byoc::panic_inside_boundary("byoc_debug_panic was called")
 }
 
 /// Every export the fuzzer calls. `the_fuzzer_knows_every_export` compares this with
@@ -394,8 +395,8 @@ fn must(s: byoc_status, what: &str) {
 /// A dataset folder of `n` synthetic samples for `names` (small features, labels in
 /// [0, 1]), through the core's own writer; `huge` puts one huge finite feature in it.
 fn synthetic_dataset(dir: &Path, names: &[String], n: usize, huge: bool) {
-    use byoc::dataset::{Dataset, Manifest, Spec, FORMAT_VERSION};
-    use byoc::features::{FEATURE_LEN, FEATURE_VERSION};
+    use byoc_core::synth::dataset::{Dataset, Manifest, Spec, FORMAT_VERSION};
+    use byoc_core::face::features::{FEATURE_LEN, FEATURE_VERSION};
     let mut r = Rng::new(99);
     let mut features: Vec<f32> = (0..n * FEATURE_LEN).map(|_| r.f32(-0.05, 0.05)).collect();
     if huge {
@@ -416,7 +417,7 @@ fn synthetic_dataset(dir: &Path, names: &[String], n: usize, huge: bool) {
             topology: names.to_vec(),
             feature_version: FEATURE_VERSION,
             feature_len: FEATURE_LEN,
-            reference: byoc::reference::ReferenceFace::builtin().fingerprint(),
+            reference: byoc_core::face::reference::ReferenceFace::builtin().fingerprint(),
             spec,
             n,
             detection_rate: 1.0,
@@ -424,7 +425,7 @@ fn synthetic_dataset(dir: &Path, names: &[String], n: usize, huge: bool) {
             presence_rate: 1.0,
             seconds: 1.0,
             renders_per_s: n as f64,
-            reader_version: byoc::dataset::READER_VERSION,
+            reader_version: byoc_core::synth::dataset::READER_VERSION,
         },
         features,
         coefficients,
@@ -486,7 +487,7 @@ fn fuzz_adapter(tmp: &Path) -> PathBuf {
     }
     let why = if cached.is_file() { format!("refused ({})", last_error_text()) } else { "missing".to_string() };
     eprintln!("abi_fuzz: {} {why}: training a tiny adapter instead", cached.display());
-    let names: Vec<String> = byoc::blendshapes::NAMES.iter().map(|s| s.to_string()).collect();
+    let names: Vec<String> = byoc_core::face::blendshapes::NAMES.iter().map(|s| s.to_string()).collect();
     let dir = tmp.join("fallback_dataset");
     synthetic_dataset(&dir, &names, 20, false);
     let mut d = null_mut();

@@ -8,13 +8,14 @@ use std::collections::BTreeSet;
 use std::ffi::{c_char, CString};
 use std::ptr::{null, null_mut};
 
-use byoc::ffi::adapter::*;
-use byoc::ffi::binding::*;
-use byoc::ffi::byoc_status::{self, *};
-use byoc::ffi::clip::*;
-use byoc::ffi::recording::*;
-use byoc::ffi::tracker::*;
-use byoc::ffi::*;
+use byoc::adapter::*;
+use byoc::binding::*;
+use byoc::byoc_status::{self, *};
+use byoc::clip::*;
+use byoc::recording::*;
+use byoc::frame::*;
+use byoc::tracker::*;
+use byoc::*;
 
 fn last_error() -> String {
     let n = byoc_last_error(null_mut(), 0);
@@ -29,7 +30,7 @@ fn ok(s: byoc_status) {
 
 /// What the test export of crates/byoc-test-exports does: a panic inside an export.
 fn byoc_debug_panic() -> byoc_status {
-    byoc::ffi::panic_inside_boundary("byoc_debug_panic was called")
+    byoc::panic_inside_boundary("byoc_debug_panic was called")
 }
 
 /// Every export of the header, called with NULL for every pointer (and zeros): a

@@ -12,14 +12,15 @@ use std::path::Path;
 use std::ptr::{null, null_mut};
 use std::sync::OnceLock;
 
-use byoc::character::{self, Character};
-use byoc::ffi::adapter::*;
-use byoc::ffi::binding::*;
-use byoc::ffi::byoc_status::{self, *};
-use byoc::ffi::clip::*;
-use byoc::ffi::tracker::*;
-use byoc::ffi::*;
-use byoc::render::{Camera, RenderOptions, Renderer, Rgba};
+use byoc_core::synth::character::{self, Character};
+use byoc::adapter::*;
+use byoc::binding::*;
+use byoc::byoc_status::{self, *};
+use byoc::clip::*;
+use byoc::frame::*;
+use byoc::tracker::*;
+use byoc::*;
+use byoc_core::synth::render::{Camera, RenderOptions, Renderer, Rgba};
 use glam::Quat;
 
 fn ok(s: byoc_status) {
@@ -457,7 +458,7 @@ fn a_headless_session_drives_a_mock_mesh_through_the_c_abi() {
 }
 
 fn normalize_like_artist(s: &str) -> String {
-    byoc::binding::normalize(s)
+    byoc_core::anim::binding::normalize(s)
 }
 
 #[test]

@@ -4,10 +4,10 @@ mod common;
 
 use std::sync::OnceLock;
 
-use byoc::adapter::train::{self, FeedbackSample, FinetuneConfig, TrainConfig, Trainer};
-use byoc::adapter::{file, Adapter};
-use byoc::dataset::{self, Dataset, Spec, Split};
-use byoc::tracker::{FaceTracker, Mode, TrackerOptions};
+use byoc_core::adapter::train::{self, FeedbackSample, FinetuneConfig, TrainConfig, Trainer};
+use byoc_core::adapter::{file, Adapter};
+use byoc_core::synth::dataset::{self, Dataset, Spec, Split};
+use byoc_core::face::tracker::{FaceTracker, Mode, TrackerOptions};
 
 fn sample_character(name: &str) -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("Samples~/Characters").join(format!("{name}.glb"))
@@ -17,7 +17,7 @@ fn sample_character(name: &str) -> std::path::PathBuf {
 fn data() -> &'static Dataset {
     static D: OnceLock<Dataset> = OnceLock::new();
     D.get_or_init(|| {
-        let c = byoc::character::load(&sample_character("astronaut_arkit52"), None).unwrap();
+        let c = byoc_core::synth::character::load(&sample_character("astronaut_arkit52"), None).unwrap();
         let mut t = FaceTracker::open(Some(&common::home()), TrackerOptions { mode: Mode::Video, ..Default::default() }).unwrap();
         let mut spec = Spec::new(4000, 11);
         spec.split = [3200, 400, 400];
@@ -187,13 +187,13 @@ fn finetuning_reaches_a_preference_beyond_the_prior() {
     if !common::models() {
         return;
     }
-    use byoc::features::SHAPE_LEN;
+    use byoc_core::face::features::SHAPE_LEN;
     let base = trained();
     let d = data();
     let a0 = base.meta.training.mediapipe_prior;
     assert!(a0 > 0.2, "the default prior weight {a0}");
     let jaw = base.meta.topology.iter().position(|n| n == "jawOpen").unwrap();
-    let k = byoc::blendshapes::arkit_channel("jawOpen").unwrap();
+    let k = byoc_core::face::blendshapes::arkit_channel("jawOpen").unwrap();
     let frames: Vec<usize> = d.rows(Split::Test).iter().copied().filter(|&i| d.feature_row(i)[SHAPE_LEN + k] < 0.05).take(20).collect();
     assert!(frames.len() == 20, "test frames with a closed mouth");
     let feedback: Vec<FeedbackSample> = frames
@@ -231,12 +231,12 @@ fn a_real_open_mouth_drives_jaw_open() {
     let jaw_index = a.meta.topology.iter().position(|n| n == "jawOpen").unwrap();
     let mut t = FaceTracker::open(Some(&common::home()), TrackerOptions { mode: Mode::Still, ..Default::default() }).unwrap();
     let mut track = |name: &str| {
-        let img = byoc::frame::RgbImage::load(&common::photo(name)).unwrap();
+        let img = byoc_core::face::frame::RgbImage::load(&common::photo(name)).unwrap();
         t.process(&img.frame()).unwrap().remove(0)
     };
     let (smiling, speaking) = (track("obama.jpg"), track("obama2.jpg"));
-    let neutral = byoc::features::Neutral::calibrated((&smiling).into()).unwrap();
-    let jaw = |f: &byoc::tracker::TrackedFace| {
+    let neutral = byoc_core::face::features::Neutral::calibrated((&smiling).into()).unwrap();
+    let jaw = |f: &byoc_core::face::tracker::TrackedFace| {
         a.predict(&neutral.features(f.into()).unwrap(), [f.pose.yaw, f.pose.pitch, f.pose.roll]).unwrap()[jaw_index]
     };
     let (open, calm) = (jaw(&speaking), jaw(&smiling));
@@ -251,8 +251,8 @@ fn the_mediapipe_prior_mixes_mediapipes_own_scores_by_name() {
     if !common::models() {
         return;
     }
-    use byoc::blendshapes::NAMES;
-    use byoc::features::SHAPE_LEN;
+    use byoc_core::face::blendshapes::NAMES;
+    use byoc_core::face::features::SHAPE_LEN;
     let d = data();
     let i = d.rows(Split::Test)[0];
     let x = d.feature_row(i);
@@ -285,11 +285,11 @@ fn a_real_take_on_another_face_drives_the_adapter_better_than_doing_nothing() {
     if !common::models() {
         return;
     }
-    use byoc::performance::{play, score, Performance};
+    use byoc_core::synth::performance::{play, score, Performance};
     let path = common::home().join("samples/performance/facecap.glb");
     let perf = Performance::load(&path).unwrap_or_else(|e| panic!("{e} (run `make models`)"));
     assert!(perf.len() > 100 && perf.recorded.iter().filter(|r| **r).count() >= 50);
-    let head = byoc::character::load(&path, None).unwrap();
+    let head = byoc_core::synth::character::load(&path, None).unwrap();
     let mut t = FaceTracker::open(Some(&common::home()), TrackerOptions { mode: Mode::Video, ..Default::default() }).unwrap();
     let pb = play(&head, &perf, &mut t, 256, None).unwrap();
     assert!(pb.features.iter().flatten().count() * 10 >= perf.len() * 9, "the take's head must be found in 90% of its frames");

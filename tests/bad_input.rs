@@ -4,11 +4,11 @@ mod common;
 
 use std::process::Command;
 
-use byoc::frame::{Frame, PixelFormat, RgbImage};
-use byoc::tracker::{FaceTracker, TrackerOptions};
+use byoc_core::face::frame::{Frame, PixelFormat, RgbImage};
+use byoc_core::face::tracker::{FaceTracker, TrackerOptions};
 
 fn byoc_cli() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_byoc"));
+    let mut c = Command::new(common::byoc_bin());
     c.env("BYOC_HOME", common::home());
     c
 }

@@ -8,10 +8,10 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
 
-use byoc::adapter::{file, train::{TrainConfig, Trainer}};
-use byoc::dataset::{self, Spec};
-use byoc::frame::RgbImage;
-use byoc::tracker::{FaceTracker, TrackerOptions};
+use byoc_core::adapter::{file, train::{TrainConfig, Trainer}};
+use byoc_core::synth::dataset::{self, Spec};
+use byoc_core::face::frame::RgbImage;
+use byoc_core::face::tracker::{FaceTracker, TrackerOptions};
 
 /// Where this test run's cdylib is: `cargo test` builds it beside the test binaries
 /// (target/<profile>/deps) with the same features, and does not copy it up a level.
@@ -27,7 +27,7 @@ fn inputs() -> &'static (PathBuf, PathBuf, PathBuf) {
     static I: OnceLock<(PathBuf, PathBuf, PathBuf)> = OnceLock::new();
     I.get_or_init(|| {
         let dir = common::tmp_dir("c-abi");
-        let c = byoc::character::load(&common::sample_character("astronaut_arkit52"), None).unwrap();
+        let c = byoc_core::synth::character::load(&common::sample_character("astronaut_arkit52"), None).unwrap();
         let mut t = FaceTracker::open(Some(&common::home()), TrackerOptions::default()).unwrap();
         let d = dataset::generate(&c, &mut t, &Spec::new(300, 3), |_, _| {}).unwrap();
         let mut tr = Trainer::new(&d, TrainConfig { max_epochs: 5, ..Default::default() }).unwrap();

@@ -6,8 +6,8 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use byoc::character::{self, gltf_io, Character, TopologyFile};
-use byoc::render::{Camera, RenderOptions, Renderer, Rgba};
+use byoc_core::synth::character::{self, gltf_io, Character, TopologyFile};
+use byoc_core::synth::render::{Camera, RenderOptions, Renderer, Rgba};
 use serde_json::{json, Value};
 
 fn samples() -> Vec<PathBuf> {
@@ -522,7 +522,7 @@ fn bad_files_are_clear_errors_never_panics() {
 }
 
 fn cli() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_byoc"));
+    let mut c = Command::new(common::byoc_bin());
     c.env("BYOC_HOME", common::home());
     c
 }
@@ -725,7 +725,7 @@ fn the_compressed_facecap_head_loads_textured_with_its_52_arkit_shapes() {
     eprintln!("facecap face region: texels seen {mean:.2?} (of white), spread {spread:.3}");
     assert!(mean.iter().all(|m| *m < 0.9), "the face is not textured: {mean:?} of the untextured render");
     assert!(spread > 0.03, "the face texture is flat: spread {spread:.3}");
-    let faces = byoc::tracker::FaceTracker::open(Some(&common::home()), Default::default()).unwrap().process(&img.frame()).unwrap();
+    let faces = byoc_core::face::tracker::FaceTracker::open(Some(&common::home()), Default::default()).unwrap().process(&img.frame()).unwrap();
     assert!(faces.first().is_some_and(|f| f.score > 0.9), "the base model reads the face: {:?}", faces.first().map(|f| f.score));
 }
 

@@ -5,7 +5,7 @@ mod common;
 use std::process::Command;
 
 fn track(args: &[&str]) -> Vec<serde_json::Value> {
-    let out = Command::new(env!("CARGO_BIN_EXE_byoc")).env("BYOC_HOME", common::home()).arg("track").args(args).output().unwrap();
+    let out = Command::new(common::byoc_bin()).env("BYOC_HOME", common::home()).arg("track").args(args).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     String::from_utf8(out.stdout).unwrap().lines().map(|l| serde_json::from_str(l).unwrap()).collect()
 }
@@ -29,7 +29,7 @@ fn json_lines_have_the_documented_fields() {
     let f = &l["face"];
     assert_eq!(f["landmarks"].as_array().unwrap().len(), 468);
     assert_eq!(f["landmarks"][0].as_array().unwrap().len(), 3);
-    assert_eq!(f["features"].as_array().unwrap().len(), byoc::features::FEATURE_LEN);
+    assert_eq!(f["features"].as_array().unwrap().len(), byoc_core::face::features::FEATURE_LEN);
     assert_eq!(f["box"].as_array().unwrap().len(), 4);
     let q: Vec<f64> = f["pose"]["quaternion"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
     assert!((q.iter().map(|v| v * v).sum::<f64>() - 1.0).abs() < 1e-4, "unit quaternion");
@@ -72,7 +72,7 @@ fn neutral_frame_without_a_face_is_an_error_and_overlays_are_written() {
         return;
     }
     let coffee = common::photo("coffee.png");
-    let out = Command::new(env!("CARGO_BIN_EXE_byoc")).env("BYOC_HOME", common::home()).args(["track", "--neutral", "0"]).arg(&coffee).output().unwrap();
+    let out = Command::new(common::byoc_bin()).env("BYOC_HOME", common::home()).args(["track", "--neutral", "0"]).arg(&coffee).output().unwrap();
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("--neutral 0"));
 
@@ -80,12 +80,12 @@ fn neutral_frame_without_a_face_is_an_error_and_overlays_are_written() {
     let face = common::photo("astronaut.png");
     track(&["--still", "--overlay", dir.to_str().unwrap(), face.to_str().unwrap(), coffee.to_str().unwrap()]);
     for i in 0..2 {
-        let png = byoc::frame::RgbImage::load(&dir.join(format!("frame_{i:05}.png"))).unwrap();
+        let png = byoc_core::face::frame::RgbImage::load(&dir.join(format!("frame_{i:05}.png"))).unwrap();
         assert!(png.width > 0);
     }
     // the overlay differs from the photo where the face is, not elsewhere
-    let src = byoc::frame::RgbImage::load(&face).unwrap();
-    let drawn = byoc::frame::RgbImage::load(&dir.join("frame_00000.png")).unwrap();
+    let src = byoc_core::face::frame::RgbImage::load(&face).unwrap();
+    let drawn = byoc_core::face::frame::RgbImage::load(&dir.join("frame_00000.png")).unwrap();
     let changed = src.data.iter().zip(&drawn.data).filter(|(a, b)| a != b).count();
     assert!(changed > 1000, "nothing drawn");
     let corner = (0..50 * 3).all(|i| src.data[i] == drawn.data[i]);

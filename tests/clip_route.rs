@@ -9,12 +9,13 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::ptr::{null, null_mut};
 
-use byoc::ffi::adapter::*;
-use byoc::ffi::byoc_status::{self, *};
-use byoc::ffi::clip::*;
-use byoc::ffi::recording::*;
-use byoc::ffi::tracker::*;
-use byoc::ffi::*;
+use byoc::adapter::*;
+use byoc::byoc_status::{self, *};
+use byoc::clip::*;
+use byoc::recording::*;
+use byoc::frame::*;
+use byoc::tracker::*;
+use byoc::*;
 
 fn ok(s: byoc_status) {
     if s != BYOC_OK {
@@ -99,7 +100,7 @@ fn the_cli_and_the_abi_make_the_same_clip_from_the_same_frames() {
     ];
     for (k, s) in settings.iter().enumerate() {
         let cli_out = dir.join(format!("cli{k}"));
-        let run = Command::new(env!("CARGO_BIN_EXE_byoc"))
+        let run = Command::new(common::byoc_bin())
             .env("BYOC_HOME", &home)
             .args(["animate", "--adapter", adapter_path.to_str().unwrap(), "--character"])
             .arg(common::sample_character("astronaut_arkit52"))

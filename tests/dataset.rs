@@ -6,12 +6,12 @@ mod common;
 use std::path::PathBuf;
 use std::process::Command;
 
-use byoc::character::{self, Character};
-use byoc::dataset::{self, Dataset, Spec, Split};
-use byoc::features::FEATURE_LEN;
-use byoc::render::RenderOptions;
-use byoc::sampling::{self, Rules, Sampler};
-use byoc::tracker::{FaceTracker, TrackerOptions};
+use byoc_core::synth::character::{self, Character};
+use byoc_core::synth::dataset::{self, Dataset, Spec, Split};
+use byoc_core::face::features::FEATURE_LEN;
+use byoc_core::synth::render::RenderOptions;
+use byoc_core::synth::sampling::{self, Rules, Sampler};
+use byoc_core::face::tracker::{FaceTracker, TrackerOptions};
 
 fn sample(stem: &str) -> PathBuf {
     common::sample_character(stem)
@@ -111,10 +111,10 @@ fn check_character(stem: &str) {
     common::copy_dir(&ds, &other);
     let mp = other.join("manifest.json");
     let mut mj: serde_json::Value = serde_json::from_slice(&std::fs::read(&mp).unwrap()).unwrap();
-    mj["feature_version"] = serde_json::json!(byoc::features::FEATURE_VERSION + 1);
+    mj["feature_version"] = serde_json::json!(byoc_core::face::features::FEATURE_VERSION + 1);
     std::fs::write(&mp, serde_json::to_vec(&mj).unwrap()).unwrap();
     let err = Dataset::load(&other).unwrap_err().to_string();
-    assert!(err.contains(&format!("v{}", byoc::features::FEATURE_VERSION + 1)) && err.contains("manifest.json"), "{err}");
+    assert!(err.contains(&format!("v{}", byoc_core::face::features::FEATURE_VERSION + 1)) && err.contains("manifest.json"), "{err}");
 }
 
 #[test]
@@ -283,7 +283,7 @@ fn rules_shape_the_labels() {
 }
 
 fn cli() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_byoc"));
+    let mut c = Command::new(common::byoc_bin());
     c.env("BYOC_HOME", common::home());
     c
 }
@@ -353,8 +353,8 @@ fn pinned_landmarks_predict_the_settled_region() {
     if !common::models() {
         return;
     }
-    use byoc::anchors::LandmarkAnchors;
-    use byoc::render::{Camera, Renderer};
+    use byoc_core::synth::anchors::LandmarkAnchors;
+    use byoc_core::synth::render::{Camera, Renderer};
     for stem in ["astronaut_arkit52", "obama_arkit52"] {
         let c = character::load(&sample(stem), None).unwrap();
         let camera = Camera::front_of_face(&c, 1.35);

@@ -8,9 +8,9 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use byoc::character;
-use byoc::clip::{Clip, ClipSettings, Estimate};
-use byoc::export;
+use byoc_core::synth::character;
+use byoc_core::anim::clip::{Clip, ClipSettings, Estimate};
+use byoc_core::anim::export;
 use glam::Quat;
 
 fn modules() -> PathBuf {

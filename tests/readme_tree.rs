@@ -1,6 +1,6 @@
 //! The README's "What is in the box" tree says what the repository holds: every path it
 //! names is tracked by git, and it names every tracked folder two levels deep, every
-//! top-level file and every library source file. Needs git, no models.
+//! top-level file and every source file of src/ and crates/*/src/. Needs git, no models.
 
 use std::collections::BTreeSet;
 use std::path::Path;
@@ -70,7 +70,9 @@ fn the_readme_tree_matches_git_ls_files() {
                 }
             }
         }
-        if f.starts_with("src/") && !f.starts_with("src/bin/") {
+        // every source file of the C ABI (src/) and of the crates beside it
+        let source = f.ends_with(".rs") && (f.starts_with("src/") || (f.starts_with("crates/") && parts.get(2) == Some(&"src")));
+        if source {
             required.insert(f.clone());
         }
     }

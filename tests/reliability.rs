@@ -9,16 +9,16 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::ptr::{null, null_mut};
 
-use byoc::adapter::train::{self, FeedbackSample, FinetuneConfig, TrainConfig};
-use byoc::adapter::{file, Adapter, NormalizationKind};
-use byoc::dataset::{Dataset, Manifest, Spec};
-use byoc::features::{FEATURE_LEN, FEATURE_VERSION, SHAPE_LEN};
-use byoc::ffi::adapter::*;
-use byoc::ffi::byoc_status::{self, *};
-use byoc::ffi::clip::*;
-use byoc::ffi::tracker::*;
-use byoc::ffi::*;
-use byoc::rng::Rng;
+use byoc_core::adapter::train::{self, FeedbackSample, FinetuneConfig, TrainConfig};
+use byoc_core::adapter::{file, Adapter, NormalizationKind};
+use byoc_core::synth::dataset::{Dataset, Manifest, Spec};
+use byoc_core::face::features::{FEATURE_LEN, FEATURE_VERSION, SHAPE_LEN};
+use byoc::adapter::*;
+use byoc::byoc_status::{self, *};
+use byoc::clip::*;
+use byoc::tracker::*;
+use byoc::*;
+use byoc_core::util::rng::Rng;
 
 fn last_error() -> String {
     let n = byoc_last_error(null_mut(), 0);
@@ -36,7 +36,7 @@ fn cstr(p: &Path) -> CString {
 }
 
 fn byoc_cli() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_byoc"));
+    let mut c = Command::new(common::byoc_bin());
     c.env("BYOC_HOME", common::home());
     c
 }
@@ -68,7 +68,7 @@ fn synthetic(n: usize, found_in_test: bool) -> Dataset {
     let test = spec.split[0] + spec.split[1];
     let found = (0..n).map(|i| found_in_test || i < test).collect();
     let manifest = Manifest {
-        format_version: byoc::dataset::FORMAT_VERSION,
+        format_version: byoc_core::synth::dataset::FORMAT_VERSION,
         character: "synthetic".into(),
         topology: NAMES.iter().map(|s| s.to_string()).collect(),
         feature_version: FEATURE_VERSION,
@@ -81,7 +81,7 @@ fn synthetic(n: usize, found_in_test: bool) -> Dataset {
         presence_rate: 1.0,
         seconds: 0.0,
         renders_per_s: 0.0,
-        reader_version: byoc::dataset::READER_VERSION,
+        reader_version: byoc_core::synth::dataset::READER_VERSION,
     };
     Dataset { manifest, features, coefficients, pose: vec![0.0; n * 3], found }
 }
@@ -300,7 +300,7 @@ fn a_glb_with_float_indices_is_an_error_not_a_panic() {
         return;
     }
     let p = glb_with_index_type("rel-float-index", 5126);
-    let e = byoc::character::load(&p, None).err().expect("refused").to_string();
+    let e = byoc_core::synth::character::load(&p, None).err().expect("refused").to_string();
     assert!(e.contains("float_indices.glb") && e.contains("indices"), "{e}");
     let o = byoc_cli().args(["character", "info"]).arg(&p).output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
@@ -347,7 +347,7 @@ fn an_index_accessor_running_past_its_buffer_view_is_an_error() {
     out.extend_from_slice(rest);
     let p = common::tmp_dir("rel-long-index").join("long.glb");
     std::fs::write(&p, out).unwrap();
-    let e = byoc::character::load(&p, None).err().expect("refused").to_string();
+    let e = byoc_core::synth::character::load(&p, None).err().expect("refused").to_string();
     assert!(e.contains("long.glb"), "{e}");
 }
 
@@ -476,30 +476,30 @@ fn a_neutral_of_extreme_values_is_refused_and_coefficients_stay_finite() {
     }
     byoc_tracker_free(t);
     // the largest neutral accepted still gives features an adapter accepts
-    let limit = byoc::features::MAX_NEUTRAL_MAGNITUDE;
-    let n = byoc::features::Neutral::from_values(&vec![limit; BYOC_NEUTRAL_LEN]).unwrap();
+    let limit = byoc_core::face::features::MAX_NEUTRAL_MAGNITUDE;
+    let n = byoc_core::face::features::Neutral::from_values(&vec![limit; BYOC_NEUTRAL_LEN]).unwrap();
     let shape = vec![glam::Vec3::splat(-limit); 468];
     let scores = vec![0.0f32; 52];
-    let f = n.features(byoc::features::Reading { shape: &shape, scores: &scores }).unwrap();
-    assert!(f.iter().all(|v| v.abs() <= byoc::adapter::MAX_FEATURE_MAGNITUDE), "features of a face and a neutral within their limits exceed the adapter's");
+    let f = n.features(byoc_core::face::features::Reading { shape: &shape, scores: &scores }).unwrap();
+    assert!(f.iter().all(|v| v.abs() <= byoc_core::adapter::MAX_FEATURE_MAGNITUDE), "features of a face and a neutral within their limits exceed the adapter's");
 }
 
 // ---- 12. bounded resources ---------------------------------------------------------------
 
 #[test]
 fn a_binding_refuses_name_lists_and_names_beyond_its_limits() {
-    let long = "a".repeat(byoc::binding::MAX_NAME_BYTES + 1);
+    let long = "a".repeat(byoc_core::anim::binding::MAX_NAME_BYTES + 1);
     let ok_names: Vec<String> = vec!["jawOpen".into()];
-    let e = byoc::binding::Binding::new(&ok_names, &[long.clone()], 100.0, 0.8).err().expect("refused").to_string();
+    let e = byoc_core::anim::binding::Binding::new(&ok_names, &[long.clone()], 100.0, 0.8).err().expect("refused").to_string();
     assert!(e.contains("bytes"), "{e}");
-    let many: Vec<String> = (0..byoc::binding::MAX_NAMES + 1).map(|i| format!("n{i}")).collect();
-    assert!(byoc::binding::Binding::new(&ok_names, &many, 100.0, 0.8).is_err());
-    assert!(byoc::binding::Binding::new(&many, &ok_names, 100.0, 0.8).is_err());
+    let many: Vec<String> = (0..byoc_core::anim::binding::MAX_NAMES + 1).map(|i| format!("n{i}")).collect();
+    assert!(byoc_core::anim::binding::Binding::new(&ok_names, &many, 100.0, 0.8).is_err());
+    assert!(byoc_core::anim::binding::Binding::new(&many, &ok_names, 100.0, 0.8).is_err());
     // through the ABI the count is checked before a single name is read
     let mut b = null_mut();
     let c = CString::new("x").unwrap();
     let p = [c.as_ptr()];
-    assert_eq!(byoc::ffi::binding::byoc_binding_new(p.as_ptr(), 1, p.as_ptr(), 1 << 40, 100.0, 0.8, &mut b), BYOC_ERR_INVALID_ARGUMENT);
+    assert_eq!(byoc::binding::byoc_binding_new(p.as_ptr(), 1, p.as_ptr(), 1 << 40, 100.0, 0.8, &mut b), BYOC_ERR_INVALID_ARGUMENT);
     assert!(b.is_null());
 }
 
@@ -513,7 +513,7 @@ fn a_picture_clip_beyond_the_frame_limit_is_refused() {
     let mut a = null_mut();
     ok(byoc_adapter_load(cstr(&ap).as_ptr(), &mut a));
     let four = [0.5f32; 4];
-    let frames = byoc::clip::MAX_PICTURE_FRAMES as f64;
+    let frames = byoc_core::anim::clip::MAX_PICTURE_FRAMES as f64;
     // one frame more than the limit
     let ramp = byoc_ramp { rise: 0.0, hold: frames / 1000.0, fall: 0.0, easing: BYOC_EASING_LINEAR, fps: 1000.0 };
     let mut clip = null_mut();
@@ -562,7 +562,7 @@ fn a_refused_rotation_pointer_leaves_the_coefficients_untouched() {
 
 #[test]
 fn one_euro_smoothing_stays_finite_over_any_time_step() {
-    use byoc::smoothing::OneEuro;
+    use byoc_core::anim::smoothing::OneEuro;
     // the settings accept any positive cutoff and any non-negative beta
     for (min_cutoff, beta) in [(1e-45f32, 0.5f32), (1.0, 0.5), (f32::MAX, 0.0), (1.0, f32::MAX), (1e-45, f32::MAX)] {
         for gaps in [[1e-39f64, 1e39, 5e-324, 1e300], [1e-300, 3.5e38, 1e-45, 1e30]] {
@@ -622,7 +622,7 @@ fn a_dataset_with_one_huge_finite_feature_is_refused_for_training() {
     assert_eq!(byoc_dataset_load(cstr(&dir).as_ptr(), null(), null(), &mut ds), BYOC_ERR_FORMAT);
     assert!(ds.is_null());
     // the largest accepted value trains to an adapter that predicts finite numbers
-    d.features[3 * FEATURE_LEN + SHAPE_LEN] = byoc::features::MAX_FEATURE_MAGNITUDE;
+    d.features[3 * FEATURE_LEN + SHAPE_LEN] = byoc_core::face::features::MAX_FEATURE_MAGNITUDE;
     let a = trained(&d);
     let y = a.predict(d.feature_row(3), [0.0; 3]).unwrap();
     assert!(y.iter().all(|v| v.is_finite()), "{y:?}");
@@ -630,7 +630,7 @@ fn a_dataset_with_one_huge_finite_feature_is_refused_for_training() {
 
 #[test]
 fn binding_values_beyond_the_limit_are_refused_and_weights_stay_finite() {
-    use byoc::ffi::binding::*;
+    use byoc::binding::*;
     let jaw = CString::new("jawOpen").unwrap();
     let names = [jaw.as_ptr()];
     let limit = BYOC_BINDING_MAX_MAGNITUDE;

@@ -4,7 +4,7 @@
 
 mod common;
 
-use byoc::runtime::environment;
+use byoc_core::onnx::runtime::environment;
 
 #[test]
 fn wrong_libraries_are_errors_and_the_right_one_still_loads() {
@@ -37,5 +37,5 @@ fn wrong_libraries_are_errors_and_the_right_one_still_loads() {
     // once loaded, asking for another library is refused rather than silently ignored
     let e = environment(Some(&text), None).err().unwrap().to_string();
     assert!(e.contains("already loaded"), "{e}");
-    assert_eq!(byoc::runtime::loaded_library().unwrap(), std::fs::canonicalize(good).unwrap());
+    assert_eq!(byoc_core::onnx::runtime::loaded_library().unwrap(), std::fs::canonicalize(good).unwrap());
 }

@@ -6,10 +6,10 @@ mod common;
 
 use std::path::PathBuf;
 
-use byoc::character::{self, TopologyChoice};
-use byoc::dataset::{self, Spec};
-use byoc::render::{Camera, RenderOptions, Renderer};
-use byoc::tracker::{FaceTracker, Mode, TrackerOptions};
+use byoc_core::synth::character::{self, TopologyChoice};
+use byoc_core::synth::dataset::{self, Spec};
+use byoc_core::synth::render::{Camera, RenderOptions, Renderer};
+use byoc_core::face::tracker::{FaceTracker, Mode, TrackerOptions};
 
 fn shared_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/characters")
@@ -30,13 +30,13 @@ fn tracker(mode: Mode) -> FaceTracker {
     FaceTracker::open(Some(&common::home()), TrackerOptions { mode, ..Default::default() }).unwrap()
 }
 
-fn rest_render(c: &character::Character) -> byoc::render::Rgba {
+fn rest_render(c: &character::Character) -> byoc_core::synth::render::Rgba {
     let o = RenderOptions { width: 256, height: 256, ..Default::default() };
     Renderer::new().render(c, &vec![0.0; c.blendshapes.len()], &Camera::front_of_face(c, 1.35), &o).unwrap()
 }
 
 /// Mean luminance of the render around some landmarks (0..255).
-fn luminance_around(img: &byoc::render::Rgba, points: &[glam::Vec3], radius: i32) -> f32 {
+fn luminance_around(img: &byoc_core::synth::render::Rgba, points: &[glam::Vec3], radius: i32) -> f32 {
     let (mut sum, mut n) = (0.0, 0);
     for p in points {
         for dy in -radius..=radius {
@@ -84,7 +84,7 @@ fn the_compressed_skinned_vroid_loads_and_shows_its_face() {
     let g = tracker(Mode::Still).process_in(&closed.frame(), &f.landmarks.next_roi()).unwrap().expect("the closed-eyed face is read");
     // the landmark model sees the lids close (upper 159/386 to lower 145/374, over the
     // eye corners' distance)
-    let opening = |f: &byoc::tracker::TrackedFace| {
+    let opening = |f: &byoc_core::face::tracker::TrackedFace| {
         let p = &f.landmarks.points;
         (p[159].distance(p[145]) + p[386].distance(p[374])) / p[33].distance(p[263])
     };
@@ -119,7 +119,7 @@ fn non_expression_morphs_are_left_out_by_the_suggested_rules() {
         return;
     }
     let raw = character::load_with(&shared("Godette_vrm_v4.vrm"), Some(&TopologyChoice::Raw)).unwrap();
-    let r = byoc::sampling::suggest(&raw.topology());
+    let r = byoc_core::synth::sampling::suggest(&raw.topology());
     for n in ["HideHairBalls", "HdieEarRings", "HideBlush"] {
         assert!(r.left_out.contains_key(n), "{n} is left out: {:?}", r.left_out);
     }
@@ -138,7 +138,7 @@ fn datasets_of_third_party_characters_read_their_faces() {
     for (file, topology) in [("vroid.glb", Some(TopologyChoice::Arkit)), ("Godette_vrm_v4.vrm", None)] {
         let c = character::load_with(&shared(file), topology.as_ref()).unwrap();
         let mut spec = Spec::new(400, 3);
-        spec.rules.left_out = byoc::sampling::suggest(&c.topology()).left_out;
+        spec.rules.left_out = byoc_core::synth::sampling::suggest(&c.topology()).left_out;
         let d = dataset::generate_with(&c, &mut [tracker(Mode::Video), tracker(Mode::Video)], &spec, |_, _| {}).unwrap();
         let m = &d.manifest;
         eprintln!("{file}: presence {:.3}, detector {:.3}", m.presence_rate, m.detection_rate);
@@ -157,7 +157,7 @@ fn the_robot_is_refused_with_a_clear_message_and_nothing_is_written() {
     let err = dataset::generate(&c, &mut tracker(Mode::Video), &Spec::new(50, 1), |_, _| panic!("no sample may be made")).unwrap_err().to_string();
     assert!(err.contains("no face the base model can read") && err.contains("presence") && err.contains("detector"), "{err}");
     let out = common::tmp_dir("robot").join("data");
-    let exe = env!("CARGO_BIN_EXE_byoc");
+    let exe = common::byoc_bin();
     let run = std::process::Command::new(exe)
         .args(["--home"])
         .arg(common::home())
@@ -182,8 +182,8 @@ fn an_adapter_of_a_topology_subset_animates_its_character() {
         return;
     }
     let dir = common::tmp_dir("vroid-subset");
-    let exe = env!("CARGO_BIN_EXE_byoc");
-    let byoc = |args: &[&std::ffi::OsStr]| std::process::Command::new(exe).arg("--home").arg(common::home()).args(args).output().unwrap();
+    let exe = common::byoc_bin();
+    let byoc = |args: &[&std::ffi::OsStr]| std::process::Command::new(&exe).arg("--home").arg(common::home()).args(args).output().unwrap();
     let (vroid, adapter) = (shared("vroid.glb"), dir.join("vroid_arkit.byoc"));
     let trained = byoc(&["adapt".as_ref(), "--n".as_ref(), "120".as_ref(), "--max-epochs".as_ref(), "5".as_ref(), "--topology".as_ref(), "arkit".as_ref(), "--character".as_ref(), vroid.as_os_str(), "--out".as_ref(), adapter.as_os_str()]);
     assert!(trained.status.success(), "{}", String::from_utf8_lossy(&trained.stderr));
@@ -210,12 +210,12 @@ fn a_scissored_render_draws_the_region_exactly_as_the_whole_picture() {
     if !characters_ready() {
         return;
     }
-    use byoc::roi::{Border, Roi};
+    use byoc_core::face::roi::{Border, Roi};
     for (stem, path) in [("astronaut", common::sample_character("astronaut_arkit52")), ("vroid", shared("vroid.glb"))] {
         let c = if stem == "vroid" {
-            byoc::character::load_with(&path, Some(&byoc::character::TopologyChoice::Names(vec!["jawOpen".into(), "eyeBlinkLeft".into()]))).unwrap()
+            byoc_core::synth::character::load_with(&path, Some(&byoc_core::synth::character::TopologyChoice::Names(vec!["jawOpen".into(), "eyeBlinkLeft".into()]))).unwrap()
         } else {
-            byoc::character::load(&path, None).unwrap()
+            byoc_core::synth::character::load(&path, None).unwrap()
         };
         let camera = Camera::front_of_face(&c, 1.35);
         let mut coefs = vec![0.0; c.blendshapes.len()];

@@ -2,10 +2,10 @@
 
 mod common;
 
-use byoc::detector::FaceDetector;
-use byoc::frame::{Frame, PixelFormat, RgbImage};
-use byoc::model::SessionOptions;
-use byoc::tracker::{FaceTracker, Mode, TrackerOptions};
+use byoc_core::face::detector::FaceDetector;
+use byoc_core::face::frame::{Frame, PixelFormat, RgbImage};
+use byoc_core::onnx::model::SessionOptions;
+use byoc_core::face::tracker::{FaceTracker, Mode, TrackerOptions};
 
 fn tracker(mode: Mode, max_faces: usize) -> FaceTracker {
     FaceTracker::open(Some(&common::home()), TrackerOptions { mode, max_faces, ..Default::default() }).unwrap()
@@ -42,7 +42,7 @@ fn landmarks_fall_inside_the_detected_face_box() {
         return;
     }
     let home = common::home();
-    let env = byoc::runtime::environment(None, Some(&home)).unwrap();
+    let env = byoc_core::onnx::runtime::environment(None, Some(&home)).unwrap();
     let mut det = FaceDetector::open(&env, &home.join("models").join(FaceDetector::FILE), SessionOptions::default()).unwrap();
     let mut t = tracker(Mode::Still, 1);
     for name in ["astronaut.png", "obama.jpg", "obama2.jpg", "biden.jpg"] {
@@ -164,9 +164,9 @@ fn a_closed_eye_on_a_render_reads_as_a_blink() {
     if !common::models() {
         return;
     }
-    use byoc::blendshapes::NAMES;
-    use byoc::render::{Camera, RenderOptions, Renderer};
-    let c = byoc::character::load(&common::sample_character("astronaut_arkit52"), None).unwrap();
+    use byoc_core::face::blendshapes::NAMES;
+    use byoc_core::synth::render::{Camera, RenderOptions, Renderer};
+    let c = byoc_core::synth::character::load(&common::sample_character("astronaut_arkit52"), None).unwrap();
     let camera = Camera::front_of_face(&c, 1.35);
     let options = RenderOptions { width: 256, height: 256, ..Default::default() };
     let mut renderer = Renderer::new();

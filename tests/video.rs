@@ -5,7 +5,7 @@ mod common;
 use std::process::Command;
 
 fn byoc_cli() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_byoc"));
+    let mut c = Command::new(common::byoc_bin());
     c.env("BYOC_HOME", common::home());
     c
 }

@@ -15,7 +15,7 @@
 #       tools/unity_static_check.py (modules, asmdefs, DllImports against LIB_PATH's exports,
 #       sample paths, plugin .meta settings) passes on unity/, and
 #       tools/unity_static_check_test.sh shows each check failing on a copy of the package
-#       with one of the defects it exists for; src/runtime_windows.rs type-checks.
+#       with one of the defects it exists for; the core's onnx/runtime_windows.rs type-checks.
 # C# is compiled as C# 7.2 (mcs -langversion:7.2 rejects C# 8 syntax), warnings are errors.
 #
 #   tools/unity_check.sh LIB_PATH BYOC_HOME ADAPTER_PATH PHOTO_PATH [DEBUG_LIB_PATH]
@@ -215,9 +215,9 @@ python3 "$ROOT/tools/unity_static_check.py" "$PKG" --lib "$WORK/lib/libbyoc.so" 
 bash "$ROOT/tools/unity_static_check_test.sh" "$WORK/lib/libbyoc.so" || fail "a static check no longer catches the defect it exists for (above)"
 command -v rustc >/dev/null 2>&1 || [ -x "$HOME/.cargo/bin/rustc" ] || fail "rustc not found"
 RUSTC="$(command -v rustc || echo "$HOME/.cargo/bin/rustc")"
-"$RUSTC" --edition 2021 --crate-type lib --emit metadata -o "$WORK/runtime_windows.rmeta" "$ROOT/src/runtime_windows.rs" \
-  || fail "src/runtime_windows.rs (compiled into Windows builds only) does not type-check"
-echo "unity_check: src/runtime_windows.rs type-checks (GetModuleHandleExW / GetModuleFileNameW; linked on Windows only)"
+"$RUSTC" --edition 2021 --crate-type lib --emit metadata -o "$WORK/runtime_windows.rmeta" "$ROOT/crates/byoc-core/src/onnx/runtime_windows.rs" \
+  || fail "crates/byoc-core/src/onnx/runtime_windows.rs (compiled into Windows builds only) does not type-check"
+echo "unity_check: onnx/runtime_windows.rs type-checks (GetModuleHandleExW / GetModuleFileNameW; linked on Windows only)"
 
 echo
 echo "unity_check: OK"

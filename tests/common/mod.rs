@@ -26,7 +26,7 @@ pub fn provided(what: &str, present: bool) -> bool {
 /// The provisioned models, photos and sequences (`make models`): start a test that needs
 /// them with `if !common::models() { return; }`.
 pub fn models() -> bool {
-    provided("the provisioned models and samples", byoc::runtime::find_home(None).is_ok())
+    provided("the provisioned models and samples", byoc_core::onnx::runtime::find_home(None).is_ok())
 }
 
 /// The adapter `make test` trains for the sample character (`.cache/adapters`), when a test
@@ -36,9 +36,19 @@ pub fn sample_adapter() -> Option<PathBuf> {
     (models() && provided(&format!("the sample adapter {} (`make test` trains it)", p.display()), p.is_file())).then_some(p)
 }
 
+/// The `byoc` command line (crates/byoc-cli). `cargo test` builds it with this run's
+/// profile beside the test binaries' folder (target/<profile>/byoc), because byoc-cli is a
+/// default member with integration tests of its own.
+pub fn byoc_bin() -> PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    let bin = exe.parent().and_then(Path::parent).unwrap().join(format!("byoc{}", std::env::consts::EXE_SUFFIX));
+    assert!(bin.is_file(), "{} is missing: build the command line first (cargo build --release -p byoc-cli)", bin.display());
+    bin
+}
+
 /// The provisioned folder; a test that uses it starts with [`models`].
 pub fn home() -> PathBuf {
-    byoc::runtime::find_home(None).unwrap_or_else(|e| panic!("{e}\n(run `make models` first)"))
+    byoc_core::onnx::runtime::find_home(None).unwrap_or_else(|e| panic!("{e}\n(run `make models` first)"))
 }
 
 pub struct Photo {

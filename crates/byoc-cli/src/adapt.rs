@@ -1,0 +1,466 @@
+//! `byoc adapt`, `byoc eval`, `byoc predict`: train, test and use adapters.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use byoc_core::adapter::{file, train, Activation, Adapter, Inputs, NormalizationKind};
+use byoc_core::synth::dataset::{self, Dataset};
+use byoc_core::face::features::NeutralChoice;
+use crate::input::FrameSource;
+use byoc_core::face::tracker::{FaceTracker, Mode};
+use serde_json::json;
+
+#[derive(clap::Args, Clone)]
+pub struct ModelArgs {
+    /// Hidden units
+    #[arg(long, default_value_t = train::TrainConfig::default().hidden)]
+    pub hidden: usize,
+    /// relu | leaky | leaky:SLOPE
+    #[arg(long, default_value_t = activation_arg(train::TrainConfig::default().activation))]
+    pub activation: String,
+    /// No clamp to [0, 1] after the last layer
+    #[arg(long)]
+    pub no_clamp: bool,
+    /// pca:K (whitened) | pcaraw:K (one shared scale) | standardize
+    #[arg(long, default_value_t = normalization_arg(train::TrainConfig::default().normalization))]
+    pub normalization: String,
+    #[arg(long, default_value_t = train::TrainConfig::default().max_epochs)]
+    pub max_epochs: usize,
+    #[arg(long, default_value_t = train::TrainConfig::default().seed)]
+    pub train_seed: u64,
+    /// l1 | mse
+    #[arg(long, default_value_t = loss_arg(train::TrainConfig::default().loss))]
+    pub loss: String,
+    /// Learning rate
+    #[arg(long, default_value_t = train::TrainConfig::default().learning_rate)]
+    pub lr: f32,
+    /// Decoupled weight decay
+    #[arg(long, default_value_t = train::TrainConfig::default().weight_decay)]
+    pub weight_decay: f32,
+    /// Do not give the head pose to the model as inputs
+    #[arg(long)]
+    pub no_pose_inputs: bool,
+    /// Feature blocks the model reads: scores (MediaPipe's blendshapes) | offsets (landmarks) | all
+    #[arg(long, default_value_t = train::TrainConfig::default().inputs.name().to_string())]
+    pub inputs: String,
+    /// Identity augmentation: scale each sample's scores by random per-channel gains in
+    /// [e^-G, e^G] while training (0: off)
+    #[arg(long, default_value_t = train::TrainConfig::default().score_gain_jitter)]
+    pub score_gain_jitter: f32,
+    /// Weight of MediaPipe's own scores in the outputs with their ARKit names (0: the
+    /// adapter alone, 1: MediaPipe alone)
+    #[arg(long, default_value_t = train::TrainConfig::default().mediapipe_prior)]
+    pub mediapipe_prior: f32,
+}
+
+// The command line's spelling of each training choice; the defaults are the library's
+// (`TrainConfig::default()`), written out by these, so that they live in one place.
+fn activation_arg(a: Activation) -> String {
+    match a {
+        Activation::Relu => "relu".into(),
+        Activation::LeakyRelu { slope } if slope == LEAKY_SLOPE => "leaky".into(),
+        Activation::LeakyRelu { slope } => format!("leaky:{slope}"),
+    }
+}
+
+fn normalization_arg(n: NormalizationKind) -> String {
+    match n {
+        NormalizationKind::Standardize => "standardize".into(),
+        NormalizationKind::Pca { components, whiten: true } => format!("pca:{components}"),
+        NormalizationKind::Pca { components, whiten: false } => format!("pcaraw:{components}"),
+    }
+}
+
+fn loss_arg(l: train::Loss) -> String {
+    match l {
+        train::Loss::L1 => "l1".into(),
+        train::Loss::Mse => "mse".into(),
+    }
+}
+
+/// What `--activation leaky` means.
+const LEAKY_SLOPE: f32 = 0.01;
+
+impl ModelArgs {
+    pub fn config(&self) -> crate::Result<train::TrainConfig> {
+        let activation = match self.activation.as_str() {
+            "relu" => Activation::Relu,
+            "leaky" => Activation::LeakyRelu { slope: LEAKY_SLOPE },
+            s => match s.strip_prefix("leaky:").and_then(|v| v.parse::<f32>().ok()) {
+                Some(slope) => Activation::LeakyRelu { slope },
+                None => return Err(crate::Error::invalid("--activation takes relu, leaky or leaky:SLOPE")),
+            },
+        };
+        let normalization = match self.normalization.as_str() {
+            "standardize" => NormalizationKind::Standardize,
+            s => match (s.strip_prefix("pca:"), s.strip_prefix("pcaraw:")) {
+                (Some(k), _) | (_, Some(k)) if k.parse::<usize>().is_ok() => {
+                    NormalizationKind::Pca { components: k.parse().expect("checked"), whiten: s.starts_with("pca:") }
+                }
+                _ => return Err(crate::Error::invalid("--normalization takes pca:K, pcaraw:K or standardize")),
+            },
+        };
+        let loss = match self.loss.as_str() {
+            "mse" => train::Loss::Mse,
+            "l1" => train::Loss::L1,
+            _ => return Err(crate::Error::invalid("--loss takes mse or l1")),
+        };
+        let config = train::TrainConfig {
+            loss,
+            learning_rate: self.lr,
+            weight_decay: self.weight_decay,
+            hidden: self.hidden,
+            activation,
+            clamp: !self.no_clamp,
+            normalization,
+            inputs: match self.inputs.as_str() {
+                "all" => Inputs::All,
+                "offsets" => Inputs::Offsets,
+                "scores" => Inputs::Scores,
+                _ => return Err(crate::Error::invalid("--inputs takes all, offsets or scores")),
+            },
+            pose_inputs: !self.no_pose_inputs,
+            max_epochs: self.max_epochs,
+            seed: self.train_seed,
+            score_gain_jitter: self.score_gain_jitter,
+            mediapipe_prior: self.mediapipe_prior,
+            ..Default::default()
+        };
+        // checked here, before a dataset is rendered for settings that cannot train
+        config.validate()?;
+        Ok(config)
+    }
+}
+
+#[derive(clap::Args)]
+pub struct AdaptArgs {
+    #[command(flatten)]
+    data: crate::dataset::DataArgs,
+    #[command(flatten)]
+    model: ModelArgs,
+    /// Also keep the generated dataset here
+    #[arg(long)]
+    dataset_out: Option<PathBuf>,
+    #[arg(long)]
+    out: PathBuf,
+    #[arg(long)]
+    json: bool,
+}
+
+/// Trains with a progress bar; returns the adapter.
+pub fn train_with_progress(d: &Dataset, cfg: train::TrainConfig) -> crate::Result<Adapter> {
+    let mut t = train::Trainer::new(d, cfg.clone())?;
+    let pb = crate::progress::bar(cfg.max_epochs, "training");
+    loop {
+        let p = t.step(1);
+        pb.set_position(p.epoch as u64);
+        pb.set_message(format!("val {:.4}", p.val_mae));
+        if p.done {
+            break;
+        }
+    }
+    pb.finish_and_clear();
+    Ok(t.finish()?)
+}
+
+/// The figures of `m` as JSON (the same fields everywhere `--json` prints them).
+pub fn metrics_json(m: &byoc_core::adapter::Metrics, topology: &[String]) -> serde_json::Value {
+    json!({
+        "test_mae": m.test_mae, "zero_mae": m.zero_mae, "baseline_mae": m.baseline_mae, "ratio": m.ratio,
+        "active_mae": m.active_mae, "false_activation": m.false_activation, "mean_r": m.mean_r, "key_r": m.key_r,
+        "test_samples": m.test_samples,
+        "per_blendshape": topology.iter().enumerate().map(|(i, n)| (n.clone(), json!({"mae": m.per_blendshape.get(i), "r": m.per_blendshape_r.get(i).copied().flatten()}))).collect::<serde_json::Map<_, _>>(),
+    })
+}
+
+fn print_metrics(m: &byoc_core::adapter::Metrics, topology: &[String]) {
+    let o = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.3}"));
+    let best = if m.zero_mae <= m.baseline_mae { "predicting 0" } else { "predicting the mean" };
+    println!("  test MAE         {:.4}  = {:.2} of {best}, the better trivial predictor ({} test samples)", m.test_mae, m.ratio, m.test_samples);
+    println!("  trivial MAE      zero {:.4}, constant training mean {:.4}", m.zero_mae, m.baseline_mae);
+    println!("  active MAE       {}  (entries whose label >= 0.1)", o(m.active_mae));
+    println!("  false activation {}  (mean output where the label is 0)", o(m.false_activation));
+    println!("  Pearson r        mean {}, key channels {}", o(m.mean_r), o(m.key_r));
+    let mut worst: Vec<(usize, f64)> = m.per_blendshape.iter().copied().enumerate().collect();
+    worst.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let list: Vec<String> = worst.iter().take(5).map(|(i, v)| format!("{} {:.3}", topology[*i], v)).collect();
+    println!("  weakest          {}", list.join(", "));
+}
+
+pub fn adapt(common: &crate::Common, a: AdaptArgs) -> crate::Result<()> {
+    let t0 = Instant::now();
+    let c = a.data.character()?;
+    let spec = a.data.spec_for(&c)?;
+    let cfg = a.model.config()?;
+    let mut trackers = common.dataset_trackers()?;
+    let t_load = t0.elapsed().as_secs_f64();
+    let pb = crate::progress::bar(spec.n, "dataset");
+    let d = dataset::generate_with(&c, &mut trackers, &spec, |done, _| pb.set_position(done as u64))?;
+    pb.finish_and_clear();
+    if let Some(dir) = &a.dataset_out {
+        d.save(dir)?;
+    }
+    let t_data = t0.elapsed().as_secs_f64() - t_load;
+    let adapter = train_with_progress(&d, cfg)?;
+    let t_train = t0.elapsed().as_secs_f64() - t_load - t_data;
+    file::save(&adapter, &a.out)?;
+    let total = t0.elapsed().as_secs_f64();
+    let m = &adapter.meta.metrics;
+    println!("adapter for {} ({} blendshapes) -> {}", c.name, c.blendshapes.len(), a.out.display());
+    println!(
+        "  dataset          {} samples, read {:.2}% (presence), detector alone {:.2}% (of {} checked)",
+        d.manifest.n,
+        d.manifest.presence_rate * 100.0,
+        d.manifest.detection_rate * 100.0,
+        d.manifest.detector_checked.unwrap_or(d.manifest.n)
+    );
+    print_metrics(m, &adapter.meta.topology);
+    println!("  epochs           {} (best validation MAE {:.4})", m.epochs, m.val_mae);
+    println!("  time             load {:.1} s, dataset {:.1} s, training + test {:.1} s, total {:.1} s", t_load, t_data, t_train, total);
+    if a.json {
+        println!(
+            "{}",
+            json!({
+                "metrics": metrics_json(m, &adapter.meta.topology),
+                "detection_rate": d.manifest.detection_rate, "presence_rate": d.manifest.presence_rate, "epochs": m.epochs,
+                "seconds": {"load": t_load, "dataset": t_data, "train": t_train, "total": total}
+            })
+        );
+    }
+    Ok(())
+}
+
+#[derive(clap::Args)]
+pub struct EvalArgs {
+    #[arg(long)]
+    adapter: PathBuf,
+    #[arg(long)]
+    dataset: PathBuf,
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn eval(a: EvalArgs) -> crate::Result<()> {
+    let t0 = Instant::now();
+    let adapter = file::load(&a.adapter)?;
+    let d = Dataset::load(&a.dataset)?;
+    let m = train::evaluate(&adapter, &d)?;
+    println!("{} on {}:", a.adapter.display(), a.dataset.display());
+    print_metrics(&m, &adapter.meta.topology);
+    if a.json {
+        println!("{}", json!({"metrics": metrics_json(&m, &adapter.meta.topology), "seconds": {"total": t0.elapsed().as_secs_f64()}}));
+    }
+    Ok(())
+}
+
+#[derive(clap::Args)]
+pub struct PredictArgs {
+    #[arg(long)]
+    adapter: PathBuf,
+    #[arg(required = true)]
+    inputs: Vec<PathBuf>,
+    /// auto (clip median), none (generic) or a frame number
+    #[arg(long, default_value = "auto")]
+    neutral: NeutralChoice,
+    #[arg(long)]
+    still: bool,
+    #[arg(long, default_value_t = 30.0)]
+    fps: f64,
+}
+
+pub fn predict(common: &crate::Common, a: PredictArgs) -> crate::Result<()> {
+    let adapter = file::load(&a.adapter)?;
+    let mode = if a.still { Mode::Still } else { Mode::Video };
+    let mut tracker = FaceTracker::open(common.home.as_deref(), common.tracker_options(mode, 1))?;
+    let mut recording = byoc_core::anim::recording::Recording::new(&adapter, a.neutral, Default::default())?;
+    let mut sources = Vec::new();
+    for (i, f) in FrameSource::open(&a.inputs, a.fps)?.enumerate() {
+        let f = f?;
+        let face = tracker.process(&f.image.frame())?.into_iter().next();
+        // the inputs' own times are printed; the recording only needs them in order (a
+        // second video starts again at 0)
+        recording.push(i as f64, face.as_ref().map(Into::into))?;
+        sources.push((f.name, f.time, face.map(|x| x.pose)));
+    }
+    for (i, ((name, time, pose), (_, e))) in sources.iter().zip(recording.estimates(&adapter)?).enumerate() {
+        let face = match (pose, e) {
+            (Some(pose), Some(e)) => {
+                let by_name: serde_json::Map<String, serde_json::Value> = adapter.meta.topology.iter().zip(&e.coefficients).map(|(n, v)| (n.clone(), json!((*v as f64 * 1e4).round() / 1e4))).collect();
+                json!({"coefficients": by_name, "pose": {"yaw": pose.yaw, "pitch": pose.pitch, "roll": pose.roll}})
+            }
+            _ => serde_json::Value::Null,
+        };
+        println!("{}", json!({"frame": i, "time": time, "source": name, "face": face}));
+    }
+    Ok(())
+}
+
+#[derive(clap::Args)]
+pub struct TrainArgs {
+    /// A dataset folder made by `byoc dataset`
+    #[arg(long)]
+    dataset: PathBuf,
+    #[command(flatten)]
+    model: ModelArgs,
+    #[arg(long)]
+    out: PathBuf,
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn train_cmd(a: TrainArgs) -> crate::Result<()> {
+    let d = Dataset::load(&a.dataset)?;
+    let t0 = Instant::now();
+    let adapter = train_with_progress(&d, a.model.config()?)?;
+    let secs = t0.elapsed().as_secs_f64();
+    file::save(&adapter, &a.out)?;
+    let m = &adapter.meta.metrics;
+    println!("adapter -> {} ({} epochs, {:.1} s)", a.out.display(), m.epochs, secs);
+    print_metrics(m, &adapter.meta.topology);
+    if a.json {
+        println!("{}", json!({"metrics": metrics_json(m, &adapter.meta.topology), "epochs": m.epochs, "seconds": {"train": secs}}));
+    }
+    Ok(())
+}
+
+#[derive(clap::Args)]
+pub struct BenchAdapterArgs {
+    #[arg(long)]
+    adapter: PathBuf,
+    /// Timed calls
+    #[arg(long, default_value_t = 20000)]
+    calls: usize,
+    #[arg(long)]
+    json: bool,
+}
+
+/// Per-frame adapter inference time: one `predict` call per frame, as the plugin does.
+pub fn bench_adapter(a: BenchAdapterArgs) -> crate::Result<()> {
+    let adapter = file::load(&a.adapter)?;
+    let mut rng = byoc_core::util::rng::Rng::new(3);
+    let inputs: Vec<Vec<f32>> = (0..64).map(|_| (0..adapter.meta.feature_len).map(|_| rng.normal() * 0.02).collect()).collect();
+    for x in inputs.iter().take(200) {
+        adapter.predict(x, [0.0; 3])?;
+    }
+    let mut us = Vec::with_capacity(a.calls);
+    let mut sink = 0.0f32;
+    for i in 0..a.calls {
+        let t = Instant::now();
+        let y = adapter.predict(&inputs[i % inputs.len()], [2.0, -1.0, 0.5])?;
+        us.push(t.elapsed().as_secs_f64() * 1e6);
+        sink += y[0];
+    }
+    let (p50, p95, mean) = (byoc_core::util::stats::median(&us), byoc_core::util::stats::quantile(&us, 0.95), byoc_core::util::stats::mean(&us));
+    println!("adapter inference ({} inputs -> {} outputs, {} hidden): p50 {:.1} µs, p95 {:.1} µs, mean {:.1} µs over {} calls", adapter.normalizer.output_len(), adapter.outputs(), adapter.mlp.b1.len(), p50, p95, mean, a.calls);
+    if a.json {
+        println!("{}", json!({"p50_us": p50, "p95_us": p95, "mean_us": mean, "calls": a.calls, "check": sink.is_finite()}));
+    }
+    Ok(())
+}
+
+#[derive(clap::Args)]
+pub struct SimulateArgs {
+    #[arg(long)]
+    adapter: PathBuf,
+    /// The adapter's dataset (feedback frames and unseen frames come from its test split)
+    #[arg(long)]
+    dataset: PathBuf,
+    /// Blendshapes the simulated user always raises
+    #[arg(long, default_value = "mouthSmileLeft,mouthSmileRight")]
+    blendshapes: String,
+    #[arg(long, default_value_t = 0.2)]
+    delta: f32,
+    /// Frames the user adjusts
+    #[arg(long, default_value_t = 30)]
+    frames: usize,
+    #[arg(long)]
+    json: bool,
+}
+
+/// The paper's offline human in the loop, simulated (see `train::simulate_preference`).
+pub fn simulate(a: SimulateArgs) -> crate::Result<()> {
+    let base = file::load(&a.adapter)?;
+    let d = Dataset::load(&a.dataset)?;
+    let chosen: Vec<usize> = a
+        .blendshapes
+        .split(',')
+        .map(|n| base.meta.topology.iter().position(|x| x == n.trim()).ok_or_else(|| crate::Error::invalid(format!("the adapter has no blendshape {n}"))))
+        .collect::<crate::Result<_>>()?;
+    let t0 = Instant::now();
+    let sim = train::simulate_preference(&base, &d, &chosen, a.delta, a.frames, &train::FinetuneConfig::default())?;
+    let secs = t0.elapsed().as_secs_f64();
+    let (p0, p1, o0, o1) = (sim.preferred_before, sim.preferred_after, sim.other_before, sim.other_after);
+    println!("simulated user: +{} on {} over {} frames; fine-tuned in {:.1} s ({} rehearsal samples)", a.delta, a.blendshapes, a.frames, secs, sim.report.rehearsal_samples);
+    println!("  MAE to the preferred targets, unseen frames: {p0:.4} -> {p1:.4} ({:+.0}%)", (p1 / p0 - 1.0) * 100.0);
+    println!("  MAE of the other blendshapes, unseen frames: {o0:.4} -> {o1:.4} ({:+.1}%)", (o1 / o0 - 1.0) * 100.0);
+    if a.json {
+        println!("{}", json!({"preferred_mae_before": p0, "preferred_mae_after": p1, "other_mae_before": o0, "other_mae_after": o1, "seconds": {"finetune": secs}}));
+    }
+    Ok(())
+}
+
+#[derive(clap::Args)]
+pub struct FinetuneArgs {
+    #[arg(long)]
+    adapter: PathBuf,
+    /// A feedback log (JSON lines) written by the toolkit or the C ABI's adjustments
+    #[arg(long)]
+    feedback: PathBuf,
+    /// The adapter's dataset, rehearsed so that it does not forget (recommended)
+    #[arg(long)]
+    dataset: Option<PathBuf>,
+    #[arg(long, default_value_t = train::FinetuneConfig::default().epochs)]
+    epochs: usize,
+    /// Where to write the fine-tuned adapter (may be the input: written atomically)
+    #[arg(long)]
+    out: PathBuf,
+    #[arg(long)]
+    json: bool,
+}
+
+/// The offline human in the loop: an adapter fine-tuned on the user's logged adjustments.
+pub fn finetune(a: FinetuneArgs) -> crate::Result<()> {
+    let mut adapter = file::load(&a.adapter)?;
+    let log = byoc_core::anim::feedback::read(&a.feedback)?;
+    let d = a.dataset.as_deref().map(Dataset::load).transpose()?;
+    let cfg = train::FinetuneConfig { epochs: a.epochs, ..Default::default() };
+    let t0 = Instant::now();
+    let r = log.finetune(&mut adapter, d.as_ref(), &cfg)?;
+    file::save(&adapter, &a.out)?;
+    if a.json {
+        println!("{}", json!({"report": r, "torn_tail": log.torn_tail, "retracted": log.retracted, "seconds": t0.elapsed().as_secs_f64()}));
+    } else {
+        eprintln!(
+            "fine-tuned on {} feedback samples ({} retracted{}), {} rehearsal samples, {} epochs in {:.1} s: wrote {}",
+            r.feedback_samples,
+            log.retracted,
+            if log.torn_tail { ", a torn last line skipped" } else { "" },
+            r.rehearsal_samples,
+            r.epochs,
+            t0.elapsed().as_secs_f64(),
+            a.out.display()
+        );
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        model: super::ModelArgs,
+    }
+
+    #[test]
+    fn the_command_line_defaults_are_the_librarys() {
+        let cli = Cli::parse_from(["byoc"]);
+        assert_eq!(cli.model.config().unwrap(), byoc_core::adapter::train::TrainConfig::default());
+        let other = Cli::parse_from(["byoc", "--activation", "leaky:0.2", "--normalization", "pca:20", "--loss", "mse"]).model.config().unwrap();
+        assert_eq!(super::activation_arg(other.activation), "leaky:0.2");
+        assert_eq!(super::normalization_arg(other.normalization), "pca:20");
+        assert_eq!(super::loss_arg(other.loss), "mse");
+    }
+}

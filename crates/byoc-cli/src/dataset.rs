@@ -1,0 +1,165 @@
+//! `byoc dataset` and `byoc rules suggest`.
+
+use std::path::PathBuf;
+
+use byoc_core::synth::character;
+use byoc_core::synth::dataset::{self, Spec};
+use byoc_core::synth::sampling::{self, Rules, Sampler};
+use serde_json::json;
+
+/// What a dataset is made of; shared by `byoc dataset` and `byoc adapt`.
+#[derive(clap::Args)]
+pub struct DataArgs {
+    #[arg(long)]
+    pub character: PathBuf,
+    /// Which blendshapes: arkit | vrm | raw | a JSON list of names | a topology JSON file
+    #[arg(long)]
+    pub topology: Option<character::TopologyChoice>,
+    #[arg(long, default_value_t = 10000)]
+    pub n: usize,
+    /// Train,validation,test sizes (default 80/10/10)
+    #[arg(long)]
+    pub split: Option<String>,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// default | paper | uniform:MAX | khot:K:LO:HI | sparse:MEAN_ACTIVE | expressions[:DENSE]
+    #[arg(long, default_value = "default")]
+    pub sampler: String,
+    /// Rules JSON (conflicts, symmetry, groups, ranges)
+    #[arg(long)]
+    pub rules: Option<PathBuf>,
+    /// Render size in pixels
+    #[arg(long, default_value_t = Spec::new(1, 1).size)]
+    pub size: u32,
+    /// Render without head, light and background variation
+    #[arg(long)]
+    pub no_augment: bool,
+    /// Scale the head-rotation jitter (default ±12° yaw, ±8° pitch, ±8° roll)
+    #[arg(long, default_value_t = 1.0)]
+    pub augment_scale: f32,
+    /// Identity augmentation: every 25 samples share a random warp of the head, up to this
+    /// relative change (0: off)
+    #[arg(long, default_value_t = Spec::new(1, 1).identity_warp)]
+    pub identity_warp: f32,
+}
+
+impl DataArgs {
+    pub fn spec(&self) -> crate::Result<Spec> {
+        let mut spec = Spec::new(self.n, self.seed);
+        if let Some(s) = &self.split {
+            let v: Vec<usize> = s.split(',').map(|x| x.trim().parse()).collect::<Result<_, _>>().map_err(|_| crate::Error::invalid("--split takes TRAIN,VAL,TEST"))?;
+            if v.len() != 3 {
+                return Err(crate::Error::invalid("--split takes TRAIN,VAL,TEST"));
+            }
+            spec.split = [v[0], v[1], v[2]];
+        }
+        spec.sampler = Sampler::parse(&self.sampler)?;
+        if let Some(r) = &self.rules {
+            spec.rules = Rules::load(r)?;
+        }
+        spec.size = self.size;
+        if self.no_augment {
+            spec.augment = dataset::Augment::none();
+        }
+        if !(self.augment_scale >= 0.0 && self.augment_scale.is_finite()) {
+            return Err(crate::Error::invalid("--augment-scale must be a number >= 0"));
+        }
+        spec.augment.yaw *= self.augment_scale;
+        spec.augment.pitch *= self.augment_scale;
+        spec.augment.roll *= self.augment_scale;
+        spec.identity_warp = self.identity_warp;
+        Ok(spec)
+    }
+
+    /// The spec for character `c`: without a rules file, blendshapes that are not
+    /// expressions (`sampling::non_expression`) are left out, and said so.
+    pub fn spec_for(&self, c: &character::Character) -> crate::Result<Spec> {
+        let mut spec = self.spec()?;
+        if self.rules.is_none() {
+            spec.rules.left_out = sampling::suggest(&c.topology()).left_out;
+            for (n, why) in &spec.rules.left_out {
+                eprintln!("left out {n}: {why}");
+            }
+        }
+        Ok(spec)
+    }
+
+    pub fn character(&self) -> crate::Result<character::Character> {
+        Ok(character::load_with(&self.character, self.topology.as_ref())?)
+    }
+}
+
+#[derive(clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    data: DataArgs,
+    #[arg(long)]
+    out: PathBuf,
+    /// Print one JSON object with the figures as the last line
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
+    let c = a.data.character()?;
+    let spec = a.data.spec_for(&c)?;
+    let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
+    let render_one = dataset::render_throughput(&c, &spec, 300.min(spec.n), 1)?;
+    let render_all = dataset::render_throughput(&c, &spec, 600.min(spec.n.max(2)), cores)?;
+    let mut trackers = common.dataset_trackers()?;
+    let pb = crate::progress::bar(spec.n, "dataset");
+    let d = dataset::generate_with(&c, &mut trackers, &spec, |done, _| pb.set_position(done as u64))?;
+    pb.finish_and_clear();
+    d.save(&a.out)?;
+    let m = &d.manifest;
+    println!("dataset: {} samples of {} ({} blendshapes) in {}", m.n, c.name, m.topology.len(), a.out.display());
+    println!("  presence rate    {:.2}%  (samples the landmark model read: the ones used)", m.presence_rate * 100.0);
+    println!(
+        "  detection rate   {:.2}%  (renders where the detector alone finds the face; it checked {} of {})",
+        m.detection_rate * 100.0,
+        m.detector_checked.unwrap_or(m.n),
+        m.n
+    );
+    println!("  total            {:.1} s ({:.0} samples/s, render + base model)", m.seconds, m.renders_per_s);
+    println!("  renderer alone   {:.0} renders/s at {}x{} on {cores} threads ({:.0} on one)", render_all, spec.size, spec.size, render_one);
+    if a.json {
+        println!(
+            "{}",
+            json!({"n": m.n, "detection_rate": m.detection_rate, "detector_checked": m.detector_checked.unwrap_or(m.n), "presence_rate": m.presence_rate, "seconds": m.seconds, "samples_per_s": m.renders_per_s, "renders_per_s": render_all, "renders_per_s_one_thread": render_one, "threads": cores, "size": spec.size, "blendshapes": m.topology.len()})
+        );
+    }
+    Ok(())
+}
+
+#[derive(clap::Subcommand)]
+pub enum RulesCommand {
+    /// Propose conflict and symmetry rules from a character's blendshape names
+    Suggest {
+        character: PathBuf,
+        #[arg(long)]
+        topology: Option<character::TopologyChoice>,
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+}
+
+pub fn rules(cmd: RulesCommand) -> crate::Result<()> {
+    match cmd {
+        RulesCommand::Suggest { character: path, topology, out } => {
+            let c = character::load_with(&path, topology.as_ref())?;
+            let r = sampling::suggest(&c.topology());
+            for (n, why) in &r.left_out {
+                eprintln!("left out {n}: {why}");
+            }
+            let text = serde_json::to_string_pretty(&r).expect("rules serialise");
+            match out {
+                Some(p) => {
+                    byoc_core::util::fsutil::write_atomic(&p, text.as_bytes())?;
+                    eprintln!("wrote {} ({} conflicts, {} symmetric pairs)", p.display(), r.conflicts.len(), r.symmetry.len());
+                }
+                None => println!("{text}"),
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,317 @@
+//! `byoc transfer`: the cross-face matrix. For characters of one topology, an adapter is
+//! trained on each one's renders and tested on every other one's (a performance seen on a
+//! different face), beside MediaPipe's own blendshape scores mapped by name (no adapter at
+//! all: the peer a user would otherwise pick, `train::mediapipe_peer`) and the trivial
+//! predictors. Figures are
+//! printed, never asserted; `--json` prints them as one object.
+
+use std::path::{Path, PathBuf};
+
+use byoc_core::adapter::train::{self, TrainConfig, Trainer};
+use byoc_core::adapter::Metrics;
+use byoc_core::synth::character;
+use byoc_core::synth::dataset::{self, Dataset, Spec};
+use byoc_core::synth::performance::{play, Performance, Playback};
+use byoc_core::face::blendshapes::NAMES;
+use byoc_core::synth::sampling::Sampler;
+use serde_json::json;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Characters of one topology (at least two)
+    #[arg(required = true, num_args = 2..)]
+    characters: Vec<PathBuf>,
+    /// Samples per character dataset
+    #[arg(long, default_value_t = 2000)]
+    n: usize,
+    #[arg(long, default_value = "default")]
+    sampler: String,
+    /// Identity augmentation of every character's dataset (see `byoc dataset --help`)
+    #[arg(long, default_value_t = Spec::new(1, 1).identity_warp)]
+    identity_warp: f32,
+    /// Which blendshapes of every character: arkit | vrm | raw | a JSON list of names | a
+    /// topology JSON file (e.g. `arkit` for a VRoid export that carries several sets)
+    #[arg(long)]
+    topology: Option<character::TopologyChoice>,
+    #[command(flatten)]
+    model: crate::adapt::ModelArgs,
+    /// A captured performance (a glTF head whose ARKit morph weights are animated, e.g.
+    /// provisioned `samples/performance/facecap.glb`): each adapter also reads the take
+    /// played on its own character and on the take's own head, scored against the
+    /// captured weights beside MediaPipe's raw scores
+    #[arg(long)]
+    performance: Option<PathBuf>,
+    /// Also, for each character, an adapter trained on the renders of all the *other*
+    /// characters at once (leave one out) and tested on that one: how much seeing many
+    /// faces helps reading a new one
+    #[arg(long)]
+    pool: bool,
+    /// Datasets are cached here between runs
+    #[arg(long, default_value = "out/transfer")]
+    work: PathBuf,
+    #[arg(long)]
+    json: bool,
+}
+
+fn dataset_for(common: &crate::Common, work: &Path, glb: &Path, topology: Option<&character::TopologyChoice>, spec: &Spec) -> crate::Result<Dataset> {
+    let stem = glb.file_stem().unwrap_or_default().to_string_lossy().into_owned();
+    let sampler: String = serde_json::to_string(&spec.sampler).unwrap_or_default().chars().filter(|c| c.is_alphanumeric() || *c == '.').collect();
+    let warp = if spec.identity_warp > 0.0 { format!("_warp{}", spec.identity_warp) } else { String::new() };
+    let dir = work.join(format!("{stem}_{}_{sampler}{warp}", spec.n));
+    if let Ok(d) = Dataset::load(&dir) {
+        let names = character::load_with(glb, topology)?.topology();
+        if d.manifest.made_like(spec, &names) {
+            eprintln!("transfer: dataset {stem} (cached in {})", dir.display());
+            return Ok(d);
+        }
+    }
+    let c = character::load_with(glb, topology)?;
+    let mut trackers = common.dataset_trackers()?;
+    let pb = crate::progress::bar(spec.n, &stem);
+    let d = dataset::generate_with(&c, &mut trackers, spec, |i, _| pb.set_position(i as u64))?;
+    pb.finish_and_clear();
+    d.save(&dir)?;
+    Ok(d)
+}
+
+/// One row of the real-performance table: who reads which frames.
+pub struct PerformanceRow {
+    pub reader: String,
+    pub frames: String,
+    pub found: usize,
+    pub metrics: Metrics,
+}
+
+pub struct PerformanceResult {
+    pub take: String,
+    pub frames: usize,
+    pub channels: Vec<String>,
+    pub rows: Vec<PerformanceRow>,
+}
+
+fn score_take(pred: &[Option<Vec<f32>>], topology: &[String], perf: &Performance) -> crate::Result<(Metrics, Vec<String>)> {
+    let (s, names) = byoc_core::synth::performance::score(pred, topology, perf)?;
+    Ok((Metrics::from_scores(&s), names))
+}
+
+/// The take played on each character and on its own head; every adapter reads both, and
+/// MediaPipe's raw scores (mapped by name) read the same frames.
+/// MediaPipe's own FaceLandmarker (the provisioned Python package and `.task`, VIDEO
+/// mode) on the frames saved in `dir`: its 52 scores per frame, None where it found no
+/// face. The peer as a user would run it, not our ONNX copy of its last stage.
+fn facelandmarker_scores(home: &Path, dir: &Path, n: usize) -> crate::Result<Vec<Option<Vec<f32>>>> {
+    let frames: Vec<PathBuf> = (0..n).map(|i| dir.join(format!("{i:04}.png"))).collect();
+    let out = std::process::Command::new(".cache/venv/bin/python")
+        .arg("tools/bench_mediapipe.py")
+        .arg("--task")
+        .arg(home.join("src/face_landmarker.task"))
+        .arg("--frames")
+        .args(&frames)
+        .env("TF_CPP_MIN_LOG_LEVEL", "3")
+        .output()
+        .map_err(|e| crate::Error::Tool { tool: ".cache/venv/bin/python".into(), message: format!("{e} (run from the repository after `make models`)") })?;
+    if !out.status.success() {
+        return Err(crate::Error::Tool { tool: "bench_mediapipe.py".into(), message: String::from_utf8_lossy(&out.stderr).lines().rev().take(4).collect::<Vec<_>>().join(" | ") });
+    }
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).map_err(|e| crate::Error::Tool { tool: "bench_mediapipe.py".into(), message: e.to_string() })?;
+    let scores: Vec<Option<Vec<f32>>> = serde_json::from_value(v["landmarker_scores"].clone()).map_err(|e| crate::Error::Tool { tool: "bench_mediapipe.py".into(), message: e.to_string() })?;
+    if scores.len() != n || scores.iter().flatten().any(|s| s.len() != NAMES.len()) {
+        return Err(crate::Error::Tool { tool: "bench_mediapipe.py".into(), message: "unexpected output".into() });
+    }
+    Ok(scores)
+}
+
+pub fn performance_section(common: &crate::Common, path: &Path, characters: &[PathBuf], topology: Option<&character::TopologyChoice>, adapters: &[byoc_core::adapter::Adapter]) -> crate::Result<PerformanceResult> {
+    let perf = Performance::load(path)?;
+    let take = path.file_stem().unwrap_or_default().to_string_lossy().into_owned();
+    let home = byoc_core::onnx::runtime::find_home(common.home.as_deref())?;
+    let mut tracker = byoc_core::face::tracker::FaceTracker::open(Some(&home), common.tracker_options(byoc_core::face::tracker::Mode::Video, 1))?;
+    let mut rows = Vec::new();
+    let mut channels = Vec::new();
+    let read_by = |a: &byoc_core::adapter::Adapter, pb: &Playback| -> crate::Result<Vec<Option<Vec<f32>>>> {
+        pb.features.iter().map(|f| f.as_ref().map(|(x, pose)| a.predict(x, *pose)).transpose()).collect::<byoc_core::Result<_>>().map_err(Into::into)
+    };
+    let by_name = |topology: &[String], scores: &[Option<Vec<f32>>]| -> Vec<Option<Vec<f32>>> {
+        let map = byoc_core::adapter::prior_map(topology);
+        scores.iter().map(|s| s.as_ref().map(|s| map.iter().map(|k| k.map_or(0.0, |k| s[k])).collect())).collect()
+    };
+    // plays the take on a character; MediaPipe's own FaceLandmarker reads the same frames
+    let mut play_and_peer = |c: &character::Character| -> crate::Result<(Playback, Option<Vec<Option<Vec<f32>>>>)> {
+        let dir = std::env::temp_dir().join(format!("byoc-take-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).map_err(|e| crate::Error::io(&dir, e))?;
+        let pb = play(c, &perf, &mut tracker, 256, Some(&dir));
+        let peer = pb.as_ref().ok().map(|_| facelandmarker_scores(&home, &dir, perf.len()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let peer = match peer {
+            Some(Ok(s)) => Some(s),
+            Some(Err(e)) => {
+                eprintln!("transfer: MediaPipe FaceLandmarker not run on the take ({e})");
+                None
+            }
+            None => None,
+        };
+        Ok((pb?, peer))
+    };
+    let head = character::load(path, None)?;
+    eprintln!("transfer: playing {take} ({} frames) on its own head ...", perf.len());
+    let (on_head, head_peer) = play_and_peer(&head)?;
+    let found_head = on_head.features.iter().flatten().count();
+    for (c_path, a) in characters.iter().zip(adapters) {
+        let c = character::load_with(c_path, topology)?;
+        eprintln!("transfer: playing {take} on {} ...", c.name);
+        let (on_own, own_peer) = play_and_peer(&c)?;
+        let found_own = on_own.features.iter().flatten().count();
+        let (m, ch) = score_take(&read_by(a, &on_own)?, &a.meta.topology, &perf)?;
+        channels = ch;
+        let raw: Vec<Option<Vec<f32>>> = on_own.raw_scores.iter().map(|s| s.map(|s| s.to_vec())).collect();
+        rows.push(PerformanceRow { reader: format!("{} adapter", c.name), frames: format!("on {}", c.name), found: found_own, metrics: m });
+        if let Some(p) = &own_peer {
+            rows.push(PerformanceRow { reader: "MediaPipe FaceLandmarker".into(), frames: format!("on {}", c.name), found: p.iter().flatten().count(), metrics: score_take(&by_name(&a.meta.topology, p), &a.meta.topology, &perf)?.0 });
+        }
+        rows.push(PerformanceRow { reader: "our copy of its scores (raw)".into(), frames: format!("on {}", c.name), found: found_own, metrics: score_take(&by_name(&a.meta.topology, &raw), &a.meta.topology, &perf)?.0 });
+        rows.push(PerformanceRow { reader: format!("{} adapter", c.name), frames: format!("on {take}'s head"), found: found_head, metrics: score_take(&read_by(a, &on_head)?, &a.meta.topology, &perf)?.0 });
+    }
+    if let Some(a) = adapters.first() {
+        if let Some(p) = &head_peer {
+            rows.push(PerformanceRow { reader: "MediaPipe FaceLandmarker".into(), frames: format!("on {take}'s head"), found: p.iter().flatten().count(), metrics: score_take(&by_name(&a.meta.topology, p), &a.meta.topology, &perf)?.0 });
+        }
+        let raw: Vec<Option<Vec<f32>>> = on_head.raw_scores.iter().map(|s| s.map(|s| s.to_vec())).collect();
+        rows.push(PerformanceRow { reader: "our copy of its scores (raw)".into(), frames: format!("on {take}'s head"), found: found_head, metrics: score_take(&by_name(&a.meta.topology, &raw), &a.meta.topology, &perf)?.0 });
+    }
+    Ok(PerformanceResult { take, frames: perf.len(), channels, rows })
+}
+
+fn print_performance(r: &PerformanceResult) {
+    println!();
+    println!("real performance {} ({} frames, {} channels scored against the captured weights); ratio to the better trivial predictor, key r", r.take, r.frames, r.channels.len());
+    for row in &r.rows {
+        let m = &row.metrics;
+        println!(
+            "  {:<34} {:<26} faces {:>4}/{:<4} ratio {:.2}  MAE {:.4} (zero {:.4})  mean r {}  key r {}",
+            row.reader,
+            row.frames,
+            row.found,
+            r.frames,
+            m.ratio,
+            m.test_mae,
+            m.zero_mae,
+            m.mean_r.map_or("-".into(), |v| format!("{v:.2}")),
+            m.key_r.map_or("-".into(), |v| format!("{v:.2}"))
+        );
+    }
+}
+
+fn performance_json(r: &PerformanceResult) -> serde_json::Value {
+    json!({
+        "take": r.take, "frames": r.frames, "channels": r.channels,
+        "rows": r.rows.iter().map(|row| json!({"reader": row.reader, "frames": row.frames, "faces": row.found, "metrics": crate::adapt::metrics_json(&row.metrics, &r.channels)})).collect::<Vec<_>>(),
+    })
+}
+
+fn cell(m: &Metrics) -> String {
+    format!("{:.2} r {}", m.ratio, m.mean_r.map_or("-".into(), |r| format!("{r:.2}")))
+}
+
+pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
+    let mut spec = Spec::new(a.n, 1);
+    spec.sampler = Sampler::parse(&a.sampler)?;
+    let cfg: TrainConfig = a.model.config()?;
+    // adapters are tested on the characters as they are; with identity augmentation they
+    // are trained on warped renders of them
+    let data: Vec<Dataset> = a.characters.iter().map(|c| dataset_for(common, &a.work, c, a.topology.as_ref(), &spec)).collect::<crate::Result<_>>()?;
+    let warped: Vec<Dataset> = if a.identity_warp > 0.0 {
+        let spec = Spec { identity_warp: a.identity_warp, ..spec.clone() };
+        a.characters.iter().map(|c| dataset_for(common, &a.work, c, a.topology.as_ref(), &spec)).collect::<crate::Result<_>>()?
+    } else {
+        Vec::new()
+    };
+    let train_data = if warped.is_empty() { &data } else { &warped };
+    if data.iter().any(|d| d.manifest.topology != data[0].manifest.topology) {
+        return Err(crate::Error::invalid("the characters must share one topology (names and order)"));
+    }
+    let names: Vec<String> = data.iter().map(|d| d.manifest.character.clone()).collect();
+    let mut matrix = vec![vec![Metrics::default(); data.len()]; data.len()];
+    let mut adapters = Vec::new();
+    for (i, d) in train_data.iter().enumerate() {
+        eprintln!("transfer: training on {} ...", names[i]);
+        let mut t = Trainer::new(d, cfg.clone())?;
+        while !t.step(5).done {}
+        let adapter = t.finish()?;
+        for (j, e) in data.iter().enumerate() {
+            matrix[i][j] = train::evaluate(&adapter, e)?;
+        }
+        adapters.push(adapter);
+    }
+    // leave one out: every other face's renders at once, tested on this one's
+    let pooled: Vec<Metrics> = if a.pool {
+        (0..data.len())
+            .map(|i| {
+                let others: Vec<&Dataset> = train_data.iter().enumerate().filter(|(j, _)| *j != i).map(|(_, d)| d).collect();
+                let p = dataset::pooled(&others)?;
+                eprintln!("transfer: training on every face but {} ...", names[i]);
+                let mut t = Trainer::new(&p, cfg.clone())?;
+                while !t.step(5).done {}
+                Ok(train::evaluate(&t.finish()?, &data[i])?)
+            })
+            .collect::<crate::Result<_>>()?
+    } else {
+        Vec::new()
+    };
+    let real = match &a.performance {
+        Some(p) => Some(performance_section(common, p, &a.characters, a.topology.as_ref(), &adapters)?),
+        None => None,
+    };
+    let peer: Vec<Metrics> = data.iter().map(train::mediapipe_peer).collect();
+    println!(
+        "cross-face transfer ({} samples per character, sampler {}, inputs {:?}, MediaPipe prior {}, trained with identity warp {}); each cell: ratio to the better trivial predictor, mean r",
+        a.n, a.sampler, cfg.inputs, cfg.mediapipe_prior, a.identity_warp
+    );
+    // columns as wide as the longest name, with a gap
+    let wc = names.iter().map(|n| n.len()).max().unwrap_or(0).max(12) + 2;
+    let wr = wc.max(28);
+    println!("{:<wr$}{}", "trained on \\ tested on", names.iter().map(|n| format!("{n:>wc$}")).collect::<String>());
+    for (i, row) in matrix.iter().enumerate() {
+        println!("{:<wr$}{}", names[i], row.iter().map(|s| format!("{:>wc$}", cell(s))).collect::<String>());
+    }
+    if !pooled.is_empty() {
+        println!("{:<wr$}{}", "all the other faces (pooled)", pooled.iter().map(|s| format!("{:>wc$}", cell(s))).collect::<String>());
+    }
+    println!("{:<wr$}{}", "MediaPipe's scores (none)", peer.iter().map(|s| format!("{:>wc$}", cell(s))).collect::<String>());
+    let off: Vec<&Metrics> = matrix.iter().enumerate().flat_map(|(i, r)| r.iter().enumerate().filter(move |(j, _)| *j != i).map(|(_, s)| s)).collect();
+    let diag: Vec<&Metrics> = matrix.iter().enumerate().map(|(i, r)| &r[i]).collect();
+    let avg = |v: &[&Metrics], f: &dyn Fn(&Metrics) -> Option<f64>| v.iter().filter_map(|s| f(s)).sum::<f64>() / v.len().max(1) as f64;
+    println!(
+        "own face: mean ratio {:.2}, key r {:.2}; other faces: mean ratio {:.2} (worst {:.2}), key r {:.2}; MediaPipe alone: mean ratio {:.2}, key r {:.2}",
+        avg(&diag, &|s| Some(s.ratio)),
+        avg(&diag, &|s| s.key_r),
+        avg(&off, &|s| Some(s.ratio)),
+        off.iter().map(|s| s.ratio).fold(0.0, f64::max),
+        avg(&off, &|s| s.key_r),
+        avg(&peer.iter().collect::<Vec<_>>(), &|s| Some(s.ratio)),
+        avg(&peer.iter().collect::<Vec<_>>(), &|s| s.key_r),
+    );
+    if !pooled.is_empty() {
+        let p: Vec<&Metrics> = pooled.iter().collect();
+        println!(
+            "pooled, leave one out: mean ratio {:.2} (worst {:.2}), key r {:.2}",
+            avg(&p, &|s| Some(s.ratio)),
+            pooled.iter().map(|s| s.ratio).fold(0.0, f64::max),
+            avg(&p, &|s| s.key_r)
+        );
+    }
+    if let Some(r) = &real {
+        print_performance(r);
+    }
+    if a.json {
+        println!(
+            "{}",
+            json!({
+                "performance": real.as_ref().map(performance_json),
+                "matrix": matrix.iter().map(|r| r.iter().map(|m| crate::adapt::metrics_json(m, &data[0].manifest.topology)).collect::<Vec<_>>()).collect::<Vec<_>>(),
+                "mediapipe": peer.iter().map(|m| crate::adapt::metrics_json(m, &data[0].manifest.topology)).collect::<Vec<_>>(),
+                "pooled": pooled.iter().map(|m| crate::adapt::metrics_json(m, &data[0].manifest.topology)).collect::<Vec<_>>(),
+            })
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,867 @@
+//! Training, evaluation and fine-tuning of adapters.
+//!
+//! Training is a stepping API: [`Trainer::step`] runs a few epochs and returns progress,
+//! so an editor can drive it from its own loop and nothing ever calls back into it.
+//! MSE loss, Adam with decoupled weight decay, minibatches, cosine learning-rate decay,
+//! early stopping on validation MAE (the best epoch's weights are kept).
+
+use std::time::Instant;
+
+use ndarray::{Array1, Array2, ArrayView2, Axis};
+use serde::{Deserialize, Serialize};
+
+use super::{Activation, Adapter, AdapterMeta, Inputs, Metrics, Mlp, NormalizationKind, Normalizer, BASE_MODEL};
+use crate::synth::dataset::{Dataset, Split};
+use crate::error::{Error, Result};
+use crate::face::features::{FEATURE_LEN, MAX_FEATURE_MAGNITUDE};
+use crate::util::rng::Rng;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Loss {
+    /// Mean squared error (the paper's).
+    Mse,
+    /// Mean absolute error: the evaluation metric itself; on sparse labels it learns
+    /// to output exact zeros where MSE hedges (compared in docs/experiments.md, made by
+    /// `byoc experiments`).
+    #[default]
+    L1,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrainConfig {
+    #[serde(default)]
+    pub loss: Loss,
+    pub hidden: usize,
+    pub activation: Activation,
+    pub clamp: bool,
+    pub normalization: NormalizationKind,
+    /// Which feature blocks the model reads.
+    #[serde(default)]
+    pub inputs: Inputs,
+    /// Head pose as three more inputs (see `Normalizer`).
+    #[serde(default)]
+    pub pose_inputs: bool,
+    pub learning_rate: f32,
+    pub weight_decay: f32,
+    pub batch: usize,
+    pub max_epochs: usize,
+    /// Stop after this many epochs without a better validation MAE.
+    pub patience: usize,
+    pub seed: u64,
+    /// Identity augmentation in score space: every training sample's blendshape scores are
+    /// multiplied, channel by channel, by a fresh random gain in [e^-g, e^g] (the two
+    /// sides of a pair share one), so the adapter cannot lean on how strongly MediaPipe
+    /// happens to read this one character's shapes. 0 turns it off.
+    #[serde(default)]
+    pub score_gain_jitter: f32,
+    /// Weight of MediaPipe's own scores in the outputs that carry their ARKit names (see
+    /// `Adapter::mix_prior`); 0 for the adapter alone. Applied when predicting, not learnt.
+    /// Default 0.75: at run time the face is a real person's, whom MediaPipe reads as it
+    /// was trained to, while the adapter's gains are learnt from this character's renders.
+    /// On the cross-face matrix of the three sample faces (v2 landmarks, score inputs),
+    /// 0.5 / 0.75 gave other faces 1.03 / 0.99 of the better trivial predictor (worst
+    /// 1.14 / 1.02) and the own face 0.86 / 0.92; with offset inputs (the default since)
+    /// 0.75 gives other faces 0.94 (worst 0.98), own face 0.88 (`byoc transfer`).
+    #[serde(default)]
+    pub mediapipe_prior: f32,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        TrainConfig {
+            loss: Loss::L1,
+            hidden: 256,
+            activation: Activation::LeakyRelu { slope: 0.01 },
+            clamp: true,
+            normalization: NormalizationKind::Pca { components: 160, whiten: false },
+            inputs: Inputs::Offsets,
+            pose_inputs: true,
+            learning_rate: 2e-3,
+            weight_decay: 1e-4,
+            batch: 128,
+            max_epochs: 120,
+            patience: 15,
+            seed: 1,
+            score_gain_jitter: 0.7,
+            mediapipe_prior: 0.75,
+        }
+    }
+}
+
+/// The widest hidden layer an adapter may have: far above what helps (256 is the
+/// default), and small enough that the model's allocation can never take down a host
+/// (4096 units x ~1500 inputs, about 25 MB).
+pub const MAX_HIDDEN: usize = 4096;
+
+impl TrainConfig {
+    /// Refuses settings that are out of range, before anything is allocated for them.
+    pub fn validate(&self) -> Result<()> {
+        if !(1..=MAX_HIDDEN).contains(&self.hidden) {
+            return Err(Error::invalid(format!("a hidden layer of {} units: it must have 1 to {MAX_HIDDEN}", self.hidden)));
+        }
+        if let NormalizationKind::Pca { components, .. } = self.normalization {
+            if components == 0 || components > FEATURE_LEN {
+                return Err(Error::invalid(format!("{components} PCA components: there must be 1 to {FEATURE_LEN}")));
+            }
+        }
+        let ok = self.batch > 0
+            && self.max_epochs > 0
+            && self.learning_rate > 0.0
+            && self.learning_rate.is_finite()
+            && self.weight_decay >= 0.0
+            && (0.0..=3.0).contains(&self.score_gain_jitter)
+            && (0.0..=1.0).contains(&self.mediapipe_prior)
+            && match self.activation {
+                Activation::LeakyRelu { slope } => (0.0..1.0).contains(&slope),
+                Activation::Relu => true,
+            };
+        if ok { Ok(()) } else { Err(Error::invalid(format!("training settings out of range: {self:?}"))) }
+    }
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Progress {
+    pub epoch: usize,
+    pub max_epochs: usize,
+    pub train_loss: f64,
+    pub val_mae: f64,
+    pub best_val_mae: f64,
+    pub done: bool,
+}
+
+/// Adam state for one parameter tensor.
+struct AdamSlot {
+    m: Array2<f32>,
+    v: Array2<f32>,
+}
+
+impl AdamSlot {
+    fn new(shape: (usize, usize)) -> AdamSlot {
+        AdamSlot { m: Array2::zeros(shape), v: Array2::zeros(shape) }
+    }
+    #[allow(clippy::too_many_arguments)]
+    fn update(&mut self, p: &mut [f32], g: &[f32], lr: f32, wd: f32, t: i32) {
+        let (b1, b2, eps) = (0.9f32, 0.999f32, 1e-8f32);
+        let (c1, c2) = (1.0 - b1.powi(t), 1.0 - b2.powi(t));
+        let m = self.m.as_slice_mut().expect("contiguous");
+        let v = self.v.as_slice_mut().expect("contiguous");
+        for i in 0..p.len() {
+            m[i] = b1 * m[i] + (1.0 - b1) * g[i];
+            v[i] = b2 * v[i] + (1.0 - b2) * g[i] * g[i];
+            p[i] -= lr * ((m[i] / c1) / ((v[i] / c2).sqrt() + eps) + wd * p[i]);
+        }
+    }
+}
+
+struct Optimizer {
+    w1: AdamSlot,
+    b1: AdamSlot,
+    w2: AdamSlot,
+    b2: AdamSlot,
+    t: i32,
+}
+
+impl Optimizer {
+    fn new(m: &Mlp) -> Optimizer {
+        Optimizer {
+            w1: AdamSlot::new(m.w1.dim()),
+            b1: AdamSlot::new((1, m.b1.len())),
+            w2: AdamSlot::new(m.w2.dim()),
+            b2: AdamSlot::new((1, m.b2.len())),
+            t: 0,
+        }
+    }
+}
+
+/// One minibatch step: forward, MSE gradient (straight through the clamp, so a clamped
+/// output that is wrong still learns), backward, Adam. `mask` (per output) weights the
+/// loss; returns the batch loss.
+#[allow(clippy::too_many_arguments)]
+/// The gradients of a batch's loss with respect to each parameter of an [`Mlp`].
+struct Gradients {
+    w1: Array2<f32>,
+    b1: Array1<f32>,
+    w2: Array2<f32>,
+    b2: Array1<f32>,
+}
+
+/// A batch's loss (mean over its entries; entries where `mask` is 0 count as exact) and
+/// its gradients. The clamp to [0, 1] is passed straight through: a clamped output still
+/// learns toward its label.
+fn loss_and_gradients(m: &Mlp, x: ArrayView2<f32>, y: ArrayView2<f32>, mask: Option<ArrayView2<f32>>, loss_kind: Loss) -> (f64, Gradients) {
+    let f = m.forward(x);
+    let b = x.nrows() as f32;
+    let n_out = y.ncols() as f32;
+    let mut d = if m.clamp { f.out.mapv(|v| v.clamp(0.0, 1.0)) } else { f.out.clone() };
+    d -= &y;
+    if let Some(mk) = mask {
+        d *= &mk;
+    }
+    let loss = match loss_kind {
+        Loss::Mse => {
+            let l = d.iter().map(|v| (*v as f64) * (*v as f64)).sum::<f64>() / (b * n_out) as f64;
+            d.mapv_inplace(|v| 2.0 * v / (b * n_out));
+            l
+        }
+        Loss::L1 => {
+            let l = d.iter().map(|v| v.abs() as f64).sum::<f64>() / (b * n_out) as f64;
+            d.mapv_inplace(|v| if v > 0.0 { 1.0 } else if v < 0.0 { -1.0 } else { 0.0 } / (b * n_out));
+            l
+        }
+    };
+    let w2 = f.hidden.t().dot(&d);
+    let b2 = d.sum_axis(Axis(0));
+    let mut dh = d.dot(&m.w2.t());
+    let act = m.activation;
+    ndarray::Zip::from(&mut dh).and(&f.pre).for_each(|g, &p| *g *= act.derivative(p));
+    let w1 = x.t().dot(&dh);
+    let b1 = dh.sum_axis(Axis(0));
+    (loss, Gradients { w1, b1, w2, b2 })
+}
+
+fn sgd_step(m: &mut Mlp, opt: &mut Optimizer, x: ArrayView2<f32>, y: ArrayView2<f32>, mask: Option<ArrayView2<f32>>, loss_kind: Loss, lr: f32, wd: f32) -> f64 {
+    let (loss, g) = loss_and_gradients(m, x, y, mask, loss_kind);
+    opt.t += 1;
+    let t = opt.t;
+    opt.w1.update(m.w1.as_slice_mut().expect("contiguous"), g.w1.as_slice().expect("contiguous"), lr, wd, t);
+    opt.b1.update(m.b1.as_slice_mut().expect("contiguous"), g.b1.as_slice().expect("contiguous"), lr, 0.0, t);
+    opt.w2.update(m.w2.as_slice_mut().expect("contiguous"), g.w2.as_slice().expect("contiguous"), lr, wd, t);
+    opt.b2.update(m.b2.as_slice_mut().expect("contiguous"), g.b2.as_slice().expect("contiguous"), lr, 0.0, t);
+    loss
+}
+
+/// Rows of one split as matrices.
+pub struct SplitArrays {
+    pub x: Array2<f32>,
+    pub pose: Array2<f32>,
+    pub y: Array2<f32>,
+}
+
+pub fn split_arrays(d: &Dataset, split: Split) -> SplitArrays {
+    let rows = d.rows(split);
+    let n_out = d.n_outputs();
+    let mut x = Array2::<f32>::zeros((rows.len(), FEATURE_LEN));
+    let mut pose = Array2::<f32>::zeros((rows.len(), 3));
+    let mut y = Array2::<f32>::zeros((rows.len(), n_out));
+    for (k, &i) in rows.iter().enumerate() {
+        x.row_mut(k).assign(&ndarray::ArrayView1::from(d.feature_row(i)));
+        pose.row_mut(k).assign(&ndarray::ArrayView1::from(&d.pose[i * 3..i * 3 + 3]));
+        y.row_mut(k).assign(&ndarray::ArrayView1::from(d.label_row(i)));
+    }
+    SplitArrays { x, pose, y }
+}
+
+fn mae(pred: &Array2<f32>, y: &Array2<f32>) -> (f64, Vec<f64>) {
+    if y.nrows() == 0 {
+        return (f64::NAN, vec![f64::NAN; y.ncols()]);
+    }
+    let per: Vec<f64> = (0..y.ncols())
+        .map(|j| pred.column(j).iter().zip(y.column(j)).map(|(a, b)| (a - b).abs() as f64).sum::<f64>() / y.nrows() as f64)
+        .collect();
+    (per.iter().sum::<f64>() / per.len() as f64, per)
+}
+
+
+pub struct Trainer {
+    config: TrainConfig,
+    meta: AdapterMeta,
+    normalizer: Normalizer,
+    mlp: Mlp,
+    best: Mlp,
+    opt: Optimizer,
+    x_train: Array2<f32>,
+    /// The training split before normalisation, kept for augmentation (empty without it).
+    raw_train: (Array2<f32>, Array2<f32>),
+    y_train: Array2<f32>,
+    x_val: Array2<f32>,
+    y_val: Array2<f32>,
+    /// The test split and the training labels' mean: what `finish` scores the adapter on
+    /// (so that the trainer needs no copy of the dataset).
+    test: SplitArrays,
+    train_mean: Array1<f32>,
+    epoch: usize,
+    best_val: f64,
+    since_best: usize,
+    rng: Rng,
+    started: Instant,
+    last: Progress,
+}
+
+impl Trainer {
+    /// Fits the normalisation on the training split and sets up the model.
+    pub fn new(d: &Dataset, config: TrainConfig) -> Result<Trainer> {
+        config.validate()?;
+        let (tr, va) = (split_arrays(d, Split::Train), split_arrays(d, Split::Val));
+        if tr.x.nrows() < 10 || va.x.nrows() == 0 {
+            return Err(Error::invalid(format!("too little data: {} training and {} validation samples with a face", tr.x.nrows(), va.x.nrows())));
+        }
+        // the limit `Dataset::load` keeps: one absurd (even finite) value spoils the
+        // normalisation and the gradients, and the adapter would predict nothing finite
+        for (a, what) in [(&tr.x, "features"), (&tr.pose, "poses"), (&va.x, "features"), (&va.pose, "poses")] {
+            if let Some(v) = a.iter().find(|v| !v.is_finite() || v.abs() > MAX_FEATURE_MAGNITUDE) {
+                return Err(Error::invalid(format!("the dataset's {what} hold {v}: values must be finite and within ±{MAX_FEATURE_MAGNITUDE}")));
+            }
+        }
+        if let Some(v) = tr.y.iter().chain(va.y.iter()).find(|v| !v.is_finite()) {
+            return Err(Error::invalid(format!("the dataset's coefficients hold {v}: they must be finite")));
+        }
+        let started = Instant::now();
+        let normalizer = Normalizer::fit(tr.x.view(), config.normalization, config.inputs, config.pose_inputs, config.seed)?;
+        let x_train = normalizer.apply(tr.x.view(), tr.pose.view());
+        let x_val = normalizer.apply(va.x.view(), va.pose.view());
+        let raw_train = if config.score_gain_jitter > 0.0 { (tr.x, tr.pose) } else { (Array2::zeros((0, 0)), Array2::zeros((0, 0))) };
+        let (y_train, y_val) = (tr.y, va.y);
+        let test = split_arrays(d, Split::Test);
+        let train_mean = y_train.mean_axis(Axis(0)).unwrap_or_else(|| Array1::zeros(d.n_outputs()));
+        let mlp = Mlp::new(normalizer.output_len(), config.hidden, d.n_outputs(), config.activation, config.clamp, config.seed);
+        let meta = AdapterMeta {
+            character: d.manifest.character.clone(),
+            topology: d.manifest.topology.clone(),
+            feature_version: d.manifest.feature_version,
+            feature_len: d.manifest.feature_len,
+            reference: d.manifest.reference.clone(),
+            base_model: BASE_MODEL.to_string(),
+            training: config.clone(),
+            metrics: Metrics::default(),
+            finetunes: Vec::new(),
+            prior_weights: Vec::new(),
+        };
+        let opt = Optimizer::new(&mlp);
+        Ok(Trainer {
+            rng: Rng::new(config.seed ^ 0xada),
+            last: Progress { epoch: 0, max_epochs: config.max_epochs, train_loss: f64::NAN, val_mae: f64::NAN, best_val_mae: f64::INFINITY, done: false },
+            best: mlp.clone(),
+            config,
+            meta,
+            normalizer,
+            mlp,
+            opt,
+            x_train,
+            raw_train,
+            y_train,
+            x_val,
+            y_val,
+            test,
+            train_mean,
+            epoch: 0,
+            best_val: f64::INFINITY,
+            since_best: 0,
+            started,
+        })
+    }
+
+    /// Runs up to `epochs` more epochs (fewer when training ends) and reports.
+    pub fn step(&mut self, epochs: usize) -> Progress {
+        for _ in 0..epochs {
+            if self.last.done {
+                break;
+            }
+            let n = self.x_train.nrows();
+            let mut order: Vec<usize> = (0..n).collect();
+            self.rng.shuffle(&mut order);
+            // cosine decay to 5% of the initial rate over max_epochs
+            let t = self.epoch as f32 / self.config.max_epochs as f32;
+            let lr = self.config.learning_rate * (0.05 + 0.95 * 0.5 * (1.0 + (std::f32::consts::PI * t).cos()));
+            let mut total = 0.0;
+            let mut batches = 0;
+            for chunk in order.chunks(self.config.batch) {
+                let xb = if self.config.score_gain_jitter > 0.0 { self.jittered(chunk) } else { self.x_train.select(Axis(0), chunk) };
+                let yb = self.y_train.select(Axis(0), chunk);
+                total += sgd_step(&mut self.mlp, &mut self.opt, xb.view(), yb.view(), None, self.config.loss, lr, self.config.weight_decay * lr / self.config.learning_rate);
+                batches += 1;
+            }
+            self.epoch += 1;
+            let val = mae(&self.mlp.predict(self.x_val.view()), &self.y_val).0;
+            if !self.mlp.is_finite() || !val.is_finite() {
+                // diverged: keep the best weights and stop
+                self.last.done = true;
+                break;
+            }
+            if val < self.best_val - 1e-6 {
+                self.best_val = val;
+                self.best = self.mlp.clone();
+                self.since_best = 0;
+            } else {
+                self.since_best += 1;
+            }
+            self.last = Progress {
+                epoch: self.epoch,
+                max_epochs: self.config.max_epochs,
+                train_loss: total / batches.max(1) as f64,
+                val_mae: val,
+                best_val_mae: self.best_val,
+                done: self.epoch >= self.config.max_epochs || self.since_best >= self.config.patience,
+            };
+        }
+        self.last.clone()
+    }
+
+    /// A minibatch with each sample's scores scaled by random per-channel gains, normalised.
+    fn jittered(&mut self, rows: &[usize]) -> Array2<f32> {
+        use crate::face::features::SHAPE_LEN;
+        let mirror = crate::face::blendshapes::mirror_channels();
+        let g = self.config.score_gain_jitter;
+        let mut x = self.raw_train.0.select(Axis(0), rows);
+        let pose = self.raw_train.1.select(Axis(0), rows);
+        let mut gains = vec![1.0f32; crate::face::blendshapes::NUM_SCORES];
+        for mut row in x.rows_mut() {
+            for k in 0..gains.len() {
+                if mirror[k] >= k {
+                    gains[k] = self.rng.range(-g, g).exp();
+                    gains[mirror[k]] = gains[k];
+                }
+            }
+            for (k, gain) in gains.iter().enumerate() {
+                row[SHAPE_LEN + k] *= gain;
+            }
+        }
+        self.normalizer.apply(x.view(), pose.view())
+    }
+
+    /// The adapter with the best validation epoch's weights, evaluated on the test split.
+    /// The adapter with the best validation figure, scored on the dataset's test split.
+    pub fn finish(self) -> Result<Adapter> {
+        let seconds = self.started.elapsed().as_secs_f64();
+        let prior_map = super::prior_map(&self.meta.topology);
+        // never hand out an adapter that cannot predict: finite weights, and finite
+        // network outputs on the samples it was trained on (the prior mixes in scores the
+        // dataset's check already found finite)
+        let finite = self.best.is_finite() && self.best.predict(self.x_train.view()).iter().all(|v| v.is_finite());
+        let mut a = Adapter { meta: self.meta, normalizer: self.normalizer, mlp: self.best, prior_map };
+        if !finite {
+            return Err(Error::invalid("training gave an adapter whose predictions are not finite numbers (refused: check the dataset for extreme values)"));
+        }
+        let mut m = score_split(&a, &self.test, &self.train_mean);
+        // before the first epoch there is no validation figure: unknown, not infinite
+        m.val_mae = if self.best_val.is_finite() { self.best_val } else { f64::NAN };
+        m.epochs = self.epoch;
+        m.train_seconds = seconds;
+        a.meta.metrics = m;
+        Ok(a)
+    }
+}
+
+/// Test-split figures of an adapter on a dataset of the same topology.
+pub fn evaluate(a: &Adapter, d: &Dataset) -> Result<Metrics> {
+    if d.manifest.topology != a.meta.topology {
+        return Err(Error::invalid(format!("dataset topology ({} blendshapes of {}) differs from the adapter's ({} of {})", d.n_outputs(), d.manifest.character, a.outputs(), a.meta.character)));
+    }
+    a.check_features(d.manifest.feature_version, &d.manifest.reference)?;
+    let y_train = split_arrays(d, Split::Train).y;
+    let mean = y_train.mean_axis(Axis(0)).unwrap_or_else(|| Array1::zeros(d.n_outputs()));
+    Ok(score_split(a, &split_arrays(d, Split::Test), &mean))
+}
+
+/// The figures of an adapter on one split, beside the trivial predictors (0, and `mean`).
+fn score_split(a: &Adapter, split: &SplitArrays, mean: &Array1<f32>) -> Metrics {
+    let pred = a.predict_batch(split.x.view(), split.pose.view());
+    Metrics::from_scores(&super::metrics::score(pred.view(), split.y.view(), mean.view(), &a.meta.topology))
+}
+
+/// The peer with no adapter at all, on a dataset's test split: MediaPipe's blendshape
+/// scores (relative to the rest pose, clamped at 0) mapped onto the topology by ARKit name;
+/// channels with no such name predict 0.
+pub fn mediapipe_peer(d: &Dataset) -> Metrics {
+    use crate::face::features::SHAPE_LEN;
+    let te = split_arrays(d, Split::Test);
+    let mean = split_arrays(d, Split::Train).y.mean_axis(Axis(0)).unwrap_or_else(|| Array1::zeros(d.n_outputs()));
+    let map = super::prior_map(&d.manifest.topology);
+    let pred = Array2::from_shape_fn(te.y.dim(), |(i, j)| map[j].map_or(0.0, |k| te.x[[i, SHAPE_LEN + k]].max(0.0)));
+    Metrics::from_scores(&super::metrics::score(pred.view(), te.y.view(), mean.view(), &d.manifest.topology))
+}
+
+impl Metrics {
+    pub fn from_scores(s: &super::metrics::Scores) -> Metrics {
+        Metrics {
+            test_mae: s.mae,
+            baseline_mae: s.mean_mae,
+            zero_mae: s.zero_mae,
+            ratio: s.ratio,
+            active_mae: s.active_mae,
+            false_activation: s.false_activation,
+            mean_r: s.mean_r,
+            key_r: s.key_r,
+            per_blendshape: s.per_channel_mae.clone(),
+            per_blendshape_r: s.per_channel_r.clone(),
+            test_samples: s.samples,
+            ..Default::default()
+        }
+    }
+
+    /// The figures as one line (headline first).
+    pub fn summary(&self) -> String {
+        let o = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.3}"));
+        let best = if self.zero_mae <= self.baseline_mae { "zero" } else { "mean" };
+        format!(
+            "MAE {:.4} = {:.2} of {best} (zero {:.4}, mean {:.4}); active MAE {}, false activation {}, mean r {}, key r {}",
+            self.test_mae, self.ratio, self.zero_mae, self.baseline_mae, o(self.active_mae), o(self.false_activation), o(self.mean_r), o(self.key_r)
+        )
+    }
+}
+
+/// Ridge regression on the same normalised inputs, with λ picked on the validation
+/// split: the linear baseline reported beside the MLP.
+pub fn ridge_test_mae(d: &Dataset, normalization: NormalizationKind, inputs: Inputs, pose_inputs: bool, seed: u64) -> Result<f64> {
+    let (tr, va, te) = (split_arrays(d, Split::Train), split_arrays(d, Split::Val), split_arrays(d, Split::Test));
+    let norm = Normalizer::fit(tr.x.view(), normalization, inputs, pose_inputs, seed)?;
+    let (z, zv, zt) = (norm.apply(tr.x.view(), tr.pose.view()), norm.apply(va.x.view(), va.pose.view()), norm.apply(te.x.view(), te.pose.view()));
+    let (y, yv, yt) = (tr.y, va.y, te.y);
+    let ym = y.mean_axis(Axis(0)).expect("rows");
+    let yc = (&y - &ym).mapv(|v| v as f64);
+    let zd = z.mapv(|v| v as f64);
+    let gram = zd.t().dot(&zd);
+    let rhs = zd.t().dot(&yc);
+    let predict = |w: &Array2<f64>, zz: &Array2<f32>| -> Array2<f32> { (zz.mapv(|v| v as f64).dot(w).mapv(|v| v as f32) + &ym).mapv(|v| v.clamp(0.0, 1.0)) };
+    let mut best = (f64::INFINITY, None);
+    for lambda in [1e-1, 1.0, 10.0, 100.0, 1000.0] {
+        let w = crate::util::linalg::cholesky_solve(&gram, lambda * z.nrows() as f64 / 1000.0, &rhs).ok_or_else(|| Error::invalid("ridge: singular system"))?;
+        let v = mae(&predict(&w, &zv), &yv).0;
+        if v < best.0 {
+            best = (v, Some(w));
+        }
+    }
+    Ok(mae(&predict(&best.1.expect("one lambda"), &zt), &yt).0)
+}
+
+/// One user correction: a frame's features and head pose, and the coefficients the user
+/// wants there. `adjusted` marks the blendshapes the user actually changed (empty: all).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct FeedbackSample {
+    pub features: Vec<f32>,
+    #[serde(default)]
+    pub pose: [f32; 3],
+    pub coefficients: Vec<f32>,
+    #[serde(default)]
+    pub adjusted: Vec<usize>,
+}
+
+impl FeedbackSample {
+    /// Refuses a sample that cannot be for `outputs` blendshapes or holds non-finite values.
+    pub fn check(&self, outputs: usize) -> Result<()> {
+        if self.coefficients.len() != outputs {
+            return Err(Error::invalid(format!("{} coefficients for {outputs} blendshapes", self.coefficients.len())));
+        }
+        if self.features.iter().chain(&self.coefficients).chain(&self.pose).any(|v| !v.is_finite()) {
+            return Err(Error::invalid("feedback values must be finite numbers"));
+        }
+        if self.features.iter().chain(&self.pose).any(|v| v.abs() > MAX_FEATURE_MAGNITUDE) {
+            return Err(Error::invalid(format!("feedback features and pose must lie within ±{MAX_FEATURE_MAGNITUDE}")));
+        }
+        if let Some(b) = self.adjusted.iter().find(|&&b| b >= outputs) {
+            return Err(Error::invalid(format!("adjusted blendshape {b} is out of range")));
+        }
+        Ok(())
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FinetuneConfig {
+    pub epochs: usize,
+    pub learning_rate: f32,
+    pub batch: usize,
+    /// Rehearsal samples from the original training data per feedback sample.
+    pub rehearsal_ratio: usize,
+    pub seed: u64,
+}
+
+impl Default for FinetuneConfig {
+    fn default() -> Self {
+        FinetuneConfig { epochs: 40, learning_rate: 3e-4, batch: 32, rehearsal_ratio: 10, seed: 7 }
+    }
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct FinetuneReport {
+    pub feedback_samples: usize,
+    pub adjusted_blendshapes: Vec<String>,
+    pub rehearsal_samples: usize,
+    pub epochs: usize,
+    #[serde(with = "super::figure")]
+    pub final_loss: f64,
+}
+
+/// Fine-tunes from user feedback, rehearsing on the original data so the adapter does
+/// not forget: rehearsal rows keep their labels on every blendshape the user never
+/// adjusted, and count for nothing on the adjusted ones (there the user's preference
+/// wins). The normalisation stays as trained. All or nothing: on an error the adapter is
+/// exactly as it was.
+pub fn finetune(a: &mut Adapter, feedback: &[FeedbackSample], rehearsal: Option<&Dataset>, cfg: &FinetuneConfig) -> Result<FinetuneReport> {
+    if feedback.is_empty() {
+        return Err(Error::invalid("fine-tuning needs at least one feedback sample"));
+    }
+    if cfg.epochs == 0 || cfg.batch == 0 || !(cfg.learning_rate > 0.0) {
+        return Err(Error::invalid("fine-tuning settings out of range"));
+    }
+    let n_out = a.outputs();
+    for (i, f) in feedback.iter().enumerate() {
+        if f.features.len() != a.meta.feature_len {
+            return Err(Error::invalid(format!("feedback sample {i}: {} features, expected {}", f.features.len(), a.meta.feature_len)));
+        }
+        f.check(n_out).map_err(|e| Error::invalid(format!("feedback sample {i}: {e}")))?;
+    }
+    let mut adjusted = vec![false; n_out];
+    for f in feedback {
+        if f.adjusted.is_empty() {
+            adjusted.iter_mut().for_each(|x| *x = true);
+        }
+        for &j in &f.adjusted {
+            adjusted[j] = true;
+        }
+    }
+    let k = a.normalizer.output_len();
+    let mut rows_x: Vec<Array1<f32>> = Vec::new();
+    let mut rows_y: Vec<Array1<f32>> = Vec::new();
+    let mut rows_m: Vec<Array1<f32>> = Vec::new();
+    let fx = Array2::from_shape_fn((feedback.len(), a.meta.feature_len), |(i, j)| feedback[i].features[j]);
+    let fp = Array2::from_shape_fn((feedback.len(), 3), |(i, j)| feedback[i].pose[j]);
+    let fz = a.normalizer.apply(fx.view(), fp.view());
+    // where a preference lies beyond what the prior lets the network reach, the prior's
+    // weight on that blendshape comes down (on a copy: kept only if fine-tuning succeeds)
+    let mut reach = a.clone();
+    for f in feedback {
+        for j in 0..n_out {
+            if adjusted[j] {
+                reach.make_reachable(&f.features, j, f.coefficients[j]);
+            }
+        }
+    }
+    for (i, f) in feedback.iter().enumerate() {
+        rows_x.push(fz.row(i).to_owned());
+        // the user's coefficients are what the adapter must output after the MediaPipe prior
+        let mut wanted = f.coefficients.clone();
+        reach.unmix_prior(&f.features, &mut wanted);
+        rows_y.push(Array1::from(wanted));
+        rows_m.push(Array1::ones(n_out));
+    }
+    let mut rehearsal_n = 0;
+    if let Some(d) = rehearsal {
+        if d.manifest.topology != a.meta.topology {
+            return Err(Error::invalid("rehearsal dataset has another topology"));
+        }
+        let tr = split_arrays(d, Split::Train);
+        let y = tr.y;
+        let want = (feedback.len() * cfg.rehearsal_ratio).min(tr.x.nrows());
+        let mut rng = Rng::new(cfg.seed);
+        let mut idx: Vec<usize> = (0..tr.x.nrows()).collect();
+        rng.shuffle(&mut idx);
+        let z = a.normalizer.apply(tr.x.select(Axis(0), &idx[..want]).view(), tr.pose.select(Axis(0), &idx[..want]).view());
+        let mask = Array1::from_iter(adjusted.iter().map(|&adj| if adj { 0.0 } else { 1.0 }));
+        for (r, &i) in idx[..want].iter().enumerate() {
+            rows_x.push(z.row(r).to_owned());
+            rows_y.push(y.row(i).to_owned());
+            rows_m.push(mask.clone());
+        }
+        rehearsal_n = want;
+    }
+    let n = rows_x.len();
+    let stack = |rows: &[Array1<f32>], w: usize| Array2::from_shape_fn((n, w), |(i, j)| rows[i][j]);
+    let (x, y, m) = (stack(&rows_x, k), stack(&rows_y, n_out), stack(&rows_m, n_out));
+    // trained on a copy, which replaces the adapter's model only when it came out finite:
+    // a failed fine-tune leaves the adapter exactly as it was
+    let mut mlp = a.mlp.clone();
+    let mut opt = Optimizer::new(&mlp);
+    let mut rng = Rng::new(cfg.seed ^ 0xf1);
+    let mut last = 0.0;
+    for _ in 0..cfg.epochs {
+        let mut order: Vec<usize> = (0..n).collect();
+        rng.shuffle(&mut order);
+        let (mut total, mut batches) = (0.0, 0);
+        for chunk in order.chunks(cfg.batch) {
+            let (xb, yb, mb) = (x.select(Axis(0), chunk), y.select(Axis(0), chunk), m.select(Axis(0), chunk));
+            total += sgd_step(&mut mlp, &mut opt, xb.view(), yb.view(), Some(mb.view()), a.meta.training.loss, cfg.learning_rate, 0.0);
+            batches += 1;
+        }
+        last = total / batches.max(1) as f64;
+    }
+    if !mlp.is_finite() || !last.is_finite() {
+        return Err(Error::invalid("fine-tuning diverged (the adapter is unchanged)"));
+    }
+    a.mlp = mlp;
+    a.meta.prior_weights = reach.meta.prior_weights;
+    let report = FinetuneReport {
+        feedback_samples: feedback.len(),
+        adjusted_blendshapes: adjusted.iter().enumerate().filter(|(_, &x)| x).map(|(j, _)| a.meta.topology[j].clone()).collect(),
+        rehearsal_samples: rehearsal_n,
+        epochs: cfg.epochs,
+        final_loss: last,
+    };
+    a.meta.finetunes.push(report.clone());
+    Ok(report)
+}
+
+/// Outcome of [`simulate_preference`]: errors on unseen frames before and after.
+#[derive(Clone, Debug)]
+pub struct PreferenceSimulation {
+    pub tuned: Adapter,
+    pub report: FinetuneReport,
+    /// MAE to the preferred targets on the preferred blendshapes.
+    pub preferred_before: f64,
+    pub preferred_after: f64,
+    /// MAE of all other blendshapes.
+    pub other_before: f64,
+    pub other_after: f64,
+}
+
+/// The paper's offline human in the loop, simulated: a user who consistently wants
+/// `delta` more on the `chosen` blendshapes adjusts the first `frames` test frames of
+/// `d`; the adapter is fine-tuned on them (rehearsing on `d`) and both errors are
+/// measured on the remaining, unseen test frames before and after.
+pub fn simulate_preference(base: &Adapter, d: &Dataset, chosen: &[usize], delta: f32, frames: usize, cfg: &FinetuneConfig) -> Result<PreferenceSimulation> {
+    if chosen.is_empty() || chosen.iter().any(|&j| j >= base.outputs()) || !delta.is_finite() {
+        return Err(Error::invalid("simulated preference needs existing blendshapes and a finite delta"));
+    }
+    let test = d.rows(Split::Test);
+    if frames == 0 || test.len() <= frames + 10 {
+        return Err(Error::invalid("the dataset's test split is too small for this many feedback frames"));
+    }
+    let prefer = |y: &[f32]| -> Vec<f32> {
+        let mut v = y.to_vec();
+        for &j in chosen {
+            v[j] = (v[j] + delta).clamp(0.0, 1.0);
+        }
+        v
+    };
+    let (adjusted_rows, unseen) = test.split_at(frames);
+    let feedback: Vec<FeedbackSample> = adjusted_rows
+        .iter()
+        .map(|&i| FeedbackSample { features: d.feature_row(i).to_vec(), pose: d.pose_row(i), coefficients: prefer(d.label_row(i)), adjusted: chosen.to_vec() })
+        .collect();
+    let score = |a: &Adapter| -> Result<(f64, f64)> {
+        let (mut pref, mut other, mut np, mut no) = (0.0, 0.0, 0usize, 0usize);
+        for &i in unseen {
+            let y = a.predict(d.feature_row(i), d.pose_row(i))?;
+            for (j, (p, w)) in y.iter().zip(prefer(d.label_row(i))).enumerate() {
+                let e = (p - w).abs() as f64;
+                if chosen.contains(&j) {
+                    pref += e;
+                    np += 1;
+                } else {
+                    other += e;
+                    no += 1;
+                }
+            }
+        }
+        Ok((pref / np as f64, other / no.max(1) as f64))
+    };
+    let (preferred_before, other_before) = score(base)?;
+    let mut tuned = base.clone();
+    let report = finetune(&mut tuned, &feedback, Some(d), cfg)?;
+    let (preferred_after, other_after) = score(&tuned)?;
+    Ok(PreferenceSimulation { tuned, report, preferred_before, preferred_after, other_before, other_after })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::synth::dataset::synthetic;
+
+    fn small() -> TrainConfig {
+        TrainConfig { hidden: 32, normalization: NormalizationKind::Pca { components: 16, whiten: false }, max_epochs: 60, batch: 64, mediapipe_prior: 0.0, score_gain_jitter: 0.0, ..TrainConfig::default() }
+    }
+
+    fn trained(d: &Dataset, cfg: TrainConfig) -> Adapter {
+        let mut t = Trainer::new(d, cfg).unwrap();
+        while !t.step(5).done {}
+        t.finish().unwrap()
+    }
+
+    /// Each parameter's gradient against a central difference of the loss, for both
+    /// losses (without the clamp, which the gradient passes straight through on purpose).
+    #[test]
+    fn gradients_match_finite_differences_for_both_losses() {
+        let mut rng = crate::util::rng::Rng::new(3);
+        let x = Array2::from_shape_fn((5, 4), |_| rng.normal());
+        let y = Array2::from_shape_fn((5, 3), |_| rng.f32());
+        let mask = Array2::from_shape_fn((5, 3), |(i, j)| if (i + j) % 4 == 0 { 0.0 } else { 1.0 });
+        for loss in [Loss::Mse, Loss::L1] {
+            let m = Mlp::new(4, 6, 3, Activation::LeakyRelu { slope: 0.1 }, false, 11);
+            let (_, g) = loss_and_gradients(&m, x.view(), y.view(), Some(mask.view()), loss);
+            let loss_of = |m: &Mlp| loss_and_gradients(m, x.view(), y.view(), Some(mask.view()), loss).0;
+            // small steps for L1: fewer of them cross a kink
+            let eps = if loss == Loss::L1 { 1e-4f32 } else { 1e-3 };
+            let mut checked = 0;
+            let mut check = |name: &str, i: usize, get: &dyn Fn(&mut Mlp) -> &mut f32, analytic: f32| {
+                let (mut a, mut b) = (m.clone(), m.clone());
+                *get(&mut a) += eps;
+                *get(&mut b) -= eps;
+                let numeric = ((loss_of(&a) - loss_of(&b)) / (2.0 * eps as f64)) as f32;
+                // L1 has kinks: a difference across one is not a derivative, skip those
+                if loss == Loss::L1 && (loss_of(&a) + loss_of(&b) - 2.0 * loss_of(&m)).abs() > 1e-7 {
+                    return;
+                }
+                assert!((numeric - analytic).abs() <= 2e-3 + 0.02 * analytic.abs(), "{loss:?} d/d{name}[{i}]: analytic {analytic}, numeric {numeric}");
+                checked += 1;
+            };
+            for i in 0..m.w1.len() {
+                check("w1", i, &|m: &mut Mlp| &mut m.w1.as_slice_mut().unwrap()[i], g.w1.as_slice().unwrap()[i]);
+            }
+            for i in 0..m.b1.len() {
+                check("b1", i, &|m: &mut Mlp| &mut m.b1[i], g.b1[i]);
+            }
+            for i in 0..m.w2.len() {
+                check("w2", i, &|m: &mut Mlp| &mut m.w2.as_slice_mut().unwrap()[i], g.w2.as_slice().unwrap()[i]);
+            }
+            for i in 0..m.b2.len() {
+                check("b2", i, &|m: &mut Mlp| &mut m.b2[i], g.b2[i]);
+            }
+            assert!(checked > 45, "{loss:?}: only {checked} of 63 parameters away from a kink");
+            // a masked entry has no say: changing its label changes neither loss nor gradient
+            let mut y2 = y.clone();
+            y2[[0, 0]] += 0.5;
+            let (l2, g2) = loss_and_gradients(&m, x.view(), y2.view(), Some(mask.view()), loss);
+            assert_eq!((l2, g2.w2.clone()), (loss_of(&m), g.w2.clone()));
+        }
+    }
+
+    #[test]
+    fn a_linear_dataset_is_learnt_far_better_than_predicting_zero() {
+        let d = synthetic::linear(600, 5, 1);
+        let a = trained(&d, small());
+        let m = evaluate(&a, &d).unwrap();
+        assert!(m.zero_mae < m.baseline_mae, "sparse labels: 0 is the trivial predictor to beat ({} vs {})", m.zero_mae, m.baseline_mae);
+        assert!(m.ratio < 0.5, "test MAE {:.4} is {:.2} of predicting 0", m.test_mae, m.ratio);
+        assert!(m.mean_r.unwrap() > 0.8, "mean r {:?}", m.mean_r);
+        // and the same figures come with the adapter
+        assert_eq!(a.meta.metrics.test_mae, m.test_mae);
+    }
+
+    /// Fine-tuning on corrections of one blendshape moves that blendshape toward them and
+    /// leaves the others about where they were (the mask, and rehearsal of the original
+    /// data for what the user did not touch).
+    #[test]
+    fn finetuning_moves_the_adjusted_blendshape_and_keeps_the_others() {
+        let d = synthetic::linear(600, 5, 2);
+        let base = trained(&d, small());
+        let rows = d.rows(Split::Test);
+        let predict = |a: &Adapter, i: usize| a.predict(d.feature_row(i), d.pose_row(i)).unwrap();
+        let target = 2;
+        let feedback: Vec<FeedbackSample> = rows[..20]
+            .iter()
+            .map(|&i| {
+                let mut c = predict(&base, i);
+                c[target] = (c[target] + 0.3).min(1.0);
+                FeedbackSample { features: d.feature_row(i).to_vec(), pose: d.pose_row(i), coefficients: c, adjusted: vec![target] }
+            })
+            .collect();
+        let mut tuned = base.clone();
+        let report = finetune(&mut tuned, &feedback, Some(&d), &FinetuneConfig::default()).unwrap();
+        assert_eq!(report.feedback_samples, 20);
+        let (mut toward, mut before_gap, mut other_change) = (0.0, 0.0, 0.0f32);
+        for (f, &i) in feedback.iter().zip(&rows[..20]) {
+            let (b, t) = (predict(&base, i), predict(&tuned, i));
+            before_gap += (f.coefficients[target] - b[target]).abs();
+            toward += (f.coefficients[target] - t[target]).abs();
+            for j in (0..5).filter(|&j| j != target) {
+                other_change = other_change.max((t[j] - b[j]).abs());
+            }
+        }
+        assert!(toward < 0.6 * before_gap, "the adjusted blendshape moved from {before_gap:.3} to {toward:.3} away from the corrections");
+        assert!(other_change < 0.15, "an untouched blendshape moved by {other_change:.3}");
+        // bad feedback changes nothing
+        let mut same = base.clone();
+        let bad = FeedbackSample { features: vec![0.0; 3], ..feedback[0].clone() };
+        assert!(finetune(&mut same, &[bad], Some(&d), &FinetuneConfig::default()).is_err());
+        assert_eq!(same.mlp.w1, base.mlp.w1);
+    }
+}

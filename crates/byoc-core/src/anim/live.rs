@@ -1,0 +1,192 @@
+//! Live driving: frames in, a character's coefficients and head pose out, one frame at a
+//! time. Owns the face tracker, the (swappable) adapter, the neutral face and the
+//! smoothing; this is what the C ABI's tracker handle is.
+
+use std::path::Path;
+
+use glam::{EulerRot, Quat, Vec3};
+
+use crate::adapter::Adapter;
+use crate::error::{Error, Result};
+use crate::face::features::{Neutral, NeutralSource, Reading, FEATURE_VERSION};
+use crate::face::frame::Frame;
+use crate::face::pose::HeadPose;
+use crate::face::reference::ReferenceFace;
+use crate::anim::smoothing::{Smoother, Smoothing};
+use crate::face::tracker::{FaceTracker, TrackedFace, TrackerOptions};
+
+/// A gap longer than this (seconds, or a lost face) restarts the smoothing.
+const SMOOTHING_GAP: f64 = 0.5;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NeutralMode {
+    /// The built-in reference face until the user calibrates.
+    Generic,
+    /// The first face seen becomes the neutral (ask the user to look relaxed).
+    FirstFace,
+}
+
+#[derive(Clone, Debug)]
+pub struct LiveOptions {
+    pub tracker: TrackerOptions,
+    pub smoothing: Smoothing,
+    pub neutral: NeutralMode,
+}
+
+impl Default for LiveOptions {
+    fn default() -> Self {
+        LiveOptions { tracker: TrackerOptions::default(), smoothing: Smoothing::one_euro(), neutral: NeutralMode::Generic }
+    }
+}
+
+/// One processed frame with a face.
+#[derive(Clone, Debug)]
+pub struct LiveFace {
+    pub score: f32,
+    /// Coefficients of the loaded adapter (empty without one), smoothed.
+    pub coefficients: Vec<f32>,
+    /// Unsmoothed pose of this frame.
+    pub pose: HeadPose,
+    /// Smoothed head rotation (x, y, z, w), conventions of `pose`.
+    pub rotation: Quat,
+    pub landmarks: Vec<Vec3>,
+    pub features: Vec<f32>,
+}
+
+impl LiveFace {
+    pub fn yaw_pitch_roll(&self) -> [f32; 3] {
+        let (y, p, r) = self.rotation.to_euler(EulerRot::YXZ);
+        [y.to_degrees(), p.to_degrees(), r.to_degrees()]
+    }
+}
+
+pub struct LiveTracker {
+    tracker: FaceTracker,
+    adapter: Option<Adapter>,
+    neutral: Neutral,
+    mode: NeutralMode,
+    calibrate_next: bool,
+    smoother: Smoother,
+    last_time: Option<f64>,
+    last_face_time: Option<f64>,
+    /// The last face read (shape, scores): what `calibrate_now` takes.
+    last_shape: Option<(Vec<Vec3>, [f32; crate::face::blendshapes::NUM_SCORES])>,
+}
+
+impl LiveTracker {
+    pub fn open(home: Option<&Path>, options: LiveOptions) -> Result<LiveTracker> {
+        let smoother = Smoother::new(options.smoothing)?;
+        let tracker = FaceTracker::open(home, options.tracker)?;
+        Ok(LiveTracker {
+            tracker,
+            adapter: None,
+            neutral: Neutral::generic(),
+            mode: options.neutral,
+            calibrate_next: options.neutral == NeutralMode::FirstFace,
+            smoother,
+            last_time: None,
+            last_face_time: None,
+            last_shape: None,
+        })
+    }
+
+    /// Loads or replaces the adapter (the tracker keeps running; smoothing restarts).
+    pub fn set_adapter(&mut self, adapter: Option<Adapter>) -> Result<()> {
+        if let Some(a) = &adapter {
+            a.check_features(FEATURE_VERSION, &ReferenceFace::builtin().fingerprint())?;
+        }
+        self.adapter = adapter;
+        self.smoother.reset();
+        Ok(())
+    }
+
+    pub fn adapter(&self) -> Option<&Adapter> {
+        self.adapter.as_ref()
+    }
+
+    pub fn outputs(&self) -> usize {
+        self.adapter.as_ref().map_or(0, |a| a.outputs())
+    }
+
+    pub fn neutral(&self) -> &Neutral {
+        &self.neutral
+    }
+
+    /// Uses the last face seen as the neutral.
+    pub fn calibrate_now(&mut self) -> Result<()> {
+        let (shape, scores) = self.last_shape.as_ref().ok_or_else(|| Error::invalid("no face seen yet to calibrate the neutral from"))?;
+        self.neutral = Neutral::calibrated(Reading { shape, scores })?;
+        self.smoother.reset();
+        Ok(())
+    }
+
+    /// Sets a stored neutral (`features::NEUTRAL_LEN` values, as [`Neutral::to_values`]
+    /// gave them).
+    pub fn set_neutral(&mut self, values: &[f32]) -> Result<()> {
+        self.neutral = Neutral::from_values(values)?;
+        self.calibrate_next = false;
+        self.smoother.reset();
+        Ok(())
+    }
+
+    /// Back to the mode's starting neutral and a fresh tracking state.
+    pub fn reset(&mut self) {
+        self.tracker.reset();
+        self.smoother.reset();
+        self.neutral = Neutral::generic();
+        self.calibrate_next = self.mode == NeutralMode::FirstFace;
+        self.last_time = None;
+        self.last_face_time = None;
+        self.last_shape = None;
+    }
+
+    pub fn is_calibrated(&self) -> bool {
+        self.neutral.source != NeutralSource::Generic
+    }
+
+    /// The face in a frame as the tracker reads it, for a [`crate::anim::recording::Recording`]:
+    /// no neutral, adapter or smoothing. It shares the tracking state with [`LiveTracker::process`]
+    /// (one video at a time), and the face is the one [`LiveTracker::calibrate_now`] would take.
+    pub fn track(&mut self, frame: &Frame) -> Result<Option<TrackedFace>> {
+        let face = self.tracker.process(frame)?.into_iter().next();
+        if let Some(f) = &face {
+            self.last_shape = Some((f.head_shape.clone(), f.scores));
+        }
+        Ok(face)
+    }
+
+    /// Processes a frame taken at `time` seconds (any origin; must not go backwards).
+    pub fn process(&mut self, frame: &Frame, time: f64) -> Result<Option<LiveFace>> {
+        if !time.is_finite() {
+            return Err(Error::invalid(format!("timestamp must be a finite number, got {time}")));
+        }
+        if let Some(last) = self.last_time {
+            if time < last {
+                return Err(Error::invalid(format!("timestamps must not go backwards ({time} after {last}); reset the tracker for a new clip")));
+            }
+        }
+        let face = self.tracker.process(frame)?.into_iter().next();
+        self.last_time = Some(time);
+        let Some(face) = face else {
+            return Ok(None);
+        };
+        if self.last_face_time.is_none_or(|t| time - t > SMOOTHING_GAP) {
+            self.smoother.reset();
+        }
+        self.last_face_time = Some(time);
+        if self.calibrate_next {
+            self.neutral = Neutral::calibrated((&face).into())?;
+            self.calibrate_next = false;
+        }
+        let features = self.neutral.features((&face).into())?;
+        let pose = face.pose;
+        let mut coefficients = match &self.adapter {
+            Some(a) => a.predict(&features, [pose.yaw, pose.pitch, pose.roll])?,
+            None => Vec::new(),
+        };
+        let mut rotation = Quat::from_array(pose.quaternion).normalize();
+        self.smoother.apply(time, &mut coefficients, &mut rotation);
+        self.last_shape = Some((face.head_shape, face.scores));
+        Ok(Some(LiveFace { score: face.score, coefficients, pose, rotation, landmarks: face.landmarks.points, features }))
+    }
+}

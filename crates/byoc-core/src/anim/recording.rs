@@ -1,0 +1,255 @@
+//! Frames to a clip: the one route from a tracked video, picture sequence or picture to a
+//! character's clip. `byoc animate` and `byoc predict`, the C ABI's recording handle and
+//! the Unity toolkit all go through it, so the same frames give the same clip whichever
+//! front end read them.
+//!
+//! A recording keeps each frame's tracked face (head-frame shape, blendshape scores,
+//! pose) until the clip is made, because the neutral may depend on all of them:
+//! - `Auto`: the per-coordinate median of the recording's faces (generic when none);
+//! - `Generic`: the built-in reference face, nobody's in particular;
+//! - `Frame(k)`: the face of frame `k`, a calibration frame the user picked;
+//! - a stored neutral (`Recording::with_neutral`), e.g. one calibrated earlier.
+//!
+//! A clip frame's **raw** values are the adapter's coefficients for that frame's features
+//! relative to the neutral, and its head rotation as tracked: nothing smoothed. The clip's
+//! own smoothing ([`ClipSettings::smoothing`]) is applied after, when the clip is made;
+//! live driving (`live`) smooths as it goes instead.
+
+use glam::{Quat, Vec3};
+
+use crate::adapter::Adapter;
+use crate::face::blendshapes::NUM_SCORES;
+use crate::anim::clip::{Clip, ClipSettings, Estimate, Ramp};
+use crate::error::{Error, Result};
+use crate::face::features::{Neutral, NeutralChoice, Reading, FEATURE_VERSION};
+use crate::face::pose::HeadPose;
+use crate::face::reference::ReferenceFace;
+use crate::face::tracker::TrackedFace;
+
+/// What a recording keeps of one frame's face.
+#[derive(Clone, Debug)]
+pub struct RecordedFace {
+    pub shape: Vec<Vec3>,
+    pub scores: [f32; NUM_SCORES],
+    pub pose: HeadPose,
+}
+
+impl From<&TrackedFace> for RecordedFace {
+    fn from(f: &TrackedFace) -> Self {
+        RecordedFace { shape: f.head_shape.clone(), scores: f.scores, pose: f.pose }
+    }
+}
+
+impl RecordedFace {
+    fn reading(&self) -> Reading<'_> {
+        Reading { shape: &self.shape, scores: &self.scores }
+    }
+}
+
+#[derive(Clone, Debug)]
+enum NeutralSetting {
+    Choice(NeutralChoice),
+    Stored(Box<Neutral>),
+}
+
+/// Tracked frames on their way to a clip (see the module's documentation).
+#[derive(Clone, Debug)]
+pub struct Recording {
+    topology: Vec<String>,
+    neutral: NeutralSetting,
+    settings: ClipSettings,
+    frames: Vec<(f64, Option<RecordedFace>)>,
+}
+
+impl Recording {
+    /// A recording for `adapter`'s clips; refuses an adapter whose features are of another
+    /// layout than this build's tracker gives ("retrain").
+    pub fn new(adapter: &Adapter, neutral: NeutralChoice, settings: ClipSettings) -> Result<Recording> {
+        Self::make(adapter, NeutralSetting::Choice(neutral), settings)
+    }
+
+    /// The same with a neutral given (a stored calibration).
+    pub fn with_neutral(adapter: &Adapter, neutral: Neutral, settings: ClipSettings) -> Result<Recording> {
+        Self::make(adapter, NeutralSetting::Stored(Box::new(neutral)), settings)
+    }
+
+    fn make(adapter: &Adapter, neutral: NeutralSetting, settings: ClipSettings) -> Result<Recording> {
+        adapter.check_features(FEATURE_VERSION, &ReferenceFace::builtin().fingerprint())?;
+        // the settings are checked now, not after a whole video was tracked
+        Clip::new(adapter.meta.topology.clone(), settings.clone())?;
+        Ok(Recording { topology: adapter.meta.topology.clone(), neutral, settings, frames: Vec::new() })
+    }
+
+    /// Appends the frame taken at `time` seconds (not before the previous one) and its
+    /// face (None: the tracker found none).
+    pub fn push(&mut self, time: f64, face: Option<RecordedFace>) -> Result<()> {
+        self.check_time(time)?;
+        if let Some(f) = &face {
+            crate::face::features::check_reading(f.reading())?;
+        }
+        self.frames.push((time, face));
+        Ok(())
+    }
+
+    /// Whether a frame at `time` may come next: a finite time, not before the last frame's
+    /// (checked before a frame is tracked, so that a refused frame changes nothing).
+    pub fn check_time(&self, time: f64) -> Result<()> {
+        if !time.is_finite() {
+            return Err(Error::invalid(format!("frame time must be a finite number, got {time}")));
+        }
+        match self.frames.last() {
+            Some(&(last, _)) if time < last => Err(Error::invalid(format!("frame times must not go backwards ({time} s after {last} s)"))),
+            _ => Ok(()),
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.frames.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.frames.is_empty()
+    }
+
+    /// How many frames have a face.
+    pub fn faces(&self) -> usize {
+        self.frames.iter().filter(|(_, f)| f.is_some()).count()
+    }
+
+    /// The neutral the clip's features are relative to.
+    pub fn neutral(&self) -> Result<Neutral> {
+        match &self.neutral {
+            NeutralSetting::Stored(n) => Ok((**n).clone()),
+            NeutralSetting::Choice(c) => c.resolve(self.frames.iter().map(|(_, f)| f.as_ref().map(RecordedFace::reading))),
+        }
+    }
+
+    /// Each frame's time and raw estimate (None without a face).
+    pub fn estimates(&self, adapter: &Adapter) -> Result<Vec<(f64, Option<Estimate>)>> {
+        if adapter.meta.topology != self.topology {
+            return Err(Error::invalid("the adapter is not the one this recording was made for"));
+        }
+        let neutral = self.neutral()?;
+        self.frames
+            .iter()
+            .map(|(t, face)| {
+                let e = match face {
+                    Some(f) => {
+                        let features = neutral.features(f.reading())?;
+                        let pose = [f.pose.yaw, f.pose.pitch, f.pose.roll];
+                        Some(Estimate { coefficients: adapter.predict(&features, pose)?, rotation: Quat::from_array(f.pose.quaternion).normalize(), features: Some((features, pose)) })
+                    }
+                    None => None,
+                };
+                Ok((*t, e))
+            })
+            .collect()
+    }
+
+    /// The clip of the recorded frames.
+    pub fn clip(&self, adapter: &Adapter) -> Result<Clip> {
+        if self.frames.is_empty() {
+            return Err(Error::invalid("the recording has no frames"));
+        }
+        let mut clip = Clip::new(self.topology.clone(), self.settings.clone())?;
+        for (t, e) in self.estimates(adapter)? {
+            clip.push(t, e.as_ref())?;
+        }
+        Ok(clip)
+    }
+
+    /// A single picture's clip: its face as a 0 -> peak -> 0 ramp.
+    pub fn picture_clip(&self, adapter: &Adapter, ramp: Ramp) -> Result<Clip> {
+        match &self.estimates(adapter)?[..] {
+            [(_, Some(e))] => Clip::from_image(self.topology.clone(), self.settings.clone(), e, ramp),
+            [(_, None)] => Err(Error::invalid("the picture has no face the tracker can read")),
+            frames => Err(Error::invalid(format!("a picture's clip is made from one picture, the recording has {}", frames.len()))),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::adapter::train::{TrainConfig, Trainer};
+    use crate::adapter::NormalizationKind;
+    use crate::synth::dataset::synthetic;
+    use crate::face::landmarker::NUM_LANDMARKS;
+
+    fn adapter() -> Adapter {
+        let d = synthetic::linear(200, 3, 5);
+        let cfg = TrainConfig { hidden: 8, normalization: NormalizationKind::Pca { components: 8, whiten: false }, max_epochs: 3, mediapipe_prior: 0.0, ..TrainConfig::default() };
+        let mut t = Trainer::new(&d, cfg).unwrap();
+        while !t.step(3).done {}
+        t.finish().unwrap()
+    }
+
+    /// The generic face with its mouth region moved by `open`.
+    fn face(open: f32) -> RecordedFace {
+        let n = Neutral::generic();
+        let shape = n.points.iter().enumerate().map(|(i, p)| Vec3::new(p[0], p[1] + if i % 7 == 0 { open } else { 0.0 }, p[2])).collect::<Vec<_>>();
+        assert_eq!(shape.len(), NUM_LANDMARKS);
+        RecordedFace { shape, scores: [0.0; NUM_SCORES], pose: HeadPose { yaw: 0.0, pitch: 0.0, roll: 0.0, quaternion: [0.0, 0.0, 0.0, 1.0], translation: [0.0; 3], scale: 1.0 } }
+    }
+
+    #[test]
+    fn frames_become_a_clip_of_the_adapter_values_relative_to_the_neutral() {
+        let a = adapter();
+        let mut r = Recording::new(&a, NeutralChoice::Frame(0), ClipSettings::default()).unwrap();
+        r.push(0.0, Some(face(0.0))).unwrap();
+        r.push(1.0 / 30.0, None).unwrap();
+        r.push(2.0 / 30.0, Some(face(0.05))).unwrap();
+        assert_eq!((r.len(), r.faces()), (3, 2));
+        let clip = r.clip(&a).unwrap();
+        assert_eq!(clip.len(), 3);
+        // frame 2 is the adapter's answer for its offsets from frame 0, unsmoothed
+        let mut x = Neutral::calibrated(face(0.0).reading()).unwrap().features(face(0.05).reading()).unwrap();
+        let want = a.predict(&x, [0.0; 3]).unwrap();
+        let (got, _) = clip.frame_values(2).unwrap();
+        assert_eq!(got, want);
+        assert!(!clip.found(1).unwrap(), "the frame without a face");
+        // the neutral is the choice's: the generic face gives other features here
+        let mut g = Recording::new(&a, NeutralChoice::Generic, ClipSettings::default()).unwrap();
+        g.push(0.0, Some(face(0.05))).unwrap();
+        x = Neutral::generic().features(face(0.05).reading()).unwrap();
+        assert_eq!(g.estimates(&a).unwrap()[0].1.as_ref().unwrap().coefficients, a.predict(&x, [0.0; 3]).unwrap());
+        // a stored neutral is used as given
+        let s = Recording::with_neutral(&a, Neutral::calibrated(face(0.05).reading()).unwrap(), ClipSettings::default()).unwrap();
+        assert!(s.neutral().unwrap().source == crate::face::features::NeutralSource::Calibrated);
+    }
+
+    #[test]
+    fn a_refused_frame_or_setting_changes_nothing() {
+        let a = adapter();
+        assert!(Recording::new(&a, NeutralChoice::Auto, ClipSettings { key_every: 0, ..ClipSettings::default() }).is_err());
+        let mut r = Recording::new(&a, NeutralChoice::Auto, ClipSettings::default()).unwrap();
+        assert!(r.clip(&a).is_err(), "no frames");
+        r.push(1.0, Some(face(0.0))).unwrap();
+        assert!(r.push(0.5, Some(face(0.0))).is_err(), "time going backwards");
+        assert!(r.push(f64::NAN, None).is_err());
+        let mut bad = face(0.0);
+        bad.shape[3].x = f32::NAN;
+        assert!(r.push(2.0, Some(bad)).is_err());
+        bad = face(0.0);
+        bad.shape.pop();
+        assert!(r.push(2.0, Some(bad)).is_err());
+        assert_eq!(r.len(), 1);
+        // a calibration frame without a face, and a picture clip of two frames, are errors
+        let mut f = Recording::new(&a, NeutralChoice::Frame(1), ClipSettings::default()).unwrap();
+        f.push(0.0, Some(face(0.0))).unwrap();
+        f.push(0.1, None).unwrap();
+        assert!(f.clip(&a).is_err());
+        assert!(r.picture_clip(&a, Ramp::default()).is_ok());
+        r.push(2.0, None).unwrap();
+        assert!(r.picture_clip(&a, Ramp::default()).is_err());
+        // an adapter of other blendshapes is not the recording's
+        let mut other = a.clone();
+        other.meta.topology.push("extra".into());
+        assert!(r.clip(&other).is_err());
+        // an adapter of another feature layout is refused up front ("retrain")
+        let mut old = a.clone();
+        old.meta.feature_version -= 1;
+        let e = Recording::new(&old, NeutralChoice::Auto, ClipSettings::default()).unwrap_err();
+        assert!(e.to_string().contains("retrain"), "{e}");
+    }
+}

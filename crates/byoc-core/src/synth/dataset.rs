@@ -1,0 +1,905 @@
+//! Training data for a character's adapter, generated automatically: random (rule-
+//! constrained) coefficients -> render the character -> base model -> expression
+//! features. The coefficients are the labels.
+//!
+//! On disk a dataset is a folder: `manifest.json` (format version, topology, feature
+//! layout, reference fingerprint, sampler, rules, splits, figures) and little-endian
+//! binary arrays `features.f32` (n x 1404), `coefficients.f32` (n x N), `pose.f32`
+//! (n x 3: tracked yaw, pitch, roll in degrees) and `found.u8` (n). Every file is written
+//! atomically and the manifest last, so a folder with a manifest is complete.
+
+use std::path::Path;
+use std::time::Instant;
+
+use glam::{EulerRot, Quat, Vec3};
+use serde::{Deserialize, Serialize};
+
+use crate::synth::anchors::LandmarkAnchors;
+use crate::synth::character::Character;
+use crate::error::{Error, Result};
+use crate::face::features::{Neutral, FEATURE_LEN, FEATURE_VERSION, MAX_FEATURE_MAGNITUDE};
+use crate::face::frame::Frame;
+use crate::face::reference::ReferenceFace;
+use crate::synth::render::{Camera, RenderOptions, Renderer, Rgba, RoiFit};
+use crate::util::rng::Rng;
+use crate::synth::sampling::{CompiledRules, Rules, Sampler};
+use crate::face::tracker::FaceTracker;
+
+pub const FORMAT_VERSION: u32 = 1;
+
+/// How [`generate`] reads its renders, recorded in the manifest so that a cache of
+/// datasets made another way is not reused: 1, twice (from the detector's region, then
+/// from the landmarks found there); 2, once, in the region the pinned rest landmarks
+/// predict (`anchors`); 3, the same with that prediction calibrated on the rest pose.
+pub const READER_VERSION: u32 = 3;
+
+/// The detector runs on one render in this many (the first, then every this-many-th):
+/// its rate is a check that the renders look like faces, not an input of the data (the
+/// known region is), so a uniform quarter measures it to within a fraction of a percent
+/// and saves its share of the base model's time.
+pub const DETECTOR_EVERY: usize = 4;
+/// Samples that share one identity warp (and one rest reading of it).
+pub const IDENTITY_GROUP: usize = 25;
+const READ_TWICE: u32 = 1;
+
+fn read_twice() -> u32 {
+    READ_TWICE
+}
+
+/// Per-sample variation of the renders, so the adapter does not learn one exact view.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Augment {
+    /// Head rotation jitter, degrees (uniform in ±).
+    pub yaw: f32,
+    pub pitch: f32,
+    pub roll: f32,
+    /// Light direction jitter (± in x and y of the direction) and ambient (±).
+    pub light: f32,
+    pub ambient: f32,
+    /// Background brightness varies in [0, background].
+    pub background: f32,
+}
+
+impl Default for Augment {
+    fn default() -> Self {
+        Augment { yaw: 12.0, pitch: 8.0, roll: 8.0, light: 0.4, ambient: 0.08, background: 120.0 }
+    }
+}
+
+impl Augment {
+    pub fn none() -> Augment {
+        Augment { yaw: 0.0, pitch: 0.0, roll: 0.0, light: 0.0, ambient: 0.0, background: 0.0 }
+    }
+
+    pub fn options(&self, base: &RenderOptions, rng: &mut Rng) -> RenderOptions {
+        let mut o = base.clone();
+        let j = |rng: &mut Rng, a: f32| rng.range(-a, a);
+        o.head_rotation = Quat::from_euler(EulerRot::YXZ, j(rng, self.yaw).to_radians(), j(rng, self.pitch).to_radians(), j(rng, self.roll).to_radians());
+        o.light_dir = (base.light_dir + Vec3::new(j(rng, self.light), j(rng, self.light), 0.0)).normalize();
+        o.ambient = (base.ambient + j(rng, self.ambient)).clamp(0.3, 1.0);
+        let b = rng.range(0.0, self.background);
+        let tint = [rng.range(0.6, 1.0), rng.range(0.6, 1.0), rng.range(0.6, 1.0)];
+        if self.background > 0.0 {
+            o.background = [(b * tint[0]) as u8, (b * tint[1]) as u8, (b * tint[2]) as u8];
+        }
+        o
+    }
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Spec {
+    pub n: usize,
+    /// Train, validation, test sizes (sum = n), in that order in the arrays.
+    pub split: [usize; 3],
+    pub seed: u64,
+    pub sampler: Sampler,
+    pub rules: Rules,
+    pub augment: Augment,
+    pub size: u32,
+    /// Give the landmark model the face's region as the renderer projects it, instead of
+    /// what the detector finds (the detector still runs, for its rate): a stylised face
+    /// the detector misses can still be read, and the presence score says whether it was.
+    #[serde(default)]
+    pub known_roi: bool,
+    /// Identity augmentation (`identity`): every [`IDENTITY_GROUP`] samples share a random
+    /// warp of the head of this strength (0: off), each group relative to its own warped
+    /// rest pose.
+    #[serde(default)]
+    pub identity_warp: f32,
+}
+
+impl Spec {
+    pub fn new(n: usize, seed: u64) -> Spec {
+        let test = n / 10;
+        let val = n / 10;
+        Spec { n, split: [n - val - test, val, test], seed, sampler: Sampler::default(), rules: Rules::default(), augment: Augment::default(), size: 256, known_roi: true, identity_warp: 0.0 }
+    }
+
+    fn validate(&self) -> Result<()> {
+        if self.n == 0 || self.split.iter().sum::<usize>() != self.n {
+            return Err(Error::invalid(format!("split {:?} must add up to n = {} (> 0)", self.split, self.n)));
+        }
+        if self.size < 64 || self.size > 2048 {
+            return Err(Error::invalid("render size must be 64..=2048"));
+        }
+        if !(0.0..=0.5).contains(&self.identity_warp) {
+            return Err(Error::invalid(format!("identity warp {} must be within 0..=0.5", self.identity_warp)));
+        }
+        Ok(())
+    }
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Manifest {
+    pub format_version: u32,
+    pub character: String,
+    pub topology: Vec<String>,
+    pub feature_version: u32,
+    pub feature_len: usize,
+    pub reference: String,
+    pub spec: Spec,
+    pub n: usize,
+    /// Share of the checked renders where the detector alone finds the face.
+    pub detection_rate: f64,
+    /// How many renders the detector checked (one in [`DETECTOR_EVERY`]); absent in
+    /// manifests written before: all of them.
+    #[serde(default)]
+    pub detector_checked: Option<usize>,
+    /// Share of samples the landmark model read (presence >= 0.5): the samples used.
+    #[serde(default)]
+    pub presence_rate: f64,
+    pub seconds: f64,
+    pub renders_per_s: f64,
+    /// See [`READER_VERSION`]; manifests written before it read their renders twice.
+    #[serde(default = "read_twice")]
+    pub reader_version: u32,
+}
+
+impl Manifest {
+    /// Whether [`generate`] with `spec` on a character of `topology` would make this
+    /// dataset again: same reader, features, spec and topology (a cache's test).
+    pub fn made_like(&self, spec: &Spec, topology: &[String]) -> bool {
+        let same_spec = serde_json::to_value(&self.spec).ok() == serde_json::to_value(spec).ok();
+        self.reader_version == READER_VERSION && self.feature_version == FEATURE_VERSION && same_spec && self.topology == topology
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct Dataset {
+    pub manifest: Manifest,
+    pub features: Vec<f32>,
+    pub coefficients: Vec<f32>,
+    pub pose: Vec<f32>,
+    pub found: Vec<bool>,
+}
+
+/// The rows of one split.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Split {
+    Train,
+    Val,
+    Test,
+}
+
+impl Dataset {
+    pub fn n_outputs(&self) -> usize {
+        self.manifest.topology.len()
+    }
+
+    pub fn range(&self, split: Split) -> std::ops::Range<usize> {
+        let [a, b, c] = self.manifest.spec.split;
+        match split {
+            Split::Train => 0..a,
+            Split::Val => a..a + b,
+            Split::Test => a + b..a + b + c,
+        }
+    }
+
+    /// Indices of a split's samples where the base model found the face.
+    pub fn rows(&self, split: Split) -> Vec<usize> {
+        self.range(split).filter(|&i| self.found[i]).collect()
+    }
+
+    pub fn feature_row(&self, i: usize) -> &[f32] {
+        &self.features[i * FEATURE_LEN..(i + 1) * FEATURE_LEN]
+    }
+
+    /// Tracked head pose of sample `i`: yaw, pitch, roll in degrees.
+    pub fn pose_row(&self, i: usize) -> [f32; 3] {
+        [self.pose[i * 3], self.pose[i * 3 + 1], self.pose[i * 3 + 2]]
+    }
+
+    pub fn label_row(&self, i: usize) -> &[f32] {
+        let n = self.n_outputs();
+        &self.coefficients[i * n..(i + 1) * n]
+    }
+
+    pub fn save(&self, dir: &Path) -> Result<()> {
+        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+        let f32s = |v: &[f32]| v.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>();
+        crate::util::fsutil::write_atomic(&dir.join("features.f32"), &f32s(&self.features))?;
+        crate::util::fsutil::write_atomic(&dir.join("coefficients.f32"), &f32s(&self.coefficients))?;
+        crate::util::fsutil::write_atomic(&dir.join("pose.f32"), &f32s(&self.pose))?;
+        crate::util::fsutil::write_atomic(&dir.join("found.u8"), &self.found.iter().map(|&b| b as u8).collect::<Vec<_>>())?;
+        let json = serde_json::to_vec_pretty(&self.manifest).expect("manifest serialises");
+        crate::util::fsutil::write_atomic(&dir.join("manifest.json"), &json)
+    }
+
+    pub fn load(dir: &Path) -> Result<Dataset> {
+        let mpath = dir.join("manifest.json");
+        let text = std::fs::read_to_string(&mpath).map_err(|e| Error::io(&mpath, e))?;
+        let manifest: Manifest = serde_json::from_str(&text).map_err(|e| Error::format(mpath.display().to_string(), e.to_string()))?;
+        if manifest.format_version != FORMAT_VERSION {
+            return Err(Error::format(mpath.display().to_string(), format!("dataset format_version {} (expected {FORMAT_VERSION})", manifest.format_version)));
+        }
+        if manifest.feature_version != FEATURE_VERSION || manifest.feature_len != FEATURE_LEN {
+            return Err(Error::format(mpath.display().to_string(), format!("features of layout v{} (this build uses v{FEATURE_VERSION})", manifest.feature_version)));
+        }
+        let n = manifest.n;
+        // the splits index the arrays: they must cover exactly the n samples
+        let [a, b, c] = manifest.spec.split;
+        if a.checked_add(b).and_then(|ab| ab.checked_add(c)) != Some(n) {
+            return Err(Error::format(mpath.display().to_string(), format!("split {:?} does not add up to the {n} samples", manifest.spec.split)));
+        }
+        let read_f32 = |name: &str, len: usize| -> Result<Vec<f32>> {
+            let p = dir.join(name);
+            let b = std::fs::read(&p).map_err(|e| Error::io(&p, e))?;
+            if b.len() != len * 4 {
+                return Err(Error::format(p.display().to_string(), format!("{} bytes, expected {} (truncated?)", b.len(), len * 4)));
+            }
+            let v: Vec<f32> = b.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
+            if let Some(x) = v.iter().find(|x| !x.is_finite() || x.abs() > MAX_FEATURE_MAGNITUDE) {
+                return Err(Error::format(p.display().to_string(), format!("holds {x}: values must be finite and within ±{MAX_FEATURE_MAGNITUDE}")));
+            }
+            Ok(v)
+        };
+        let features = read_f32("features.f32", n * FEATURE_LEN)?;
+        let coefficients = read_f32("coefficients.f32", n * manifest.topology.len())?;
+        let pose = read_f32("pose.f32", n * 3)?;
+        let fp = dir.join("found.u8");
+        let found_b = std::fs::read(&fp).map_err(|e| Error::io(&fp, e))?;
+        if found_b.len() != n {
+            return Err(Error::format(fp.display().to_string(), "wrong length (truncated?)"));
+        }
+        Ok(Dataset { manifest, features, coefficients, pose, found: found_b.into_iter().map(|b| b != 0).collect() })
+    }
+}
+
+/// One dataset from several of one topology (e.g. several characters' renders, for an
+/// adapter that has seen many faces): each split is the same split of every part, in
+/// order. The manifest is the first part's, with the character named after all of them.
+pub fn pooled(parts: &[&Dataset]) -> Result<Dataset> {
+    let first = parts.first().ok_or_else(|| Error::invalid("pooling needs at least one dataset"))?;
+    if let Some(d) = parts.iter().find(|d| d.manifest.topology != first.manifest.topology || d.manifest.feature_version != first.manifest.feature_version || d.manifest.reference != first.manifest.reference) {
+        return Err(Error::invalid(format!("{} and {} differ in topology or features: they cannot be pooled", first.manifest.character, d.manifest.character)));
+    }
+    let mut m = first.manifest.clone();
+    m.character = parts.iter().map(|d| d.manifest.character.as_str()).collect::<Vec<_>>().join("+");
+    let mut out = Dataset { manifest: m, features: Vec::new(), coefficients: Vec::new(), pose: Vec::new(), found: Vec::new() };
+    let mut split = [0usize; 3];
+    for (k, s) in [Split::Train, Split::Val, Split::Test].into_iter().enumerate() {
+        for d in parts {
+            let r = d.range(s);
+            split[k] += r.len();
+            out.features.extend_from_slice(&d.features[r.start * FEATURE_LEN..r.end * FEATURE_LEN]);
+            let n = d.n_outputs();
+            out.coefficients.extend_from_slice(&d.coefficients[r.start * n..r.end * n]);
+            out.pose.extend_from_slice(&d.pose[r.start * 3..r.end * 3]);
+            out.found.extend_from_slice(&d.found[r.clone()]);
+        }
+    }
+    out.manifest.n = split.iter().sum();
+    out.manifest.spec.n = out.manifest.n;
+    out.manifest.spec.split = split;
+    Ok(out)
+}
+
+/// Coefficients and render options of sample `i`: a pure function of the spec, so any
+/// sample can be re-rendered exactly.
+pub fn sample_inputs(spec: &Spec, rules: &CompiledRules, names: &[String], base: &RenderOptions, i: usize) -> (Vec<f32>, RenderOptions) {
+    let mut rng = Rng::for_item(spec.seed, i as u64);
+    let mut coefs = spec.sampler.sample_named(names, Some(&rules.atoms), i, spec.n, &mut rng);
+    rules.apply(&mut coefs, &mut rng);
+    let o = spec.augment.options(base, &mut rng);
+    (coefs, o)
+}
+
+/// Tracks a picture twice, the second time from the ROI of its own landmarks: the
+/// steady state of video tracking on a held expression. Samples are unrelated, so a
+/// single pass would crop each from the previous sample's face and add that to the
+/// features as noise.
+fn settled(tracker: &mut FaceTracker, img: &Rgba) -> Result<Option<crate::face::tracker::TrackedFace>> {
+    settled_frame(tracker, &img.frame())
+}
+
+/// The same from a known region: the landmark model on it, then again from its own
+/// landmarks.
+fn settled_in(tracker: &mut FaceTracker, img: &Rgba, roi: &crate::face::roi::Roi) -> Result<Option<crate::face::tracker::TrackedFace>> {
+    let frame = img.frame();
+    tracker.reset();
+    let Some(first) = tracker.landmarks_in(&frame, roi)? else { return Ok(None) };
+    let next = first.next_roi();
+    match tracker.process_in(&frame, &next)? {
+        Some(face) => Ok(Some(face)),
+        None => tracker.process_in(&frame, roi),
+    }
+}
+
+/// One sample read from the render that `render` draws, and, when `check`, whether the
+/// detector alone finds the face. With the region the landmarks will settle in
+/// (`settled_roi`, from the pinned landmarks): one pass there, on a render of only the
+/// pixels that region's crop reads (`render(Some(region))`; the same values as in the whole
+/// picture) unless the detector checks this one. Else, or when that reads no face: on the
+/// whole picture (`render(None)`), settled from the detector's region, or from the known
+/// one (`known`) when given.
+fn read_render(
+    tracker: &mut FaceTracker,
+    render: &mut dyn FnMut(Option<&crate::face::roi::Roi>) -> Result<Rgba>,
+    known: Option<&crate::face::roi::Roi>,
+    settled_roi: Option<&crate::face::roi::Roi>,
+    check: bool,
+) -> Result<(Option<crate::face::tracker::TrackedFace>, Option<bool>)> {
+    let checked = |found: bool| check.then_some(found);
+    let mut whole: Option<Rgba> = None;
+    if let (Some(roi), Some(_)) = (settled_roi, known) {
+        let mut detected = None;
+        let face = if check {
+            let img = whole.insert(render(None)?);
+            detected = Some(!tracker.detect(&img.frame())?.is_empty());
+            tracker.reset();
+            tracker.process_in(&img.frame(), roi)?
+        } else {
+            tracker.reset();
+            tracker.process_in(&render(Some(roi))?.frame(), roi)?
+        };
+        if let Some(face) = face {
+            return Ok((Some(face), detected));
+        }
+    }
+    let img = match whole {
+        Some(img) => img,
+        None => render(None)?,
+    };
+    let img = &img;
+    match known {
+        Some(roi) => {
+            // the detector's face when it finds one (its region is what MediaPipe uses),
+            // else the known region
+            let detections = tracker.detect(&img.frame())?;
+            let detected = !detections.is_empty();
+            let face = match detections.first() {
+                Some(d) => settled_in(tracker, img, &d.roi())?,
+                None => None,
+            };
+            Ok((if face.is_some() { face } else { settled_in(tracker, img, roi)? }, checked(detected)))
+        }
+        None => {
+            let face = settled(tracker, img)?;
+            let detected = face.is_some();
+            Ok((face, checked(detected)))
+        }
+    }
+}
+
+fn settled_frame(tracker: &mut FaceTracker, frame: &Frame) -> Result<Option<crate::face::tracker::TrackedFace>> {
+    // from a fresh state; the first pass only needs landmarks (for the next region)
+    tracker.reset();
+    if tracker.find_landmarks(frame)?.is_empty() {
+        return Ok(None);
+    }
+    Ok(tracker.process(frame)?.into_iter().next())
+}
+
+/// A dataset from renders made elsewhere (the Unity editor renders the character with
+/// its own materials): the host asks for each sample's coefficients, renders them and
+/// hands the picture back. The first picture must be the rest pose: it is the neutral.
+pub struct DatasetBuilder {
+    spec: Spec,
+    character: String,
+    names: Vec<String>,
+    rules: CompiledRules,
+    neutral: Option<Neutral>,
+    features: Vec<f32>,
+    coefficients: Vec<f32>,
+    pose: Vec<f32>,
+    found: Vec<bool>,
+    start: Instant,
+    /// Where the base model comes from, and the tracker, opened at the first picture (in
+    /// still mode: samples never inherit tracking state from a live session).
+    models: Option<std::path::PathBuf>,
+    ort_library: Option<std::path::PathBuf>,
+    tracker: Option<FaceTracker>,
+}
+
+impl DatasetBuilder {
+    /// `planned`: how many samples the host will render (sets the sampler's groups).
+    pub fn new(character: &str, names: Vec<String>, planned: usize, seed: u64) -> Result<DatasetBuilder> {
+        if names.is_empty() {
+            return Err(Error::invalid(format!("{character} has no blendshapes: nothing to train an adapter for")));
+        }
+        if planned < 10 {
+            return Err(Error::invalid(format!("plan at least 10 samples (got {planned})")));
+        }
+        let spec = Spec::new(planned, seed);
+        let rules = spec.rules.compile(&names)?;
+        Ok(DatasetBuilder {
+            spec,
+            character: character.to_string(),
+            names,
+            rules,
+            neutral: None,
+            features: Vec::new(),
+            coefficients: Vec::new(),
+            pose: Vec::new(),
+            found: Vec::new(),
+            start: Instant::now(),
+            models: None,
+            ort_library: None,
+            tracker: None,
+        })
+    }
+
+    /// The models folder and ONNX Runtime library the pictures are read with (None: the
+    /// library's search); the tracker opens at the first picture.
+    pub fn with_models(self, models: Option<std::path::PathBuf>, ort_library: Option<std::path::PathBuf>) -> DatasetBuilder {
+        DatasetBuilder { models, ort_library, tracker: None, ..self }
+    }
+
+    fn tracker(&mut self) -> Result<&mut FaceTracker> {
+        if self.tracker.is_none() {
+            let o = crate::face::tracker::TrackerOptions { mode: crate::face::tracker::Mode::Still, ort_library: self.ort_library.clone(), ..Default::default() };
+            self.tracker = Some(FaceTracker::open(self.models.as_deref(), o)?);
+        }
+        Ok(self.tracker.as_mut().expect("just opened"))
+    }
+
+    /// A saved dataset, to rehearse on or to add to (adding needs the rest pose again).
+    pub fn from_dataset(d: &Dataset) -> Result<DatasetBuilder> {
+        let names = d.manifest.topology.clone();
+        if names.is_empty() {
+            return Err(Error::invalid(format!("{} has no blendshapes", d.manifest.character)));
+        }
+        let spec = Spec { n: d.manifest.n.max(10), ..d.manifest.spec.clone() };
+        let rules = spec.rules.compile(&names)?;
+        Ok(DatasetBuilder {
+            spec,
+            character: d.manifest.character.clone(),
+            names,
+            rules,
+            neutral: None,
+            features: d.features.clone(),
+            coefficients: d.coefficients.clone(),
+            pose: d.pose.clone(),
+            found: d.found.clone(),
+            start: Instant::now(),
+            models: None,
+            ort_library: None,
+            tracker: None,
+        })
+    }
+
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+    pub fn planned(&self) -> usize {
+        self.spec.n
+    }
+    pub fn len(&self) -> usize {
+        self.found.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.found.is_empty()
+    }
+    pub fn found(&self) -> usize {
+        self.found.iter().filter(|&&f| f).count()
+    }
+    pub fn has_rest(&self) -> bool {
+        self.neutral.is_some()
+    }
+
+    /// The coefficients to render for sample `i` (rule-constrained, reproducible).
+    pub fn sample(&self, i: usize) -> Result<Vec<f32>> {
+        if i >= self.spec.n {
+            return Err(Error::invalid(format!("sample {i} is beyond the {} planned", self.spec.n)));
+        }
+        let mut rng = Rng::for_item(self.spec.seed, i as u64);
+        let mut coefs = self.spec.sampler.sample_named(&self.names, Some(&self.rules.atoms), i, self.spec.n, &mut rng);
+        self.rules.apply(&mut coefs, &mut rng);
+        Ok(coefs)
+    }
+
+    /// The character at rest, straight on: becomes the neutral of every sample.
+    pub fn set_rest(&mut self, frame: &Frame) -> Result<()> {
+        let tracker = self.tracker()?;
+        tracker.reset();
+        let face = settled_frame(tracker, frame)?
+            .ok_or_else(|| Error::invalid(format!("the base model finds no face in {}'s rest pose: not a usable face character (or the camera misses the face)", self.character)))?;
+        self.neutral = Some(Neutral::calibrated((&face).into())?);
+        Ok(())
+    }
+
+    /// Adds one rendered sample; returns whether the base model found the face.
+    pub fn add(&mut self, frame: &Frame, coefficients: &[f32]) -> Result<bool> {
+        if self.neutral.is_none() {
+            return Err(Error::invalid("add the rest pose first: it is the neutral of the samples"));
+        }
+        if coefficients.len() != self.names.len() {
+            return Err(Error::invalid(format!("{} coefficients for {} blendshapes", coefficients.len(), self.names.len())));
+        }
+        if coefficients.iter().any(|c| !c.is_finite() || !(0.0..=1.0).contains(c)) {
+            return Err(Error::invalid("sample coefficients must be numbers in [0, 1]"));
+        }
+        let face = settled_frame(self.tracker()?, frame)?;
+        let neutral = self.neutral.as_ref().expect("checked above");
+        // everything that can fail before anything is stored
+        let read = match face {
+            Some(f) => Some((neutral.features((&f).into())?, [f.pose.yaw, f.pose.pitch, f.pose.roll])),
+            None => None,
+        };
+        self.coefficients.extend_from_slice(coefficients);
+        match read {
+            Some((x, pose)) => {
+                self.features.extend(x);
+                self.pose.extend(pose);
+                self.found.push(true);
+            }
+            None => {
+                self.features.extend(std::iter::repeat_n(0.0, FEATURE_LEN));
+                self.pose.extend([0.0; 3]);
+                self.found.push(false);
+            }
+        }
+        Ok(self.found.last().copied().unwrap_or(false))
+    }
+
+    /// The dataset so far, split 80/10/10 in the order added.
+    pub fn build(&self) -> Result<Dataset> {
+        let n = self.len();
+        if n < 10 {
+            return Err(Error::invalid(format!("a dataset needs at least 10 samples, has {n}")));
+        }
+        let mut spec = self.spec.clone();
+        let test = n / 10;
+        let val = n / 10;
+        spec.n = n;
+        spec.split = [n - val - test, val, test];
+        let seconds = self.start.elapsed().as_secs_f64();
+        Ok(Dataset {
+            manifest: Manifest {
+                format_version: FORMAT_VERSION,
+                character: self.character.clone(),
+                topology: self.names.clone(),
+                feature_version: FEATURE_VERSION,
+                feature_len: FEATURE_LEN,
+                reference: ReferenceFace::builtin().fingerprint(),
+                spec,
+                n,
+                detection_rate: self.found() as f64 / n as f64,
+                detector_checked: None,
+                presence_rate: self.found() as f64 / n as f64,
+                seconds,
+                renders_per_s: n as f64 / seconds.max(1e-9),
+                // the host's renders are read as video tracking settles on them
+                reader_version: READ_TWICE,
+            },
+            features: self.features.clone(),
+            coefficients: self.coefficients.clone(),
+            pose: self.pose.clone(),
+            found: self.found.clone(),
+        })
+    }
+}
+
+/// A character's rest pose as the base model reads it.
+pub struct Rest {
+    pub face: crate::face::tracker::TrackedFace,
+    /// Whether the detector alone found the face.
+    pub detected: bool,
+    /// The known face region's fit (None when `Spec::known_roi` is off) and the landmark
+    /// model's presence in it.
+    pub fit: Option<RoiFit>,
+    pub presence: Option<f32>,
+}
+
+/// Renders the character at rest with `base` and reads its face: the detector's region
+/// when it finds one, else the known region (of the candidate fits around the projected
+/// face box, the one where the landmark model is surest). A clear error when neither
+/// reads a face: what was tried and what the user can do.
+pub fn read_rest(c: &Character, tracker: &mut FaceTracker, camera: &Camera, base: &RenderOptions, spec: &Spec) -> Result<Rest> {
+    tracker.reset();
+    let img = Renderer::new().render(c, &vec![0.0; c.blendshapes.len()], camera, base)?;
+    let mut best: Option<(f32, RoiFit)> = None;
+    if spec.known_roi {
+        for fit in RoiFit::CANDIDATES {
+            if let Some(roi) = camera.face_roi(c, base, fit) {
+                let p = tracker.presence_in(&img.frame(), &roi)?;
+                if best.is_none_or(|(b, _)| p > b + 1e-3) {
+                    best = Some((p, fit));
+                }
+            }
+        }
+    }
+    let fit = best.map(|(_, f)| f);
+    let known = fit.and_then(|f| camera.face_roi(c, base, f));
+    let (face, detected) = read_render(tracker, &mut |_| Ok(img.clone()), known.as_ref(), None, true)?;
+    let detected = detected == Some(true);
+    let face = face.ok_or_else(|| {
+        let presence = best.map_or("not measured".to_string(), |(p, _)| format!("{p:.2}"));
+        Error::invalid(format!(
+            "{} has no face the base model can read: on a {}x{} front render of its head the face detector {} and the landmark model's \
+             face presence is {presence} (0.5 needed) in the region the renderer projects. No dataset was made. Check the front view \
+             (`byoc render --character <its file> --out front.png`): the character must face +Z with a human-like face (eyes, nose, mouth) \
+             in view; a face without those (a robot, an animal) cannot be read by this base model.",
+            c.name,
+            base.width,
+            base.height,
+            if detected { "found a face" } else { "found nothing" },
+        ))
+    })?;
+    Ok(Rest { face, detected, fit, presence: best.map(|(p, _)| p) })
+}
+
+type Identity = (Option<crate::synth::identity::IdentityWarp>, Neutral);
+
+/// One identity warp per group of samples, each read at rest for its own neutral, the
+/// groups shared out among the trackers; a warp whose rest the base model cannot read is
+/// left out (its group shows the character as it is, against `plain`).
+fn read_identities(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, camera: &Camera, base: &RenderOptions, known: Option<&crate::face::roi::Roi>, plain: &Neutral) -> Result<Vec<Identity>> {
+    let groups = n_groups(spec.n);
+    let workers = trackers.len();
+    let read = |t: &mut FaceTracker, g: usize| -> Result<Identity> {
+        let w = crate::synth::identity::IdentityWarp::random(c, spec.identity_warp, &mut Rng::for_item(spec.seed ^ 0x1D5E_7717, g as u64));
+        let mut posed = c.pose(&vec![0.0; c.blendshapes.len()])?;
+        w.apply(&mut posed);
+        let img = Renderer::new().render_posed(c, &posed, camera, base)?;
+        let (face, _) = read_render(t, &mut |_| Ok(img.clone()), known, None, false)?;
+        Ok(match face {
+            Some(f) => (Some(w), Neutral::calibrated((&f).into())?),
+            None => (None, plain.clone()),
+        })
+    };
+    // worker k reads groups k, k + workers, ...: the result does not depend on how many
+    let parts: Vec<Result<Vec<(usize, Identity)>>> = std::thread::scope(|s| {
+        let handles: Vec<_> = trackers.iter_mut().enumerate().map(|(k, t)| s.spawn(move || (k..groups).step_by(workers).map(|g| Ok((g, read(t, g)?))).collect())).collect();
+        handles.into_iter().map(|h| h.join().unwrap_or_else(|_| Err(Error::invalid("an identity reader stopped")))).collect()
+    });
+    let mut all: Vec<(usize, Identity)> = Vec::with_capacity(groups);
+    for p in parts {
+        all.extend(p?);
+    }
+    all.sort_by_key(|(g, _)| *g);
+    Ok(all.into_iter().map(|(_, i)| i).collect())
+}
+
+fn n_groups(n: usize) -> usize {
+    n.div_ceil(IDENTITY_GROUP)
+}
+
+/// Generates a dataset. `progress(done, total)` is called after each sample.
+pub fn generate(c: &Character, tracker: &mut FaceTracker, spec: &Spec, progress: impl FnMut(usize, usize)) -> Result<Dataset> {
+    generate_with(c, std::slice::from_mut(tracker), spec, progress)
+}
+
+/// The same with several trackers, one thread each (each renders its own samples): samples
+/// are independent (every one is read from a fresh tracking state), so the dataset does
+/// not depend on how many there are, only the time does.
+pub fn generate_with(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, mut progress: impl FnMut(usize, usize)) -> Result<Dataset> {
+    spec.validate()?;
+    c.validate()?;
+    if trackers.is_empty() {
+        return Err(Error::invalid("a dataset needs at least one tracker"));
+    }
+    let names = c.topology();
+    let rules = spec.rules.compile(&names)?;
+    let camera = Camera::front_of_face(c, 1.35);
+    let base = RenderOptions { width: spec.size, height: spec.size, ..Default::default() };
+    let start = Instant::now();
+
+    // the neutral: the character at rest, straight on
+    let rest = read_rest(c, &mut trackers[0], &camera, &base, spec)?;
+    let fit = rest.fit;
+    let known = |o: &RenderOptions| fit.and_then(|f| camera.face_roi(c, o, f));
+    let rest_face = rest.face;
+    let neutral = Neutral::calibrated((&rest_face).into())?;
+    let anchors = fit.and_then(|_| LandmarkAnchors::pin(c, &camera, &base, &rest_face.landmarks));
+    // one warp per group of samples, each read at rest for its own neutral; a warp whose
+    // rest the base model cannot read is left out (its group shows the character as it is)
+    let identities = if spec.identity_warp > 0.0 { read_identities(c, trackers, spec, &camera, &base, known(&base).as_ref(), &neutral)? } else { Vec::new() };
+
+    let n = spec.n;
+    let mut features = vec![0.0f32; n * FEATURE_LEN];
+    let mut coefficients = vec![0.0f32; n * names.len()];
+    let mut pose = vec![0.0f32; n * 3];
+    let mut found = vec![false; n];
+    let (mut detected, mut checked) = (0usize, 0usize);
+    type Read = (usize, Vec<f32>, Option<(Vec<f32>, [f32; 3])>, Option<bool>);
+    // each worker renders a sample and reads it, then takes the next index: rendering is
+    // as costly as reading for dense avatars, so neither waits on a single thread of the
+    // other; a failure stops the others at their next sample
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    std::thread::scope(|s| -> Result<()> {
+        let (rules, camera, base, names, known, anchors, neutral, identities, next, stop) = (&rules, &camera, &base, &names, &known, &anchors, &neutral, &identities, &next, &stop);
+        let (rtx, rrx) = std::sync::mpsc::channel::<Result<Read>>();
+        for t in trackers.iter_mut() {
+            let rtx = rtx.clone();
+            s.spawn(move || {
+                let mut r = Renderer::new();
+                loop {
+                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    if i >= n || stop.load(std::sync::atomic::Ordering::Relaxed) {
+                        break;
+                    }
+                    let read = (|| {
+                        let (coefs, o) = sample_inputs(spec, rules, names, base, i);
+                        let mut posed = c.pose(&coefs)?;
+                        let (warp, neutral) = match identities.get(i / IDENTITY_GROUP) {
+                            Some((w, n)) => (w.as_ref(), n),
+                            None => (None, neutral),
+                        };
+                        if let Some(w) = warp {
+                            w.apply(&mut posed);
+                        }
+                        let settled = anchors.as_ref().and_then(|a| a.roi(&posed, camera, &o));
+                        let mut render = |region: Option<&crate::face::roi::Roi>| {
+                            let scissor = region.map(|roi| roi.pixel_bounds(2, o.width, o.height));
+                            r.render_posed(c, &posed, camera, &RenderOptions { scissor, ..o.clone() })
+                        };
+                        let (face, seen) = read_render(t, &mut render, known(&o).as_ref(), settled.as_ref(), i % DETECTOR_EVERY == 0)?;
+                        let f = match face {
+                            Some(f) => Some((neutral.features((&f).into())?, [f.pose.yaw, f.pose.pitch, f.pose.roll])),
+                            None => None,
+                        };
+                        Ok((i, coefs, f, seen))
+                    })();
+                    let failed = read.is_err();
+                    if failed {
+                        stop.store(true, std::sync::atomic::Ordering::Relaxed);
+                    }
+                    if rtx.send(read).is_err() || failed {
+                        break;
+                    }
+                }
+            });
+        }
+        drop(rtx);
+        for done in 1..=n {
+            let (i, coefs, face, seen) = rrx.recv().map_err(|_| Error::invalid("the base model stopped before the last sample"))??;
+            coefficients[i * names.len()..(i + 1) * names.len()].copy_from_slice(&coefs);
+            checked += seen.is_some() as usize;
+            detected += (seen == Some(true)) as usize;
+            if let Some((x, p)) = face {
+                features[i * FEATURE_LEN..(i + 1) * FEATURE_LEN].copy_from_slice(&x);
+                pose[i * 3..i * 3 + 3].copy_from_slice(&p);
+                found[i] = true;
+            }
+            progress(done, n);
+        }
+        Ok(())
+    })?;
+    let seconds = start.elapsed().as_secs_f64();
+    let presence_rate = found.iter().filter(|&&f| f).count() as f64 / n as f64;
+    let detection_rate = detected as f64 / checked.max(1) as f64;
+    Ok(Dataset {
+        manifest: Manifest {
+            format_version: FORMAT_VERSION,
+            character: c.name.clone(),
+            topology: names,
+            feature_version: FEATURE_VERSION,
+            feature_len: FEATURE_LEN,
+            reference: ReferenceFace::builtin().fingerprint(),
+            spec: spec.clone(),
+            n,
+            detection_rate,
+            detector_checked: Some(checked),
+            presence_rate,
+            seconds,
+            renders_per_s: n as f64 / seconds,
+            reader_version: READER_VERSION,
+        },
+        features,
+        coefficients,
+        pose,
+        found,
+    })
+}
+
+/// Renders per second of the renderer alone over `n` random samples, on `threads`
+/// threads (each with its own buffers; samples are independent).
+pub fn render_throughput(c: &Character, spec: &Spec, n: usize, threads: usize) -> Result<f64> {
+    let names = c.topology();
+    let rules = spec.rules.compile(&names)?;
+    let camera = Camera::front_of_face(c, 1.35);
+    let base = RenderOptions { width: spec.size, height: spec.size, ..Default::default() };
+    let threads = threads.clamp(1, 64);
+    let t = Instant::now();
+    std::thread::scope(|s| -> Result<()> {
+        let handles: Vec<_> = (0..threads)
+            .map(|k| {
+                let (rules, camera, base, names) = (&rules, &camera, &base, &names);
+                s.spawn(move || -> Result<()> {
+                    let mut r = Renderer::new();
+                    for i in (k..n).step_by(threads) {
+                        let (coefs, o) = sample_inputs(spec, rules, names, base, i);
+                        r.render(c, &coefs, camera, &o)?;
+                    }
+                    Ok(())
+                })
+            })
+            .collect();
+        for h in handles {
+            h.join().map_err(|_| Error::invalid("render thread panicked"))??;
+        }
+        Ok(())
+    })?;
+    Ok(n as f64 / t.elapsed().as_secs_f64())
+}
+
+/// Datasets whose answers are known, for the model-free tests of what trains on datasets.
+#[cfg(test)]
+pub(crate) mod synthetic {
+    use super::*;
+
+    /// `n` samples of `outputs` blendshapes (names `s0`, `s1`, ...) where every label is a
+    /// clamped linear function of 6 hidden factors and the features are a fixed random
+    /// embedding of the same factors plus a little noise: an adapter can learn it, and
+    /// labels are sparse (about half are 0), so predicting 0 is the trivial predictor to beat.
+    pub(crate) fn linear(n: usize, outputs: usize, seed: u64) -> Dataset {
+        const FACTORS: usize = 6;
+        let mut rng = Rng::new(seed);
+        let embed: Vec<f32> = (0..FACTORS * FEATURE_LEN).map(|_| rng.normal() * 0.05).collect();
+        let mix: Vec<f32> = (0..FACTORS * outputs).map(|_| rng.normal() * 0.4).collect();
+        let mut d = Dataset { manifest: manifest(n, outputs), features: Vec::with_capacity(n * FEATURE_LEN), coefficients: Vec::new(), pose: vec![0.0; n * 3], found: vec![true; n] };
+        for _ in 0..n {
+            let z: Vec<f32> = (0..FACTORS).map(|_| rng.normal()).collect();
+            for j in 0..FEATURE_LEN {
+                d.features.push((0..FACTORS).map(|k| z[k] * embed[k * FEATURE_LEN + j]).sum::<f32>() + rng.normal() * 0.002);
+            }
+            for o in 0..outputs {
+                d.coefficients.push((0..FACTORS).map(|k| z[k] * mix[k * outputs + o]).sum::<f32>().clamp(0.0, 1.0));
+            }
+        }
+        d
+    }
+
+    fn manifest(n: usize, outputs: usize) -> Manifest {
+        Manifest {
+            format_version: FORMAT_VERSION,
+            character: "synthetic".into(),
+            topology: (0..outputs).map(|i| format!("s{i}")).collect(),
+            feature_version: FEATURE_VERSION,
+            feature_len: FEATURE_LEN,
+            reference: ReferenceFace::builtin().fingerprint(),
+            spec: Spec::new(n, 1),
+            n,
+            detection_rate: 1.0,
+            detector_checked: Some(n),
+            presence_rate: 1.0,
+            seconds: 0.0,
+            renders_per_s: 0.0,
+            reader_version: READER_VERSION,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pooled_datasets_keep_each_split_of_every_part() {
+        let (a, b) = (synthetic::linear(50, 3, 1), synthetic::linear(30, 3, 2));
+        let p = pooled(&[&a, &b]).unwrap();
+        assert_eq!(p.manifest.n, 80);
+        assert_eq!(p.manifest.spec.split, [40 + 24, 5 + 3, 5 + 3]);
+        assert_eq!((p.features.len(), p.coefficients.len(), p.pose.len(), p.found.len()), (80 * FEATURE_LEN, 80 * 3, 80 * 3, 80));
+        // the test split is a's test rows, then b's
+        let t = p.range(Split::Test).start;
+        assert_eq!(p.label_row(t), a.label_row(a.range(Split::Test).start));
+        assert_eq!(p.label_row(t + 5), b.label_row(b.range(Split::Test).start));
+        assert_eq!(p.feature_row(0), a.feature_row(0));
+        assert_eq!(p.manifest.character, "synthetic+synthetic");
+        assert!(pooled(&[]).is_err());
+        assert!(pooled(&[&a, &synthetic::linear(20, 4, 3)]).is_err(), "another topology");
+    }
+}

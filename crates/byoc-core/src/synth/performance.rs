@@ -1,0 +1,239 @@
+//! A captured facial performance: ARKit blendshape weights per frame and the head's
+//! rotation, read from the morph-weight animation of a glTF head (the way face-capture
+//! apps export a take). It is the ground truth of the real-performance benchmark: the
+//! weights were measured on a real person, so an adapter that reads the take's frames is
+//! scored against what that person's face did.
+
+use std::path::Path;
+
+use glam::Quat;
+
+use crate::face::blendshapes::{arkit_channel, NUM_SCORES};
+use crate::error::{Error, Result};
+
+/// Keyframes of a performance, resampled on the morph animation's own key times.
+#[derive(Clone, Debug)]
+pub struct Performance {
+    /// Seconds from the first key.
+    pub times: Vec<f32>,
+    /// Per frame, the 52 ARKit weights in `blendshapes::NAMES` order (0 where the take
+    /// has no such channel).
+    pub weights: Vec<[f32; NUM_SCORES]>,
+    /// Which of the 52 channels the take records.
+    pub recorded: [bool; NUM_SCORES],
+    /// Per frame, the head's rotation relative to its first frame.
+    pub head: Vec<Quat>,
+    /// The node whose mesh the weights drive.
+    pub node: usize,
+}
+
+impl Performance {
+    /// Reads the first morph-weight animation of a glTF/GLB file whose morph targets carry
+    /// ARKit names.
+    pub fn load(path: &Path) -> Result<Performance> {
+        let what = path.display().to_string();
+        let plain = crate::synth::character::gltf_plain::read(path)?;
+        let (doc, buffers) = (plain.doc, plain.buffers);
+        let get = |b: gltf::Buffer| buffers.get(b.index()).map(|d| &d.0[..]);
+        let mut found = None;
+        'search: for anim in doc.animations() {
+            for ch in anim.channels() {
+                if ch.target().property() == gltf::animation::Property::MorphTargetWeights {
+                    found = Some((anim.index(), ch.index()));
+                    break 'search;
+                }
+            }
+        }
+        let (ai, ci) = found.ok_or_else(|| Error::invalid(format!("{what}: no morph-weight animation (a captured performance animates its head's blendshapes)")))?;
+        let anim = doc.animations().nth(ai).expect("found above");
+        let ch = anim.channels().nth(ci).expect("found above");
+        let node = ch.target().node();
+        let mesh = node.mesh().ok_or_else(|| Error::invalid(format!("{what}: the animated node has no mesh")))?;
+        let n_targets = mesh.primitives().next().map(|p| p.morph_targets().len()).unwrap_or(0);
+        if n_targets == 0 {
+            return Err(Error::invalid(format!("{what}: the animated mesh has no morph targets")));
+        }
+        let names = crate::synth::character::gltf_io::target_names(&mesh, n_targets);
+        let channel: Vec<Option<usize>> = names.iter().map(|n| arkit_channel(n)).collect();
+        if channel.iter().flatten().count() < 10 {
+            return Err(Error::invalid(format!("{what}: fewer than 10 of its {n_targets} morph targets have ARKit names; a performance must be ARKit-52")));
+        }
+        let reader = ch.reader(get);
+        let times: Vec<f32> = reader.read_inputs().ok_or_else(|| Error::format(&what, "animation without key times"))?.collect();
+        let values: Vec<f32> = match reader.read_outputs().ok_or_else(|| Error::format(&what, "animation without values"))? {
+            gltf::animation::util::ReadOutputs::MorphTargetWeights(w) => w.into_f32().collect(),
+            _ => return Err(Error::format(&what, "morph-weight channel holds other values")),
+        };
+        let per_key = match ch.sampler().interpolation() {
+            gltf::animation::Interpolation::CubicSpline => 3 * n_targets,
+            _ => n_targets,
+        };
+        if times.is_empty() || values.len() != times.len() * per_key || !times.windows(2).all(|w| w[1] >= w[0]) {
+            return Err(Error::format(&what, format!("{} key times for {} weight values of {n_targets} targets", times.len(), values.len())));
+        }
+        let mut recorded = [false; NUM_SCORES];
+        for c in channel.iter().flatten() {
+            recorded[*c] = true;
+        }
+        let offset = if per_key == n_targets { 0 } else { n_targets };
+        let weights: Vec<[f32; NUM_SCORES]> = values
+            .chunks_exact(per_key)
+            .map(|key| {
+                let mut w = [0.0; NUM_SCORES];
+                for (t, c) in channel.iter().enumerate() {
+                    if let Some(c) = c {
+                        w[*c] = key[offset + t].clamp(0.0, 1.0);
+                    }
+                }
+                w
+            })
+            .collect();
+        if weights.iter().flatten().any(|v| !v.is_finite()) {
+            return Err(Error::format(&what, "non-finite weights"));
+        }
+        let head = head_rotations(&doc, node.index(), &times, get);
+        let t0 = times[0];
+        Ok(Performance { times: times.iter().map(|t| t - t0).collect(), weights, recorded, head, node: node.index() })
+    }
+
+    pub fn len(&self) -> usize {
+        self.times.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.times.is_empty()
+    }
+}
+
+/// The rotation of the nearest animated ancestor of `node` (the head's transform group),
+/// sampled at `times` (linear in time, spherical between keys) and made relative to the
+/// first frame. Identity when nothing above the mesh rotates.
+fn head_rotations<'a>(doc: &'a gltf::Document, node: usize, times: &[f32], get: impl Clone + Fn(gltf::Buffer<'a>) -> Option<&'a [u8]>) -> Vec<Quat> {
+    let mut parent = vec![None; doc.nodes().len()];
+    for n in doc.nodes() {
+        for c in n.children() {
+            parent[c.index()] = Some(n.index());
+        }
+    }
+    let mut chain = vec![node];
+    while let Some(p) = parent[*chain.last().expect("never empty")] {
+        if chain.contains(&p) {
+            break;
+        }
+        chain.push(p);
+    }
+    // the nearest node up the chain that any animation rotates (capture apps animate the
+    // head's transform group in an animation of its own)
+    let rotation = chain.iter().find_map(|&n| {
+        doc.animations().find_map(|a| a.channels().find(|c| c.target().node().index() == n && c.target().property() == gltf::animation::Property::Rotation))
+    });
+    let Some(ch) = rotation else { return vec![Quat::IDENTITY; times.len()] };
+    let animated = ch.target().node().index();
+    // the static rotation of everything above it: turns its local rotations into world ones
+    let nodes: Vec<gltf::Node> = doc.nodes().collect();
+    let above = chain.iter().skip_while(|&&n| n != animated).skip(1).fold(Quat::IDENTITY, |acc, &n| Quat::from_array(nodes[n].transform().decomposed().1) * acc);
+    let reader = ch.reader(get);
+    let (Some(keys), Some(gltf::animation::util::ReadOutputs::Rotations(r))) = (reader.read_inputs(), reader.read_outputs()) else {
+        return vec![Quat::IDENTITY; times.len()];
+    };
+    let keys: Vec<f32> = keys.collect();
+    let mut quats: Vec<Quat> = r.into_f32().map(|q| Quat::from_array(q).normalize()).collect();
+    if ch.sampler().interpolation() == gltf::animation::Interpolation::CubicSpline {
+        quats = quats.chunks_exact(3).map(|c| c[1]).collect();
+    }
+    if keys.len() != quats.len() || keys.is_empty() || quats.iter().any(|q| !q.is_finite()) {
+        return vec![Quat::IDENTITY; times.len()];
+    }
+    let at = |t: f32| -> Quat {
+        let i = keys.partition_point(|&k| k <= t);
+        if i == 0 {
+            return quats[0];
+        }
+        if i >= keys.len() {
+            return quats[keys.len() - 1];
+        }
+        let (a, b) = (keys[i - 1], keys[i]);
+        let f = if b > a { (t - a) / (b - a) } else { 0.0 };
+        quats[i - 1].slerp(quats[i], f)
+    };
+    let first = at(times[0]).inverse();
+    times.iter().map(|&t| (above * at(t) * first * above.inverse()).normalize()).collect()
+}
+
+/// Scores per-frame predictions (topology order; None where no face was found, which
+/// counts as predicting 0) against the take, on the channels it records. Returns the
+/// figures and the names of the scored channels.
+pub fn score(pred: &[Option<Vec<f32>>], topology: &[String], perf: &Performance) -> Result<(crate::adapter::metrics::Scores, Vec<String>)> {
+    if pred.len() != perf.len() {
+        return Err(Error::invalid(format!("{} predictions for a take of {} frames", pred.len(), perf.len())));
+    }
+    let cols: Vec<(usize, usize)> = topology.iter().enumerate().filter_map(|(j, n)| arkit_channel(n).filter(|&k| perf.recorded[k]).map(|k| (j, k))).collect();
+    if cols.is_empty() {
+        return Err(Error::invalid("none of the topology's blendshapes is a channel the take records"));
+    }
+    if pred.iter().flatten().any(|p| p.len() != topology.len()) {
+        return Err(Error::invalid("a prediction does not have one value per blendshape"));
+    }
+    let names: Vec<String> = cols.iter().map(|(j, _)| topology[*j].clone()).collect();
+    let n = perf.len();
+    let y = ndarray::Array2::from_shape_fn((n, cols.len()), |(i, c)| perf.weights[i][cols[c].1]);
+    let p = ndarray::Array2::from_shape_fn((n, cols.len()), |(i, c)| pred[i].as_ref().map_or(0.0, |v| v[cols[c].0]));
+    let mean = y.mean_axis(ndarray::Axis(0)).ok_or_else(|| Error::invalid("a take without frames"))?;
+    Ok((crate::adapter::metrics::score(p.view(), y.view(), mean.view(), &names), names))
+}
+
+/// The frames of a performance as the base model reads them, on one character.
+pub struct Playback {
+    /// Per frame: the expression features (relative to the character's rest pose) and the
+    /// head pose (yaw, pitch, roll), None where no face was found.
+    pub features: Vec<Option<(Vec<f32>, [f32; 3])>>,
+    /// Per frame: MediaPipe's raw blendshape scores (what its own output would be).
+    pub raw_scores: Vec<Option<[f32; NUM_SCORES]>>,
+}
+
+/// The character's coefficients for one frame of the take: each blendshape with an ARKit
+/// name gets that channel's weight.
+pub fn coefficients_on(c: &crate::synth::character::Character, weights: &[f32; NUM_SCORES]) -> Vec<f32> {
+    c.blendshapes.iter().map(|b| arkit_channel(&b.name).map_or(0.0, |k| weights[k])).collect()
+}
+
+/// Plays the performance on `c` (front view, the take's head rotation), tracks it as video
+/// and reads every frame. The neutral is the character's rest pose read from the front:
+/// the calibration frame a performer would give. With `save`, every frame is also written
+/// there as `NNNN.png` (for a peer to read the same pictures).
+pub fn play(c: &crate::synth::character::Character, perf: &Performance, tracker: &mut crate::face::tracker::FaceTracker, size: u32, save: Option<&Path>) -> Result<Playback> {
+    use crate::face::features::{Neutral, Reading};
+    use crate::synth::render::{Camera, RenderOptions, Renderer};
+    let camera = Camera::front_of_face(c, 1.35);
+    let mut renderer = Renderer::new();
+    let base = RenderOptions { width: size, height: size, ..Default::default() };
+    tracker.reset();
+    let rest = renderer.render(c, &vec![0.0; c.blendshapes.len()], &camera, &base)?;
+    let rest_face = tracker
+        .process(&rest.frame())?
+        .into_iter()
+        .next()
+        .ok_or_else(|| Error::invalid(format!("{}: no face found in its rest pose", c.name)))?;
+    let neutral = Neutral::calibrated(Reading::from(&rest_face))?;
+    tracker.reset();
+    let mut features = Vec::with_capacity(perf.len());
+    let mut raw_scores = Vec::with_capacity(perf.len());
+    for (w, q) in perf.weights.iter().zip(&perf.head) {
+        let o = RenderOptions { head_rotation: *q, ..base.clone() };
+        let img = renderer.render(c, &coefficients_on(c, w), &camera, &o)?;
+        if let Some(dir) = save {
+            img.save_png(&dir.join(format!("{:04}.png", features.len())))?;
+        }
+        match tracker.process(&img.frame())?.into_iter().next() {
+            Some(f) => {
+                features.push(Some((neutral.features(Reading::from(&f))?, [f.pose.yaw, f.pose.pitch, f.pose.roll])));
+                raw_scores.push(Some(f.scores));
+            }
+            None => {
+                features.push(None);
+                raw_scores.push(None);
+            }
+        }
+    }
+    Ok(Playback { features, raw_scores })
+}
