@@ -73,8 +73,11 @@ TEST_EXPORTS := target/release/libbyoc_test_exports.so
 test: test-rust test-header test-unity
 	@echo "make test: all tests passed (cargo test, the header check, the Unity package's checks)"
 
+# Built with the default members in one selection, not alone (-p byoc-test-exports): cargo
+# unifies the features of shared dependencies over the packages selected, and without the
+# command line's (clap's syn features) it would rebuild serde, gltf, the core and the library.
 $(TEST_EXPORTS): build
-	$(CARGO) build --release --locked -p byoc-test-exports
+	$(CARGO) build --release --locked --workspace --exclude byoc-header
 
 # BYOC_REQUIRE_MODELS=1: a test whose models, adapter or tools are missing fails (by
 # hand, `cargo test` without them runs the model-free tier and says what it skipped)

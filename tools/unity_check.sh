@@ -23,7 +23,7 @@
 # LIB_PATH: libbyoc.so as the package ships it (cargo build --release; copied to a temporary
 # folder first, it may be rebuilt meanwhile); DEBUG_LIB_PATH: the same library with the test
 # export byoc_debug_panic (target/release/libbyoc_test_exports.so, from
-# cargo build --release -p byoc-test-exports), loaded as libbyoc.so;
+# cargo build --release --workspace --exclude byoc-header), loaded as libbyoc.so;
 # BYOC_HOME: the provisioned model folder (models/, lib/libonnxruntime.so, manifest.json);
 # ADAPTER_PATH: a 52-blendshape ARKit adapter (.byoc); PHOTO_PATH: a raw picture with a face,
 # a 12-byte header (uint32 LE width, height, stride) then RGB8 rows, top row first.
@@ -44,7 +44,7 @@ SAMPLE="$PKG/Samples~/FaceDemo"
 command -v mcs >/dev/null 2>&1 || fail "mcs (Mono C# compiler) is not installed: apt-get install mono-mcs mono-runtime"
 command -v mono >/dev/null 2>&1 || fail "mono is not installed: apt-get install mono-mcs mono-runtime"
 [ -f "$LIB" ] || fail "LIB_PATH $LIB: no such file (build it: cargo build --release)"
-[ -z "$DEBUG_LIB" ] || [ -f "$DEBUG_LIB" ] || fail "DEBUG_LIB_PATH $DEBUG_LIB: no such file (build it: cargo build --release -p byoc-test-exports)"
+[ -z "$DEBUG_LIB" ] || [ -f "$DEBUG_LIB" ] || fail "DEBUG_LIB_PATH $DEBUG_LIB: no such file (build it: cargo build --release --workspace --exclude byoc-header)"
 command -v nm >/dev/null 2>&1 || fail "nm (binutils) is not installed: apt-get install binutils"
 if nm -D --defined-only "$LIB" | grep -qw byoc_debug_panic; then
   fail "LIB_PATH $LIB exports byoc_debug_panic: it is the test-exports build, not the library the package ships (cargo build --release)"

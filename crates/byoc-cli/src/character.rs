@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use byoc_core::synth::character::{self, gltf_io, sample, shapes};
+use byoc_core::synth::character::{self, gltf_io, portrait, shapes};
 use byoc_core::face::frame::RgbImage;
 use byoc_core::face::indices::FaceIndices;
 use byoc_core::synth::render::{contact_sheet, Camera, RenderOptions, Renderer};
@@ -102,7 +102,7 @@ fn build(common: &crate::Common, photo: &std::path::Path, topology: &str, name: 
     let mut tracker = FaceTracker::open(Some(&home), common.tracker_options(Mode::Still, 1))?;
     let img = RgbImage::load(photo)?;
     let face = tracker.process(&img.frame())?.into_iter().next().ok_or_else(|| crate::Error::invalid(format!("{}: no face found", photo.display())))?;
-    Ok(sample::make(&img, &face, &indices, topology, name)?)
+    Ok(portrait::make(&img, &face, &indices, topology, name)?)
 }
 
 fn write_glb(c: &character::Character, jpeg: Vec<u8>, out: &std::path::Path, extras: serde_json::Value) -> crate::Result<()> {

@@ -9,7 +9,7 @@
 pub mod gltf_io;
 pub mod gltf_plain;
 pub mod ktx2;
-pub mod sample;
+pub mod portrait;
 pub mod shapes;
 
 use glam::{Vec2, Vec3};

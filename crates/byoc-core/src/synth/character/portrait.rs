@@ -1,7 +1,7 @@
-//! Sample characters made from a frontal portrait: the photo's 468 landmarks become a
-//! textured 3D face mesh (pose removed, in the head frame), extended by rings over the
-//! hair, ears and neck, with a mouth interior behind the lips, and procedural blendshapes
-//! from [`super::shapes`] written as morph targets.
+//! Characters made from a frontal portrait (the sample characters are made this way): the
+//! photo's 468 landmarks become a textured 3D face mesh (pose removed, in the head
+//! frame), extended by rings over the hair, ears and neck, with a mouth interior behind
+//! the lips, and procedural blendshapes from [`super::shapes`] written as morph targets.
 
 use glam::{Vec2, Vec3};
 
