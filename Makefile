@@ -133,7 +133,8 @@ experiments: models build
 # The cross-face matrix over every ARKit-52 face we have: the three sample characters and
 # four more made from other portraits (biden.jpg and three faces cut from the group
 # photo at provisioning), each also read by an adapter of all the other faces at once
-# (--pool), then the captured take played on each and on its own head.
+# (--pool), then the captured take played on each and on its own head; then the four
+# portrait faces' adapters trained with the three sample faces as companions.
 # TRANSFER_N samples per face (default 2000); datasets are cached in out/transfer.
 TRANSFER_N ?= 2000
 FACES      := out/transfer/faces
@@ -143,6 +144,8 @@ transfer: models build
 	  [ -f $(FACES)/$$n.glb ] || $(BIN) character make --photo $$p --topology arkit52 --name $$n --out $(FACES)/$$n.glb || exit 1; done
 	$(BIN) transfer $(CHARS)/astronaut_arkit52.glb $(CHARS)/obama_arkit52.glb $(CHARS)/obama2_arkit52.glb \
 	  $$(ls $(FACES)/*_arkit52.glb) --n $(TRANSFER_N) --pool --performance $(BYOC_HOME)/samples/performance/facecap.glb
+	$(BIN) transfer $$(ls $(FACES)/*_arkit52.glb) --n $(TRANSFER_N) \
+	  --companions $(CHARS)/astronaut_arkit52.glb $(CHARS)/obama_arkit52.glb $(CHARS)/obama2_arkit52.glb
 
 clean:
 	rm -rf target out

@@ -385,3 +385,51 @@ fn pinned_landmarks_predict_the_settled_region() {
         }
     }
 }
+
+/// `byoc adapt --companions`: the companions' renders join the training set under the
+/// character's names, and the adapter is still scored on the character's own test renders
+/// (its test count is the character's test split, not the pooled one). A companion that
+/// that cannot be loaded is refused, naming the file, and nothing is written.
+#[test]
+fn adapt_with_companions_trains_on_them_and_tests_on_its_own_character() {
+    if !common::models() {
+        return;
+    }
+    let dir = common::tmp_dir("adapt-companions");
+    let out = dir.join("astronaut.byoc");
+    let names = r#"["jawOpen","eyeBlinkLeft","eyeBlinkRight","mouthSmileLeft","mouthSmileRight"]"#;
+    let run = cli()
+        .args(["adapt", "--n", "100", "--max-epochs", "3", "--companion-n", "60", "--json", "--topology", names, "--character"])
+        .arg(sample("astronaut_arkit52"))
+        .arg("--companions")
+        .arg(sample("obama_arkit52"))
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let last = String::from_utf8_lossy(&run.stdout).lines().last().unwrap().to_string();
+    let v: serde_json::Value = serde_json::from_str(&last).expect("the last line is the JSON summary");
+    assert_eq!(v["companions"][0]["character"], "obama_arkit52");
+    assert_eq!(v["companions"][0]["samples"], 60);
+    assert_eq!(v["metrics"]["test_samples"], 10, "scored on the character's own 10 test renders: {v}");
+    let adapter = byoc_core::adapter::file::load(&out).unwrap();
+    assert_eq!(adapter.meta.topology.len(), 5);
+    assert!(adapter.meta.character.contains("astronaut_arkit52") && adapter.meta.character.contains("obama_arkit52"), "{}", adapter.meta.character);
+
+    let refused = dir.join("refused.byoc");
+    let broken = dir.join("not_a_character.glb");
+    std::fs::write(&broken, b"glTF, but not really").unwrap();
+    let run = cli()
+        .args(["adapt", "--n", "100", "--max-epochs", "3", "--character"])
+        .arg(sample("astronaut_arkit52"))
+        .arg("--companions")
+        .arg(&broken)
+        .arg("--out")
+        .arg(&refused)
+        .output()
+        .unwrap();
+    assert!(!run.status.success());
+    assert!(String::from_utf8_lossy(&run.stderr).contains("not_a_character.glb"), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(!refused.exists());
+}

@@ -4,6 +4,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use byoc_core::adapter::{file, train, Activation, Adapter, Inputs, NormalizationKind};
+use byoc_core::synth::character;
 use byoc_core::synth::dataset::{self, Dataset};
 use byoc_core::face::features::NeutralChoice;
 use crate::input::FrameSource;
@@ -141,6 +142,14 @@ pub struct AdaptArgs {
     /// Also keep the generated dataset here
     #[arg(long)]
     dataset_out: Option<PathBuf>,
+    /// Other characters with the same blendshape names (e.g. the sample faces in
+    /// Samples~/Characters) whose renders are added to the training set, so that the
+    /// adapter has seen more than one face; it is still tested on the character's own
+    #[arg(long, num_args = 1..)]
+    companions: Vec<PathBuf>,
+    /// Samples rendered of each companion
+    #[arg(long, default_value_t = 2000)]
+    companion_n: usize,
     #[arg(long)]
     out: PathBuf,
     #[arg(long)]
@@ -192,6 +201,8 @@ pub fn adapt(common: &crate::Common, a: AdaptArgs) -> crate::Result<()> {
     let c = a.data.character()?;
     let spec = a.data.spec_for(&c)?;
     let cfg = a.model.config()?;
+    // loaded first, so that a companion that is not right fails before anything is rendered
+    let companions: Vec<character::Character> = a.companions.iter().map(|p| character::load_with(p, Some(&character::TopologyChoice::Names(c.topology())))).collect::<byoc_core::Result<_>>()?;
     let mut trackers = common.dataset_trackers()?;
     let t_load = t0.elapsed().as_secs_f64();
     let pb = crate::progress::bar(spec.n, "dataset");
@@ -200,8 +211,24 @@ pub fn adapt(common: &crate::Common, a: AdaptArgs) -> crate::Result<()> {
     if let Some(dir) = &a.dataset_out {
         d.save(dir)?;
     }
+    // the companions, read as the character's names, each drawn from its own seed
+    let mut parts = Vec::new();
+    for (k, companion) in companions.iter().enumerate() {
+        let sized = dataset::Spec::new(a.companion_n, spec.seed + 1 + k as u64);
+        let spec = dataset::Spec { n: sized.n, split: sized.split, seed: sized.seed, ..spec.clone() };
+        let pb = crate::progress::bar(spec.n, &companion.name);
+        parts.push(dataset::generate_with(companion, &mut trackers, &spec, |done, _| pb.set_position(done as u64))?);
+        pb.finish_and_clear();
+    }
+    let training = if parts.is_empty() { None } else { Some(dataset::pooled(&std::iter::once(&d).chain(&parts).collect::<Vec<_>>())?) };
     let t_data = t0.elapsed().as_secs_f64() - t_load;
-    let adapter = train_with_progress(&d, cfg)?;
+    let mut adapter = train_with_progress(training.as_ref().unwrap_or(&d), cfg)?;
+    if training.is_some() {
+        // scored on the character's own test renders, not on the companions'
+        let own = train::evaluate(&adapter, &d)?;
+        let m = &adapter.meta.metrics;
+        adapter.meta.metrics = byoc_core::adapter::Metrics { epochs: m.epochs, val_mae: m.val_mae, ..own };
+    }
     let t_train = t0.elapsed().as_secs_f64() - t_load - t_data;
     file::save(&adapter, &a.out)?;
     let total = t0.elapsed().as_secs_f64();
@@ -214,6 +241,9 @@ pub fn adapt(common: &crate::Common, a: AdaptArgs) -> crate::Result<()> {
         d.manifest.detection_rate * 100.0,
         d.manifest.detector_checked.unwrap_or(d.manifest.n)
     );
+    for p in &parts {
+        println!("  companion        {}: {} samples, read {:.2}% (presence)", p.manifest.character, p.manifest.n, p.manifest.presence_rate * 100.0);
+    }
     print_metrics(m, &adapter.meta.topology);
     println!("  epochs           {} (best validation MAE {:.4})", m.epochs, m.val_mae);
     println!("  time             load {:.1} s, dataset {:.1} s, training + test {:.1} s, total {:.1} s", t_load, t_data, t_train, total);
@@ -223,6 +253,7 @@ pub fn adapt(common: &crate::Common, a: AdaptArgs) -> crate::Result<()> {
             json!({
                 "metrics": metrics_json(m, &adapter.meta.topology),
                 "detection_rate": d.manifest.detection_rate, "presence_rate": d.manifest.presence_rate, "epochs": m.epochs,
+                "companions": parts.iter().map(|p| json!({"character": p.manifest.character, "samples": p.manifest.n, "presence_rate": p.manifest.presence_rate})).collect::<Vec<_>>(),
                 "seconds": {"load": t_load, "dataset": t_data, "train": t_train, "total": total}
             })
         );

@@ -46,6 +46,11 @@ pub struct Args {
     /// faces helps reading a new one
     #[arg(long)]
     pool: bool,
+    /// Characters whose renders are added to every adapter's training set (the bundled
+    /// sample faces, say), never tested on: a second matrix, each character's adapter
+    /// trained on its own renders and theirs, tested on the characters as above
+    #[arg(long, num_args = 1..)]
+    companions: Vec<PathBuf>,
     /// Datasets are cached here between runs
     #[arg(long, default_value = "out/transfer")]
     work: PathBuf,
@@ -208,6 +213,21 @@ fn performance_json(r: &PerformanceResult) -> serde_json::Value {
     })
 }
 
+/// A matrix's diagonal (own face) and off-diagonal cells (other faces) in one line.
+fn matrix_summary(matrix: &[Vec<Metrics>]) -> String {
+    let off: Vec<&Metrics> = matrix.iter().enumerate().flat_map(|(i, r)| r.iter().enumerate().filter(move |(j, _)| *j != i).map(|(_, s)| s)).collect();
+    let diag: Vec<&Metrics> = matrix.iter().enumerate().map(|(i, r)| &r[i]).collect();
+    let avg = |v: &[&Metrics], f: &dyn Fn(&Metrics) -> Option<f64>| v.iter().filter_map(|s| f(s)).sum::<f64>() / v.len().max(1) as f64;
+    format!(
+        "own face: mean ratio {:.2}, key r {:.2}; other faces: mean ratio {:.2} (worst {:.2}), key r {:.2}",
+        avg(&diag, &|s| Some(s.ratio)),
+        avg(&diag, &|s| s.key_r),
+        avg(&off, &|s| Some(s.ratio)),
+        off.iter().map(|s| s.ratio).fold(0.0, f64::max),
+        avg(&off, &|s| s.key_r),
+    )
+}
+
 fn cell(m: &Metrics) -> String {
     format!("{:.2} r {}", m.ratio, m.mean_r.map_or("-".into(), |r| format!("{r:.2}")))
 }
@@ -257,9 +277,39 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
     } else {
         Vec::new()
     };
+    // own renders plus the companions' (warped like the rest when asked), tested as above
+    let (with_companions, companion_adapters): (Vec<Vec<Metrics>>, Vec<byoc_core::adapter::Adapter>) = if a.companions.is_empty() {
+        (Vec::new(), Vec::new())
+    } else {
+        let spec = Spec { identity_warp: a.identity_warp, ..spec.clone() };
+        let companions: Vec<Dataset> = a.companions.iter().map(|c| dataset_for(common, &a.work, c, a.topology.as_ref(), &spec)).collect::<crate::Result<_>>()?;
+        if companions.iter().any(|d| d.manifest.topology != data[0].manifest.topology) {
+            return Err(crate::Error::invalid("the companions must share the characters' topology (names and order)"));
+        }
+        train_data
+            .iter()
+            .enumerate()
+            .map(|(i, own)| {
+                let sets: Vec<&Dataset> = std::iter::once(own).chain(&companions).collect();
+                let p = dataset::pooled(&sets)?;
+                eprintln!("transfer: training on {} and the {} companions ...", names[i], companions.len());
+                let mut t = Trainer::new(&p, cfg.clone())?;
+                while !t.step(5).done {}
+                let adapter = t.finish()?;
+                let row = data.iter().map(|e| Ok(train::evaluate(&adapter, e)?)).collect::<crate::Result<Vec<_>>>()?;
+                Ok((row, adapter))
+            })
+            .collect::<crate::Result<Vec<_>>>()?
+            .into_iter()
+            .unzip()
+    };
     let real = match &a.performance {
         Some(p) => Some(performance_section(common, p, &a.characters, a.topology.as_ref(), &adapters)?),
         None => None,
+    };
+    let real_with_companions = match &a.performance {
+        Some(p) if !companion_adapters.is_empty() => Some(performance_section(common, p, &a.characters, a.topology.as_ref(), &companion_adapters)?),
+        _ => None,
     };
     let peer: Vec<Metrics> = data.iter().map(train::mediapipe_peer).collect();
     println!(
@@ -277,16 +327,10 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
         println!("{:<wr$}{}", "all the other faces (pooled)", pooled.iter().map(|s| format!("{:>wc$}", cell(s))).collect::<String>());
     }
     println!("{:<wr$}{}", "MediaPipe's scores (none)", peer.iter().map(|s| format!("{:>wc$}", cell(s))).collect::<String>());
-    let off: Vec<&Metrics> = matrix.iter().enumerate().flat_map(|(i, r)| r.iter().enumerate().filter(move |(j, _)| *j != i).map(|(_, s)| s)).collect();
-    let diag: Vec<&Metrics> = matrix.iter().enumerate().map(|(i, r)| &r[i]).collect();
     let avg = |v: &[&Metrics], f: &dyn Fn(&Metrics) -> Option<f64>| v.iter().filter_map(|s| f(s)).sum::<f64>() / v.len().max(1) as f64;
     println!(
-        "own face: mean ratio {:.2}, key r {:.2}; other faces: mean ratio {:.2} (worst {:.2}), key r {:.2}; MediaPipe alone: mean ratio {:.2}, key r {:.2}",
-        avg(&diag, &|s| Some(s.ratio)),
-        avg(&diag, &|s| s.key_r),
-        avg(&off, &|s| Some(s.ratio)),
-        off.iter().map(|s| s.ratio).fold(0.0, f64::max),
-        avg(&off, &|s| s.key_r),
+        "{}; MediaPipe alone: mean ratio {:.2}, key r {:.2}",
+        matrix_summary(&matrix),
         avg(&peer.iter().collect::<Vec<_>>(), &|s| Some(s.ratio)),
         avg(&peer.iter().collect::<Vec<_>>(), &|s| s.key_r),
     );
@@ -299,7 +343,18 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
             avg(&p, &|s| s.key_r)
         );
     }
+    if !with_companions.is_empty() {
+        println!("trained on its own renders and the {} companions' ({}):", a.companions.len(), a.companions.iter().map(|c| c.file_stem().unwrap_or_default().to_string_lossy()).collect::<Vec<_>>().join(", "));
+        for (i, row) in with_companions.iter().enumerate() {
+            println!("{:<wr$}{}", names[i], row.iter().map(|s| format!("{:>wc$}", cell(s))).collect::<String>());
+        }
+        println!("with companions: {}", matrix_summary(&with_companions));
+    }
     if let Some(r) = &real {
+        print_performance(r);
+    }
+    if let Some(r) = &real_with_companions {
+        println!("the same take, read by the adapters trained with the companions:");
         print_performance(r);
     }
     if a.json {
@@ -310,6 +365,9 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
                 "matrix": matrix.iter().map(|r| r.iter().map(|m| crate::adapt::metrics_json(m, &data[0].manifest.topology)).collect::<Vec<_>>()).collect::<Vec<_>>(),
                 "mediapipe": peer.iter().map(|m| crate::adapt::metrics_json(m, &data[0].manifest.topology)).collect::<Vec<_>>(),
                 "pooled": pooled.iter().map(|m| crate::adapt::metrics_json(m, &data[0].manifest.topology)).collect::<Vec<_>>(),
+                "performance_with_companions": real_with_companions.as_ref().map(performance_json),
+                "companions": a.companions.iter().map(|c| c.display().to_string()).collect::<Vec<_>>(),
+                "with_companions": with_companions.iter().map(|r| r.iter().map(|m| crate::adapt::metrics_json(m, &data[0].manifest.topology)).collect::<Vec<_>>()).collect::<Vec<_>>(),
             })
         );
     }
