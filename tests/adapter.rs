@@ -299,3 +299,31 @@ fn a_real_take_on_another_face_drives_the_adapter_better_than_doing_nothing() {
     eprintln!("astronaut adapter on the take's head ({} channels): MAE {:.4}, zero {:.4}, ratio {:.2}, mean r {:?}", channels.len(), s.mae, s.zero_mae, s.ratio, s.mean_r);
     assert!(s.ratio < 1.0, "ratio {:.3} to the better trivial predictor", s.ratio);
 }
+
+/// Transfer: an adapter driven by *another* face must do better than doing nothing. The
+/// obama2 character's adapter, trained with the default configuration on its own renders
+/// and the astronaut's (a companion), reads the obama character's renders (a face it never
+/// saw) better than the better trivial predictor of that test set, and better than
+/// MediaPipe's own scores mapped by name. Deterministic (seeded renders and training);
+/// `byoc transfer` measures the whole matrix.
+#[test]
+fn an_adapter_driven_by_another_face_beats_the_trivial_predictor() {
+    if !common::models() {
+        return;
+    }
+    let mut tracker = FaceTracker::open(Some(&common::home()), TrackerOptions { mode: Mode::Video, ..Default::default() }).unwrap();
+    let mut data = |name: &str| {
+        let c = byoc_core::synth::character::load(&sample_character(name), None).unwrap();
+        dataset::generate(&c, &mut tracker, &Spec::new(600, 1), |_, _| {}).unwrap()
+    };
+    let (own, companion, other) = (data("obama2_arkit52"), data("astronaut_arkit52"), data("obama_arkit52"));
+    let training = dataset::pooled(&[&own, &companion]).unwrap();
+    let mut t = Trainer::new(&training, TrainConfig::default()).unwrap();
+    while !t.step(5).done {}
+    let adapter = t.finish().unwrap();
+    let m = train::evaluate(&adapter, &other).unwrap();
+    let peer = train::mediapipe_peer(&other);
+    assert!(m.ratio < 1.0, "on another face the adapter reads {:.3} of the better trivial predictor (MAE {:.4}, zero {:.4}, mean {:.4})", m.ratio, m.test_mae, m.zero_mae, m.baseline_mae);
+    assert!(m.ratio < peer.ratio, "the adapter ({:.3}) does not beat MediaPipe's scores alone ({:.3})", m.ratio, peer.ratio);
+    assert!(m.key_r.unwrap_or(0.0) > peer.key_r.unwrap_or(0.0), "key r {:?} against MediaPipe's {:?}", m.key_r, peer.key_r);
+}
