@@ -316,6 +316,11 @@ extern "C" {
 // The ABI version this library implements; compare with `BYOC_ABI_VERSION`.
 uint32_t byoc_abi_version(void);
 
+// Copies the calling thread's last error message into `buf` (truncated to `len - 1`
+// bytes, always NUL-terminated when `len > 0`). Returns the size the whole message
+// needs, terminator included (1 when there is none).
+size_t byoc_last_error(char *buf, size_t len);
+
 byoc_status byoc_adapter_load(const char *path, struct byoc_adapter **out);
 
 // Saves atomically (a crash leaves the old file or the new one).
@@ -708,11 +713,6 @@ byoc_status byoc_tracker_get_neutral(const struct byoc_tracker *tracker,
 byoc_status byoc_tracker_set_neutral(struct byoc_tracker *tracker,
                                      const float *neutral,
                                      size_t len);
-
-// Copies the calling thread's last error message into `buf` (truncated to `len - 1`
-// bytes, always NUL-terminated when `len > 0`). Returns the size the whole message
-// needs, terminator included (1 when there is none).
-size_t byoc_last_error(char *buf, size_t len);
 
 #ifdef __cplusplus
 }  // extern "C"

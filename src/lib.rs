@@ -22,16 +22,20 @@
 // function and checked (NULL, alignment, registered handles) before any use.
 #![allow(clippy::not_unsafe_ptr_arg_deref)]
 
+// What every export shares: status codes, the last error and the panic boundary; the
+// handle registry; checked C arguments. None of them imports a handle kind.
+mod arguments;
+mod boundary;
+mod handles;
+
+// Then the frame a host hands over, and one file per handle kind, each importing only
+// those before it (adapter <- tracker <- clip <- recording; binding on its own).
 pub mod adapter;
 pub mod binding;
 pub mod clip;
 pub mod frame;
 pub mod recording;
 pub mod tracker;
-
-mod arguments;
-mod boundary;
-mod handles;
 
 pub use boundary::{byoc_last_error, byoc_status, panic_inside_boundary};
 

@@ -24,7 +24,4 @@ impl Error {
     pub fn format(what: impl Into<String>, message: impl Into<String>) -> Self {
         byoc_core::Error::format(what, message).into()
     }
-    pub fn tool(tool: impl Into<String>, message: impl Into<String>) -> Self {
-        Error::Tool { tool: tool.into(), message: message.into() }
-    }
 }
