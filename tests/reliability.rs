@@ -656,3 +656,47 @@ fn binding_values_beyond_the_limit_are_refused_and_weights_stay_finite() {
     }
     byoc_binding_free(b);
 }
+
+/// `byoc animate` writes its outputs beside the output folder and moves them in at the end:
+/// a run that fails there (here the output path is a file, so the folder cannot be made)
+/// leaves that path as it was and no staging folder behind.
+#[test]
+fn a_failed_animate_changes_nothing_and_leaves_nothing_behind() {
+    let Some(adapter) = common::sample_adapter() else { return };
+    let dir = common::tmp_dir("animate-staged");
+    let out = dir.join("animated");
+    std::fs::write(&out, "a user's file, not a folder").unwrap();
+    let run = byoc_cli()
+        .args(["animate", "--still", "--neutral", "none", "--adapter"])
+        .arg(&adapter)
+        .arg("--character")
+        .arg(common::sample_character("astronaut_arkit52"))
+        .arg(common::photo("obama.jpg"))
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(!run.status.success(), "writing into a file succeeded");
+    assert!(String::from_utf8_lossy(&run.stderr).contains("animated"), "{}", String::from_utf8_lossy(&run.stderr));
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "a user's file, not a folder");
+    let left: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(left.len(), 1, "only the user's file is left: {left:?}");
+
+    // the same run into a folder: the outputs appear there, and nothing else beside it
+    let folder = dir.join("folder");
+    let run = byoc_cli()
+        .args(["animate", "--still", "--neutral", "none", "--adapter"])
+        .arg(&adapter)
+        .arg("--character")
+        .arg(common::sample_character("astronaut_arkit52"))
+        .arg(common::photo("obama.jpg"))
+        .arg("--out")
+        .arg(&folder)
+        .output()
+        .unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    for f in ["results.json", "animated.glb", "live_link_face.csv", "frame_00000.png"] {
+        assert!(folder.join(f).is_file(), "{f} is missing");
+    }
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 2);
+}

@@ -14,6 +14,7 @@ use byoc_core::face::features::NeutralChoice;
 use byoc_core::anim::recording::Recording;
 use byoc_core::anim::smoothing::Smoothing;
 use byoc_core::face::frame::RgbImage;
+use byoc_core::util::fsutil::Staged;
 use crate::input::FrameSource;
 use byoc_core::synth::render::{Camera, RenderOptions, Renderer, Rgba};
 use byoc_core::face::tracker::{FaceTracker, Mode};
@@ -140,14 +141,16 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
         None
     };
 
-    std::fs::create_dir_all(&a.out).map_err(|e| crate::Error::io(&a.out, e))?;
+    // everything is written beside the output folder first and moved in at the end: a
+    // run that fails half-way leaves the folder (and a previous run's results) as it was
+    let staged = Staged::new(&a.out)?;
     let camera = Camera::front_of_face(&c, 1.35);
     let mut renderer = Renderer::new();
     let mut written = 0;
     let mut preview = |input: &RgbImage, coefs: &[f32], rotation: Quat, i: usize| -> crate::Result<()> {
         let o = RenderOptions { width: a.size, height: a.size, head_rotation: rotation, ..Default::default() };
         let ch = renderer.render(&c, coefs, &camera, &o)?;
-        side_by_side(&to_height(input, a.size), &ch).save_png(&a.out.join(format!("frame_{i:05}.png")))?;
+        side_by_side(&to_height(input, a.size), &ch).save_png(&staged.path(&format!("frame_{i:05}.png")))?;
         written += 1;
         Ok(())
     };
@@ -158,12 +161,12 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
                 let input = &frames[if a.still { 0 } else { i }].image;
                 preview(input, &coefs, rotation, i)?;
             }
-            let results = a.out.join("results.json");
-            export::write_results(clip, &results)?;
-            let glb = a.out.join("animated.glb");
-            let report = export::animated_glb(&a.character, &c, clip, &glb)?;
-            let csv = a.out.join("live_link_face.csv");
-            let csv_note = match export::write_live_link_csv(clip, &csv) {
+            export::write_results(clip, &staged.path("results.json"))?;
+            let report = export::animated_glb(&a.character, &c, clip, &staged.path("animated.glb"))?;
+            let csv_written = export::write_live_link_csv(clip, &staged.path("live_link_face.csv"));
+            staged.commit()?;
+            let (results, glb, csv) = (a.out.join("results.json"), a.out.join("animated.glb"), a.out.join("live_link_face.csv"));
+            let csv_note = match csv_written {
                 Ok(()) => format!("{}", csv.display()),
                 Err(e) => format!("not written ({e})"),
             };
@@ -196,7 +199,8 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
                     preview(&f.image, &coefs, rotation, i)?;
                 }
             }
-            byoc_core::util::fsutil::write_atomic(&a.out.join("coefficients.jsonl"), (lines.join("\n") + "\n").as_bytes())?;
+            byoc_core::util::fsutil::write_atomic(&staged.path("coefficients.jsonl"), (lines.join("\n") + "\n").as_bytes())?;
+            staged.commit()?;
             eprintln!("animated {} pictures onto {} ({} previews, coefficients.jsonl) in {}", frames.len(), c.name, written, a.out.display());
         }
     }

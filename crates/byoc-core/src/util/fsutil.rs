@@ -1,6 +1,7 @@
 //! Atomic file writes: write to a temporary file beside the target, fsync, rename.
 //! A crash leaves either the old file or the new one, never half of one, and writers on
-//! several threads never share a temporary file.
+//! several threads never share a temporary file. [`Staged`] does the same for a folder of
+//! outputs.
 
 use std::hash::{BuildHasher, Hasher};
 use std::io::Write;
@@ -55,9 +56,87 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     write_atomic_with(path, |w| w.write_all(bytes))
 }
 
+/// A folder of outputs that appears whole or not at all: files are written into a
+/// staging folder beside `out`, and [`Staged::commit`] moves each into `out` (a rename, so
+/// every file is either the old one or the new one). Dropped uncommitted (an error on the
+/// way), the staging folder is removed and `out` is as it was.
+pub struct Staged {
+    dir: PathBuf,
+    out: PathBuf,
+    committed: bool,
+}
+
+impl Staged {
+    pub fn new(out: &Path) -> Result<Staged> {
+        let dir = temp_path(out);
+        std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
+        Ok(Staged { dir, out: out.to_path_buf(), committed: false })
+    }
+
+    /// Where to write the output `name` until the commit.
+    pub fn path(&self, name: &str) -> PathBuf {
+        self.dir.join(name)
+    }
+
+    /// Moves every staged file into `out` (created if missing) and removes the staging
+    /// folder.
+    pub fn commit(mut self) -> Result<()> {
+        std::fs::create_dir_all(&self.out).map_err(|e| Error::io(&self.out, e))?;
+        let entries = std::fs::read_dir(&self.dir).map_err(|e| Error::io(&self.dir, e))?;
+        for entry in entries {
+            let from = entry.map_err(|e| Error::io(&self.dir, e))?.path();
+            let to = self.out.join(from.file_name().unwrap_or_default());
+            std::fs::rename(&from, &to).map_err(|e| Error::io(&to, e))?;
+        }
+        self.committed = true;
+        std::fs::remove_dir(&self.dir).map_err(|e| Error::io(&self.dir, e))
+    }
+}
+
+impl Drop for Staged {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = std::fs::remove_dir_all(&self.dir);
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_staged_folder_appears_whole_on_commit_and_not_at_all_otherwise() {
+        let root = std::env::temp_dir().join(format!("byoc-staged-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        let out = root.join("out");
+        std::fs::create_dir_all(&out).unwrap();
+        std::fs::write(out.join("results.json"), "old").unwrap();
+        {
+            let s = Staged::new(&out).unwrap();
+            write_atomic(&s.path("results.json"), b"new").unwrap();
+            write_atomic(&s.path("frame_00000.png"), b"png").unwrap();
+            // dropped without a commit: an error on the way
+        }
+        assert_eq!(std::fs::read_to_string(out.join("results.json")).unwrap(), "old");
+        assert!(!out.join("frame_00000.png").exists());
+        assert_eq!(std::fs::read_dir(&root).unwrap().count(), 1, "the staging folder is gone");
+
+        let s = Staged::new(&out).unwrap();
+        write_atomic(&s.path("results.json"), b"new").unwrap();
+        write_atomic(&s.path("frame_00000.png"), b"png").unwrap();
+        s.commit().unwrap();
+        assert_eq!(std::fs::read_to_string(out.join("results.json")).unwrap(), "new");
+        assert_eq!(std::fs::read(out.join("frame_00000.png")).unwrap(), b"png");
+        assert_eq!(std::fs::read_dir(&root).unwrap().count(), 1, "only out/ is left");
+
+        let fresh = root.join("fresh");
+        let s = Staged::new(&fresh).unwrap();
+        write_atomic(&s.path("a.txt"), b"a").unwrap();
+        s.commit().unwrap();
+        assert_eq!(std::fs::read(fresh.join("a.txt")).unwrap(), b"a");
+        std::fs::remove_dir_all(&root).unwrap();
+    }
 
     #[test]
     fn failed_write_keeps_the_old_file() {
