@@ -67,14 +67,18 @@ fn auto_neutral_cancels_identity_and_pose() {
 }
 
 #[test]
-fn neutral_frame_without_a_face_is_an_error_and_overlays_are_written() {
+fn neutral_frame_without_a_face_is_an_error_and_overlays_are_written_only_on_success() {
     if !common::models() {
         return;
     }
     let coffee = common::photo("coffee.png");
-    let out = Command::new(common::byoc_bin()).env("BYOC_HOME", common::home()).args(["track", "--neutral", "0"]).arg(&coffee).output().unwrap();
+    let failed = common::tmp_dir("overlay-failed");
+    let refused = failed.join("overlay");
+    let out = Command::new(common::byoc_bin()).env("BYOC_HOME", common::home()).args(["track", "--neutral", "0", "--overlay"]).arg(&refused).arg(&coffee).output().unwrap();
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("--neutral 0"));
+    // the overlays of a failed run are not left behind, nor is their staging folder
+    assert_eq!(std::fs::read_dir(&failed).unwrap().count(), 0, "a failed run left files beside its overlay folder");
 
     let dir = common::tmp_dir("overlay");
     let face = common::photo("astronaut.png");

@@ -38,7 +38,8 @@ pub fn sample_adapter() -> Option<PathBuf> {
 
 /// The `byoc` command line (crates/byoc-cli). `cargo test` builds it with this run's
 /// profile beside the test binaries' folder (target/<profile>/byoc), because byoc-cli is a
-/// default member with integration tests of its own.
+/// default member with integration tests of its own. A run of one test file
+/// (`cargo test --test cli_track`) does not rebuild it: `cargo build --release` first.
 pub fn byoc_bin() -> PathBuf {
     let exe = std::env::current_exe().unwrap();
     let bin = exe.parent().and_then(Path::parent).unwrap().join(format!("byoc{}", std::env::consts::EXE_SUFFIX));

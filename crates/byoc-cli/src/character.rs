@@ -7,6 +7,7 @@ use byoc_core::face::frame::RgbImage;
 use byoc_core::face::indices::FaceIndices;
 use byoc_core::synth::render::{contact_sheet, Camera, RenderOptions, Renderer};
 use byoc_core::face::tracker::{FaceTracker, Mode};
+use byoc_core::util::fsutil::Staged;
 
 #[derive(clap::Subcommand)]
 pub enum Command {
@@ -299,7 +300,8 @@ pub fn perform(a: PerformArgs) -> crate::Result<()> {
     };
     let camera = Camera::front_of_face(&c, 1.6);
     let mut r = Renderer::new();
-    std::fs::create_dir_all(&a.out).map_err(|e| crate::Error::io(&a.out, e))?;
+    // staged beside the folder and moved in once every frame is rendered
+    let staged = Staged::new(&a.out)?;
     for i in 0..a.frames {
         let t = i as f32 / (a.frames.max(2) - 1) as f32;
         let yaw = 14.0 * (t * std::f32::consts::TAU).sin();
@@ -310,8 +312,9 @@ pub fn perform(a: PerformArgs) -> crate::Result<()> {
             head_rotation: glam::Quat::from_euler(glam::EulerRot::YXZ, yaw.to_radians(), pitch.to_radians(), 0.0),
             ..Default::default()
         };
-        r.render(&c, &weights_at(t)?, &camera, &o)?.save_png(&a.out.join(format!("frame_{i:04}.png")))?;
+        r.render(&c, &weights_at(t)?, &camera, &o)?.save_png(&staged.path(&format!("frame_{i:04}.png")))?;
     }
+    staged.commit()?;
     eprintln!("wrote {} frames of {} performing to {}", a.frames, c.name, a.out.display());
     Ok(())
 }

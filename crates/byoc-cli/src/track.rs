@@ -8,6 +8,7 @@ use byoc_core::face::frame::RgbImage;
 use byoc_core::face::indices::FaceIndices;
 use crate::input::FrameSource;
 use byoc_core::face::tracker::{FaceTracker, Mode, Timings, TrackedFace};
+use byoc_core::util::fsutil::Staged;
 use serde_json::{json, Value};
 
 #[derive(clap::Args)]
@@ -65,19 +66,18 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
     let home = byoc_core::onnx::runtime::find_home(common.home.as_deref())?;
     let edges = FaceIndices::load(&home)?.contour_edges();
     let source = FrameSource::open(&a.inputs, a.fps)?;
-    if let Some(dir) = &a.overlay {
-        std::fs::create_dir_all(dir).map_err(|e| crate::Error::io(dir, e))?;
-    }
+    // overlays are staged beside their folder and moved in once the run has succeeded
+    let overlay = a.overlay.as_deref().map(Staged::new).transpose()?;
 
     // Pass 1: track every frame (overlays are drawn now, while the picture is in memory).
     let mut records = Vec::new();
     for (i, frame) in source.enumerate() {
         let frame = frame?;
         let faces = tracker.process(&frame.image.frame())?;
-        if let Some(dir) = &a.overlay {
+        if let Some(staged) = &overlay {
             let mut img: RgbImage = frame.image;
             byoc_core::face::overlay::draw_faces(&mut img, &faces, &edges);
-            img.save_png(&dir.join(format!("frame_{i:05}.png")))?;
+            img.save_png(&staged.path(&format!("frame_{i:05}.png")))?;
         }
         records.push(Record { frame: i, time: frame.time, source: frame.name, faces, timings: tracker.last_timings() });
     }
@@ -109,6 +109,9 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
         }
         serde_json::to_writer(&mut buf, &obj).expect("JSON serialises");
         buf.push(b'\n');
+    }
+    if let Some(staged) = overlay {
+        staged.commit()?;
     }
     match &a.out {
         Some(p) => byoc_core::util::fsutil::write_atomic(p, &buf)?,
