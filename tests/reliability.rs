@@ -664,18 +664,21 @@ fn binding_values_beyond_the_limit_are_refused_and_weights_stay_finite() {
 fn a_failed_animate_changes_nothing_and_leaves_nothing_behind() {
     let Some(adapter) = common::sample_adapter() else { return };
     let dir = common::tmp_dir("animate-staged");
+    let animate = |out: &Path| {
+        byoc_cli()
+            .args(["animate", "--still", "--neutral", "none", "--adapter"])
+            .arg(&adapter)
+            .arg("--character")
+            .arg(common::sample_character("astronaut_arkit52"))
+            .arg(common::photo("obama.jpg"))
+            .arg("--out")
+            .arg(out)
+            .output()
+            .unwrap()
+    };
     let out = dir.join("animated");
     std::fs::write(&out, "a user's file, not a folder").unwrap();
-    let run = byoc_cli()
-        .args(["animate", "--still", "--neutral", "none", "--adapter"])
-        .arg(&adapter)
-        .arg("--character")
-        .arg(common::sample_character("astronaut_arkit52"))
-        .arg(common::photo("obama.jpg"))
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
+    let run = animate(&out);
     assert!(!run.status.success(), "writing into a file succeeded");
     assert!(String::from_utf8_lossy(&run.stderr).contains("animated"), "{}", String::from_utf8_lossy(&run.stderr));
     assert_eq!(std::fs::read_to_string(&out).unwrap(), "a user's file, not a folder");
@@ -684,16 +687,7 @@ fn a_failed_animate_changes_nothing_and_leaves_nothing_behind() {
 
     // the same run into a folder: the outputs appear there, and nothing else beside it
     let folder = dir.join("folder");
-    let run = byoc_cli()
-        .args(["animate", "--still", "--neutral", "none", "--adapter"])
-        .arg(&adapter)
-        .arg("--character")
-        .arg(common::sample_character("astronaut_arkit52"))
-        .arg(common::photo("obama.jpg"))
-        .arg("--out")
-        .arg(&folder)
-        .output()
-        .unwrap();
+    let run = animate(&folder);
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     for f in ["results.json", "animated.glb", "live_link_face.csv", "frame_00000.png"] {
         assert!(folder.join(f).is_file(), "{f} is missing");

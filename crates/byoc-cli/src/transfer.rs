@@ -127,11 +127,17 @@ fn facelandmarker_scores(home: &Path, dir: &Path, n: usize) -> crate::Result<Vec
 }
 
 pub fn performance_section(common: &crate::Common, path: &Path, characters: &[PathBuf], topology: Option<&character::TopologyChoice>, adapters: &[byoc_core::adapter::Adapter]) -> crate::Result<PerformanceResult> {
+    Ok(performance_sections(common, path, characters, topology, &[adapters])?.remove(0))
+}
+
+/// [`performance_section`] for several sets of adapters (one per character in each set),
+/// playing the take on each character once for all of them: one result per set.
+pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[PathBuf], topology: Option<&character::TopologyChoice>, sets: &[&[byoc_core::adapter::Adapter]]) -> crate::Result<Vec<PerformanceResult>> {
     let perf = Performance::load(path)?;
     let take = path.file_stem().unwrap_or_default().to_string_lossy().into_owned();
     let home = byoc_core::onnx::runtime::find_home(common.home.as_deref())?;
     let mut tracker = byoc_core::face::tracker::FaceTracker::open(Some(&home), common.tracker_options(byoc_core::face::tracker::Mode::Video, 1))?;
-    let mut rows = Vec::new();
+    let mut rows: Vec<Vec<PerformanceRow>> = sets.iter().map(|_| Vec::new()).collect();
     let mut channels = Vec::new();
     let read_by = |a: &byoc_core::adapter::Adapter, pb: &Playback| -> crate::Result<Vec<Option<Vec<f32>>>> {
         pb.features.iter().map(|f| f.as_ref().map(|(x, pose)| a.predict(x, *pose)).transpose()).collect::<byoc_core::Result<_>>().map_err(Into::into)
@@ -161,29 +167,34 @@ pub fn performance_section(common: &crate::Common, path: &Path, characters: &[Pa
     eprintln!("transfer: playing {take} ({} frames) on its own head ...", perf.len());
     let (on_head, head_peer) = play_and_peer(&head)?;
     let found_head = on_head.features.iter().flatten().count();
-    for (c_path, a) in characters.iter().zip(adapters) {
+    for (i, c_path) in characters.iter().enumerate() {
         let c = character::load_with(c_path, topology)?;
         eprintln!("transfer: playing {take} on {} ...", c.name);
         let (on_own, own_peer) = play_and_peer(&c)?;
         let found_own = on_own.features.iter().flatten().count();
-        let (m, ch) = score_take(&read_by(a, &on_own)?, &a.meta.topology, &perf)?;
-        channels = ch;
         let raw: Vec<Option<Vec<f32>>> = on_own.raw_scores.iter().map(|s| s.map(|s| s.to_vec())).collect();
-        rows.push(PerformanceRow { reader: format!("{} adapter", c.name), frames: format!("on {}", c.name), found: found_own, metrics: m });
-        if let Some(p) = &own_peer {
-            rows.push(PerformanceRow { reader: "MediaPipe FaceLandmarker".into(), frames: format!("on {}", c.name), found: p.iter().flatten().count(), metrics: score_take(&by_name(&a.meta.topology, p), &a.meta.topology, &perf)?.0 });
+        for (rows, set) in rows.iter_mut().zip(sets) {
+            let Some(a) = set.get(i) else { continue };
+            let (m, ch) = score_take(&read_by(a, &on_own)?, &a.meta.topology, &perf)?;
+            channels = ch;
+            rows.push(PerformanceRow { reader: format!("{} adapter", c.name), frames: format!("on {}", c.name), found: found_own, metrics: m });
+            if let Some(p) = &own_peer {
+                rows.push(PerformanceRow { reader: "MediaPipe FaceLandmarker".into(), frames: format!("on {}", c.name), found: p.iter().flatten().count(), metrics: score_take(&by_name(&a.meta.topology, p), &a.meta.topology, &perf)?.0 });
+            }
+            rows.push(PerformanceRow { reader: "our copy of its scores (raw)".into(), frames: format!("on {}", c.name), found: found_own, metrics: score_take(&by_name(&a.meta.topology, &raw), &a.meta.topology, &perf)?.0 });
+            rows.push(PerformanceRow { reader: format!("{} adapter", c.name), frames: format!("on {take}'s head"), found: found_head, metrics: score_take(&read_by(a, &on_head)?, &a.meta.topology, &perf)?.0 });
         }
-        rows.push(PerformanceRow { reader: "our copy of its scores (raw)".into(), frames: format!("on {}", c.name), found: found_own, metrics: score_take(&by_name(&a.meta.topology, &raw), &a.meta.topology, &perf)?.0 });
-        rows.push(PerformanceRow { reader: format!("{} adapter", c.name), frames: format!("on {take}'s head"), found: found_head, metrics: score_take(&read_by(a, &on_head)?, &a.meta.topology, &perf)?.0 });
     }
-    if let Some(a) = adapters.first() {
-        if let Some(p) = &head_peer {
-            rows.push(PerformanceRow { reader: "MediaPipe FaceLandmarker".into(), frames: format!("on {take}'s head"), found: p.iter().flatten().count(), metrics: score_take(&by_name(&a.meta.topology, p), &a.meta.topology, &perf)?.0 });
+    let raw: Vec<Option<Vec<f32>>> = on_head.raw_scores.iter().map(|s| s.map(|s| s.to_vec())).collect();
+    for (rows, set) in rows.iter_mut().zip(sets) {
+        if let Some(a) = set.first() {
+            if let Some(p) = &head_peer {
+                rows.push(PerformanceRow { reader: "MediaPipe FaceLandmarker".into(), frames: format!("on {take}'s head"), found: p.iter().flatten().count(), metrics: score_take(&by_name(&a.meta.topology, p), &a.meta.topology, &perf)?.0 });
+            }
+            rows.push(PerformanceRow { reader: "our copy of its scores (raw)".into(), frames: format!("on {take}'s head"), found: found_head, metrics: score_take(&by_name(&a.meta.topology, &raw), &a.meta.topology, &perf)?.0 });
         }
-        let raw: Vec<Option<Vec<f32>>> = on_head.raw_scores.iter().map(|s| s.map(|s| s.to_vec())).collect();
-        rows.push(PerformanceRow { reader: "our copy of its scores (raw)".into(), frames: format!("on {take}'s head"), found: found_head, metrics: score_take(&by_name(&a.meta.topology, &raw), &a.meta.topology, &perf)?.0 });
     }
-    Ok(PerformanceResult { take, frames: perf.len(), channels, rows })
+    Ok(rows.into_iter().map(|rows| PerformanceResult { take: take.clone(), frames: perf.len(), channels: channels.clone(), rows }).collect())
 }
 
 fn print_performance(r: &PerformanceResult) {
@@ -303,13 +314,14 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
             .into_iter()
             .unzip()
     };
-    let real = match &a.performance {
-        Some(p) => Some(performance_section(common, p, &a.characters, a.topology.as_ref(), &adapters)?),
-        None => None,
-    };
-    let real_with_companions = match &a.performance {
-        Some(p) if !companion_adapters.is_empty() => Some(performance_section(common, p, &a.characters, a.topology.as_ref(), &companion_adapters)?),
-        _ => None,
+    // the take is played on each character once, for both sets of adapters
+    let (real, real_with_companions) = match &a.performance {
+        Some(p) => {
+            let sets: Vec<&[byoc_core::adapter::Adapter]> = if companion_adapters.is_empty() { vec![&adapters] } else { vec![&adapters, &companion_adapters] };
+            let mut results = performance_sections(common, p, &a.characters, a.topology.as_ref(), &sets)?.into_iter();
+            (results.next(), results.next())
+        }
+        None => (None, None),
     };
     let peer: Vec<Metrics> = data.iter().map(train::mediapipe_peer).collect();
     println!(
