@@ -29,8 +29,20 @@ build:
 	@command -v $(CARGO) >/dev/null || { echo "make: FAILED: cargo (Rust) is not installed"; exit 1; }
 	$(CARGO) build --release --locked
 
+# The face library every `byoc adapt` trains with (crates/byoc-core/src/synth/library.rs):
+# the sample astronaut and three faces made from the provisioned group portraits, rendered
+# once. Not the faces the demo drives the astronaut with (obama, obama2, biden).
+LIBRARY_CHARS := .cache/faces
+LIBRARY       := $(BYOC_HOME)/faces/.built
+$(LIBRARY): $(CHARS)/astronaut_arkit52.glb | models build
+	@mkdir -p $(LIBRARY_CHARS)
+	@for p in $(BYOC_HOME)/samples/portraits/*.png; do n=$$(basename $${p%.*})_arkit52; \
+	  [ -f $(LIBRARY_CHARS)/$$n.glb ] || $(BIN) character make --photo $$p --topology arkit52 --name $$n --out $(LIBRARY_CHARS)/$$n.glb || exit 1; done
+	$(BIN) faces $< $(LIBRARY_CHARS)/*_arkit52.glb
+	@touch $@
+
 # The sample character's adapter: trained when absent or older than the character.
-$(ADAPTER): $(CHARS)/astronaut_arkit52.glb | models build
+$(ADAPTER): $(CHARS)/astronaut_arkit52.glb $(LIBRARY) | models build
 	@mkdir -p $(dir $@)
 	$(BIN) adapt --character $< --out $@
 
@@ -131,21 +143,19 @@ experiments: models build
 	$(BIN) experiments
 
 # The cross-face matrix over every ARKit-52 face we have: the three sample characters and
-# four more made from other portraits (biden.jpg and three faces cut from the group
-# photo at provisioning), each also read by an adapter of all the other faces at once
-# (--pool), then the captured take played on each and on its own head; then the four
-# portrait faces' adapters trained with the three sample faces as companions.
-# TRANSFER_N samples per face (default 2000); datasets are cached in out/transfer.
-TRANSFER_N ?= 2000
+# four more made from other portraits (biden.jpg and the three faces cut from the group
+# photo, the library's), each adapter trained as `byoc adapt` trains it (TRANSFER_N
+# renders, default 10,000), then the captured take played on each and on its own head;
+# then the same with the face library (every cell leaves out the two faces it is about).
+# Datasets are cached in out/transfer.
+TRANSFER_N ?= 10000
 FACES      := out/transfer/faces
-transfer: models build
+transfer: models build $(LIBRARY)
 	@mkdir -p $(FACES)
-	@for p in $(BYOC_HOME)/samples/photos/biden.jpg $(BYOC_HOME)/samples/portraits/*.png; do n=$$(basename $${p%.*})_arkit52; \
-	  [ -f $(FACES)/$$n.glb ] || $(BIN) character make --photo $$p --topology arkit52 --name $$n --out $(FACES)/$$n.glb || exit 1; done
+	@[ -f $(FACES)/biden_arkit52.glb ] || $(BIN) character make --photo $(BYOC_HOME)/samples/photos/biden.jpg --topology arkit52 --name biden_arkit52 --out $(FACES)/biden_arkit52.glb
 	$(BIN) transfer $(CHARS)/astronaut_arkit52.glb $(CHARS)/obama_arkit52.glb $(CHARS)/obama2_arkit52.glb \
-	  $$(ls $(FACES)/*_arkit52.glb) --n $(TRANSFER_N) --pool --performance $(BYOC_HOME)/samples/performance/facecap.glb
-	$(BIN) transfer $$(ls $(FACES)/*_arkit52.glb) --n $(TRANSFER_N) \
-	  --companions $(CHARS)/astronaut_arkit52.glb $(CHARS)/obama_arkit52.glb $(CHARS)/obama2_arkit52.glb
+	  $(FACES)/biden_arkit52.glb $$(ls $(LIBRARY_CHARS)/*_arkit52.glb) --n $(TRANSFER_N) \
+	  --faces $(BYOC_HOME)/faces --performance $(BYOC_HOME)/samples/performance/facecap.glb
 
 clean:
 	rm -rf target out

@@ -17,9 +17,9 @@
 #include <stdint.h>
 
 // Bumped whenever a signature, a struct layout or a meaning changes.
-#define BYOC_ABI_VERSION 5
+#define BYOC_ABI_VERSION 6
 
-// Values in one frame's expression features (feature layout 3: 1404 landmark offsets,
+// Values in one frame's expression features (feature layout 4: 1404 landmark offsets,
 // then MediaPipe's 52 blendshape scores).
 #define BYOC_FEATURE_LEN 1456
 
@@ -392,6 +392,18 @@ byoc_status byoc_dataset_load(const char *dir,
                               const char *models_dir,
                               const char *ort_library,
                               struct byoc_dataset **out);
+
+// Adds the face library in `dir` (the folders `byoc faces` makes, e.g. `<models>/faces`)
+// to what `byoc_trainer_new` trains on: other faces' renders under this dataset's
+// blendshape names, so that the adapter has seen more than one face (the adapter is still
+// scored on this dataset's own test samples). Faces whose names do not cover the
+// dataset's, and a face named like its character, are left out; together the faces add
+// at most as many samples as were planned. `faces` (may be NULL) gets how many faces were
+// added (0 is not an error). Replaces an earlier call's faces; they are not saved with
+// the dataset. A corrupt entry is an error that changes nothing.
+byoc_status byoc_dataset_add_face_library(struct byoc_dataset *dataset,
+                                          const char *dir,
+                                          size_t *faces);
 
 // How many blendshapes the dataset's samples have.
 byoc_status byoc_dataset_blendshape_count(const struct byoc_dataset *dataset, size_t *out);

@@ -237,6 +237,28 @@ pub extern "C" fn byoc_dataset_load(dir: *const c_char, models_dir: *const c_cha
     })
 }
 
+/// Adds the face library in `dir` (the folders `byoc faces` makes, e.g. `<models>/faces`)
+/// to what `byoc_trainer_new` trains on: other faces' renders under this dataset's
+/// blendshape names, so that the adapter has seen more than one face (the adapter is still
+/// scored on this dataset's own test samples). Faces whose names do not cover the
+/// dataset's, and a face named like its character, are left out; together the faces add
+/// at most as many samples as were planned. `faces` (may be NULL) gets how many faces were
+/// added (0 is not an error). Replaces an earlier call's faces; they are not saved with
+/// the dataset. A corrupt entry is an error that changes nothing.
+#[no_mangle]
+pub extern "C" fn byoc_dataset_add_face_library(dataset: *mut byoc_dataset, dir: *const c_char, faces: *mut usize) -> byoc_status {
+    guard(|| {
+        let dir = path_arg(dir, "dir")?;
+        with(dataset, "dataset", |d| {
+            let found = byoc_core::synth::library::load_for(&dir, d.names(), &[d.character().to_string()], d.planned())?;
+            let n = found.sets.len();
+            d.set_companions(found.sets)?;
+            write_opt(faces, n);
+            Ok(())
+        })
+    })
+}
+
 /// How many blendshapes the dataset's samples have.
 #[no_mangle]
 pub extern "C" fn byoc_dataset_blendshape_count(dataset: *const byoc_dataset, out: *mut usize) -> byoc_status {
@@ -347,8 +369,8 @@ pub extern "C" fn byoc_trainer_new(dataset: *const byoc_dataset, options: *const
             config.learning_rate = o.learning_rate;
             config.seed = o.seed;
         }
-        let data = with(dataset, "dataset", |d| Ok(d.build()?))?;
-        let trainer = Trainer::new(&data, config)?;
+        let (data, companions) = with(dataset, "dataset", |d| Ok((d.build()?, d.companions().to_vec())))?;
+        let trainer = Trainer::with_companions(&data, &companions, config)?;
         write_opt(out, register::<byoc_trainer>(TrainerState { trainer: Some(trainer) }));
         Ok(())
     })

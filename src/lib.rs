@@ -40,9 +40,9 @@ pub mod tracker;
 pub use boundary::{byoc_last_error, byoc_status, panic_inside_boundary};
 
 /// Bumped whenever a signature, a struct layout or a meaning changes.
-pub const BYOC_ABI_VERSION: u32 = 5;
+pub const BYOC_ABI_VERSION: u32 = 6;
 
-/// Values in one frame's expression features (feature layout 3: 1404 landmark offsets,
+/// Values in one frame's expression features (feature layout 4: 1404 landmark offsets,
 /// then MediaPipe's 52 blendshape scores).
 pub const BYOC_FEATURE_LEN: usize = 1456;
 /// Values in a stored neutral face (468 points × xyz, then its 52 blendshape scores).

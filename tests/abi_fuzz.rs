@@ -77,6 +77,7 @@ const EXPORTS: &[&str] = &[
     "byoc_dataset_blendshape_count",
     "byoc_dataset_name",
     "byoc_dataset_save",
+    "byoc_dataset_add_face_library",
     "byoc_train_options_default",
     "byoc_trainer_new",
     "byoc_trainer_step",
@@ -1131,6 +1132,7 @@ impl<'a> World<'a> {
             (6, World::op_dataset_queries),
             (2, World::op_dataset_frames),
             (1, World::op_dataset_save),
+            (1, World::op_dataset_face_library),
             (3, World::op_trainer),
             (3, World::op_binding_new),
             (8, World::op_binding_queries),
@@ -1860,6 +1862,32 @@ impl<'a> World<'a> {
             } else {
                 self.untouched("*found", found == u32::from_ne_bytes([SENT; 4]));
             }
+        }
+    }
+
+    /// A face library of one entry (the fixture dataset), a dataset folder that is not a
+    /// library (no entries), or a bad path.
+    fn op_dataset_face_library(&mut self) {
+        let (d, role) = self.pick(Kind::Dataset, false);
+        let library = self.dir.join("library");
+        if !library.join("entry/manifest.json").exists() {
+            common::copy_dir(&self.fx.dataset_dir, &library.join("entry"));
+        }
+        let path = match self.r.below(4) {
+            0 | 1 => cp(&library),
+            2 => cp(&self.fx.dataset_dir),
+            _ => self.path(&self.dir.join("nolibrary")).0,
+        };
+        let null_out = self.r.chance(0.3);
+        let mut faces = SENT_PTR;
+        self.desc = format!("byoc_dataset_add_face_library({d:#x} {role:?}, {path:?})");
+        let s = call!(self, byoc_dataset_add_face_library(d as *mut _, path.as_ptr(), if null_out { null_mut() } else { &mut faces }));
+        if self.status(s, &[role], None) {
+            if !null_out && faces > 1 {
+                self.fail("count", None, format!("{faces} faces from a library of one"));
+            }
+        } else {
+            self.untouched("*faces", faces == SENT_PTR);
         }
     }
 

@@ -433,3 +433,45 @@ fn adapt_with_companions_trains_on_them_and_tests_on_its_own_character() {
     assert!(String::from_utf8_lossy(&run.stderr).contains("not_a_character.glb"), "{}", String::from_utf8_lossy(&run.stderr));
     assert!(!refused.exists());
 }
+
+/// The face library: `byoc faces` renders a face once; `byoc adapt --faces` trains with
+/// it, never with the character's own face, and never with more renders than the
+/// character's own. A corrupt entry is refused, naming it, before anything is rendered.
+#[test]
+fn adapt_trains_with_the_face_library_but_not_with_its_own_face() {
+    if !common::models() {
+        return;
+    }
+    let dir = common::tmp_dir("face-library");
+    let lib = dir.join("faces");
+    let names = r#"["jawOpen","eyeBlinkLeft","eyeBlinkRight","mouthSmileLeft","mouthSmileRight"]"#;
+    let run = cli().args(["faces", "--n", "60", "--out"]).arg(&lib).arg(sample("obama_arkit52")).arg(sample("astronaut_arkit52")).output().unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(lib.join("obama_arkit52/manifest.json").is_file() && lib.join("astronaut_arkit52/manifest.json").is_file());
+    // a second run finds both up to date and renders nothing
+    let again = cli().args(["faces", "--n", "60", "--out"]).arg(&lib).arg(sample("obama_arkit52")).output().unwrap();
+    assert!(String::from_utf8_lossy(&again.stdout).contains("up to date"), "{}", String::from_utf8_lossy(&again.stdout));
+
+    let out = dir.join("astronaut.byoc");
+    let adapt = |out: &std::path::Path| {
+        cli().args(["adapt", "--n", "100", "--max-epochs", "3", "--json", "--topology", names, "--character"]).arg(sample("astronaut_arkit52")).arg("--faces").arg(&lib).arg("--out").arg(out).output().unwrap()
+    };
+    let run = adapt(&out);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    let v: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).expect("the last line is the JSON summary");
+    let used = v["face_library"].as_array().unwrap();
+    assert_eq!(used.len(), 1, "the astronaut's own face is left out: {v}");
+    assert_eq!(used[0]["character"], "obama_arkit52");
+    assert!(used[0]["samples"].as_u64().unwrap() <= 100, "no more renders than the character's own: {v}");
+    assert!(stdout.contains("skipped astronaut_arkit52"), "{stdout}");
+    assert_eq!(v["metrics"]["test_samples"], 10, "scored on the character's own 10 test renders: {v}");
+
+    std::fs::write(lib.join("obama_arkit52/coefficients.f32"), b"cut short").unwrap();
+    let refused = dir.join("refused.byoc");
+    let run = adapt(&refused);
+    assert!(!run.status.success());
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(err.contains("obama_arkit52") && err.contains("byoc faces"), "{err}");
+    assert!(!refused.exists());
+}

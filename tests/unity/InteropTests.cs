@@ -863,6 +863,11 @@ namespace Byoc.Tests
                 }
                 Assert.Status(ByocStatus.Io, () => DatasetBuilder.Load(Path.Combine(Tmp, "no-such-dataset")), "a missing dataset folder");
 
+                // the face library beside the models (make builds it before these tests): its
+                // ARKit faces have these names, so they join the training
+                Assert.Status(ByocStatus.Io, () => d.AddFaceLibrary(Path.Combine(Tmp, "no-such-library")), "a missing library folder");
+                Assert.True(d.AddFaceLibrary(Path.Combine(Home, "faces")) >= 1, "the models folder's face library adds faces");
+
                 var o = Trainer.DefaultOptions();
                 o.MaxEpochs = 4;
                 o.Hidden = 16;

@@ -24,6 +24,7 @@ namespace Byoc.EditorTools
         [SerializeField] int maxEpochs = 0;
         [SerializeField] int patience = 0;
         [SerializeField] float learningRate = 0f;
+        [SerializeField] bool useFaceLibrary = true;
         [SerializeField] ByocAdapterAsset finetuneAdapter;
         [SerializeField] string feedbackLog = "";
         [SerializeField] int finetuneEpochs = 0;
@@ -39,6 +40,7 @@ namespace Byoc.EditorTools
         int _found;
         ByocTrainProgress _progress;
         ByocAdapterMetrics _metrics;
+        int _libraryFaces;
         string _message = "";
         Texture2D _preview;
         bool _optionsLoaded;
@@ -55,6 +57,15 @@ namespace Byoc.EditorTools
             EditorApplication.update -= Step;
             EditorUtility.ClearProgressBar();
             DisposeAll(true);
+        }
+
+        /// <summary>The face library beside the models, or null when there is none.</summary>
+        static string FaceLibraryFolder()
+        {
+            string models = ByocEditorUtil.ModelsFolder();
+            if (string.IsNullOrEmpty(models)) return null;
+            string dir = Path.Combine(models, "faces");
+            return Directory.Exists(dir) ? dir : null;
         }
 
         void LoadDefaults()
@@ -92,6 +103,8 @@ namespace Byoc.EditorTools
                 maxEpochs = Mathf.Max(1, EditorGUILayout.IntField("Max epochs", maxEpochs));
                 patience = Mathf.Max(1, EditorGUILayout.IntField("Patience (epochs)", patience));
                 learningRate = Mathf.Max(1e-6f, EditorGUILayout.FloatField("Learning rate", learningRate));
+                useFaceLibrary = EditorGUILayout.Toggle(new GUIContent("Face library",
+                    "Also train on other faces' renders (the models folder's faces/, made by `make demo` or `byoc faces`), so the adapter has seen more than one face"), useFaceLibrary);
                 if (character != null)
                 {
                     int shapes = 0;
@@ -113,7 +126,7 @@ namespace Byoc.EditorTools
             {
                 EditorGUILayout.Space();
                 EditorGUILayout.LabelField("2. Result", EditorStyles.boldLabel);
-                EditorGUILayout.HelpBox(MetricsText.Describe(_metrics), _metrics.Ratio < 1.0 ? MessageType.Info : MessageType.Warning);
+                EditorGUILayout.HelpBox(MetricsText.Describe(_metrics) + "\nTrained with " + _libraryFaces + " face library faces beside the character's renders.", _metrics.Ratio < 1.0 ? MessageType.Info : MessageType.Warning);
                 if (GUILayout.Button("Save adapter...")) SaveResult();
             }
 
@@ -211,6 +224,10 @@ namespace Byoc.EditorTools
             options.Patience = (uint)patience;
             options.LearningRate = learningRate;
             options.Seed = (ulong)seed;
+            _libraryFaces = 0;
+            string library = useFaceLibrary ? FaceLibraryFolder() : null;
+            if (library != null) _libraryFaces = _dataset.AddFaceLibrary(library);
+            else if (useFaceLibrary) Debug.Log("BYOC: no face library in the models folder (faces/): training on " + character.name + "'s renders alone.");
             _trainer = Trainer.Create(_dataset, options);
             _render.Dispose();
             _render = null;

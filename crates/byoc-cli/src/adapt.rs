@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use byoc_core::adapter::{file, train, Activation, Adapter, Inputs, NormalizationKind};
-use byoc_core::synth::character;
+use byoc_core::synth::{character, library};
 use byoc_core::synth::dataset::{self, Dataset};
 use byoc_core::face::features::NeutralChoice;
 use crate::input::FrameSource;
@@ -150,6 +150,14 @@ pub struct AdaptArgs {
     /// Samples rendered of each companion
     #[arg(long, default_value_t = 2000)]
     companion_n: usize,
+    /// The face library to train with (see `byoc faces`; default: <home>/faces when it
+    /// exists). Faces whose names do not cover the character's blendshapes are skipped,
+    /// and the library never adds more renders than the character's own
+    #[arg(long, conflicts_with = "no_faces")]
+    faces: Option<PathBuf>,
+    /// Train on the character's own renders (and --companions) only
+    #[arg(long)]
+    no_faces: bool,
     #[arg(long)]
     out: PathBuf,
     #[arg(long)]
@@ -158,8 +166,12 @@ pub struct AdaptArgs {
 
 /// Trains with a progress bar; returns the adapter.
 pub fn train_with_progress(d: &Dataset, cfg: train::TrainConfig) -> crate::Result<Adapter> {
-    let mut t = train::Trainer::new(d, cfg.clone())?;
-    let pb = crate::progress::bar(cfg.max_epochs, "training");
+    run_with_progress(train::Trainer::new(d, cfg.clone())?, cfg.max_epochs)
+}
+
+/// Runs a trainer to the end with a progress bar.
+pub fn run_with_progress(mut t: train::Trainer, max_epochs: usize) -> crate::Result<Adapter> {
+    let pb = crate::progress::bar(max_epochs, "training");
     loop {
         let p = t.step(1);
         pb.set_position(p.epoch as u64);
@@ -203,6 +215,20 @@ pub fn adapt(common: &crate::Common, a: AdaptArgs) -> crate::Result<()> {
     let cfg = a.model.config()?;
     // loaded first, so that a companion that is not right fails before anything is rendered
     let companions: Vec<character::Character> = a.companions.iter().map(|p| character::load_with(p, Some(&character::TopologyChoice::Names(c.topology())))).collect::<byoc_core::Result<_>>()?;
+    // the library is read before anything is rendered too: a corrupt entry fails first
+    let library = match (&a.faces, a.no_faces) {
+        (_, true) => None,
+        (Some(dir), false) => Some(library::load_for(dir, &c.topology(), &[c.name.clone()], spec.n)?),
+        (None, false) => {
+            let dir = crate::faces::default_dir(common)?;
+            if dir.is_dir() {
+                Some(library::load_for(&dir, &c.topology(), &[c.name.clone()], spec.n)?)
+            } else {
+                eprintln!("no face library in {}: trained on {} alone (`byoc faces` builds one; `make demo` does)", dir.display(), c.name);
+                None
+            }
+        }
+    };
     let mut trackers = common.dataset_trackers()?;
     let t_load = t0.elapsed().as_secs_f64();
     let pb = crate::progress::bar(spec.n, "dataset");
@@ -220,15 +246,11 @@ pub fn adapt(common: &crate::Common, a: AdaptArgs) -> crate::Result<()> {
         parts.push(dataset::generate_with(companion, &mut trackers, &spec, |done, _| pb.set_position(done as u64))?);
         pb.finish_and_clear();
     }
-    let training = if parts.is_empty() { None } else { Some(dataset::pooled(&std::iter::once(&d).chain(&parts).collect::<Vec<_>>())?) };
+    let library_faces: Vec<Dataset> = library.as_ref().map(|l| l.sets.clone()).unwrap_or_default();
     let t_data = t0.elapsed().as_secs_f64() - t_load;
-    let mut adapter = train_with_progress(training.as_ref().unwrap_or(&d), cfg)?;
-    if training.is_some() {
-        // scored on the character's own test renders, not on the companions'
-        let own = train::evaluate(&adapter, &d)?;
-        let m = &adapter.meta.metrics;
-        adapter.meta.metrics = byoc_core::adapter::Metrics { epochs: m.epochs, val_mae: m.val_mae, ..own };
-    }
+    // scored on the character's own test renders, not on the other faces'
+    let others: Vec<Dataset> = parts.iter().chain(&library_faces).cloned().collect();
+    let adapter = run_with_progress(train::Trainer::with_companions(&d, &others, cfg.clone())?, cfg.max_epochs)?;
     let t_train = t0.elapsed().as_secs_f64() - t_load - t_data;
     file::save(&adapter, &a.out)?;
     let total = t0.elapsed().as_secs_f64();
@@ -244,6 +266,14 @@ pub fn adapt(common: &crate::Common, a: AdaptArgs) -> crate::Result<()> {
     for p in &parts {
         println!("  companion        {}: {} samples, read {:.2}% (presence)", p.manifest.character, p.manifest.n, p.manifest.presence_rate * 100.0);
     }
+    if let Some(l) = &library {
+        let names: Vec<&str> = l.sets.iter().map(|d| d.manifest.character.as_str()).collect();
+        let renders: usize = l.sets.iter().map(|d| d.manifest.n).sum();
+        println!("  face library     {} faces, {renders} renders ({})", names.len(), if names.is_empty() { "none usable".to_string() } else { names.join(", ") });
+        for s in &l.skipped {
+            println!("                   skipped {s}");
+        }
+    }
     print_metrics(m, &adapter.meta.topology);
     println!("  epochs           {} (best validation MAE {:.4})", m.epochs, m.val_mae);
     println!("  time             load {:.1} s, dataset {:.1} s, training + test {:.1} s, total {:.1} s", t_load, t_data, t_train, total);
@@ -254,6 +284,7 @@ pub fn adapt(common: &crate::Common, a: AdaptArgs) -> crate::Result<()> {
                 "metrics": metrics_json(m, &adapter.meta.topology),
                 "detection_rate": d.manifest.detection_rate, "presence_rate": d.manifest.presence_rate, "epochs": m.epochs,
                 "companions": parts.iter().map(|p| json!({"character": p.manifest.character, "samples": p.manifest.n, "presence_rate": p.manifest.presence_rate})).collect::<Vec<_>>(),
+                "face_library": library_faces.iter().map(|p| json!({"character": p.manifest.character, "samples": p.manifest.n})).collect::<Vec<_>>(),
                 "seconds": {"load": t_load, "dataset": t_data, "train": t_train, "total": total}
             })
         );

@@ -13,6 +13,7 @@ mod bench;
 mod character;
 mod dataset;
 mod experiments;
+mod faces;
 mod transfer;
 mod progress;
 mod reference;
@@ -56,6 +57,8 @@ enum Command {
     Animate(animate::Args),
     /// Make an adapter for a character: dataset, training, test
     Adapt(adapt::AdaptArgs),
+    /// Build the face library: other faces' renders every adapter also trains on
+    Faces(faces::Args),
     /// Train an adapter on an existing dataset
     Train(adapt::TrainArgs),
     /// Simulate a user's consistent preference, fine-tune, and measure before and after
@@ -126,6 +129,7 @@ fn main() -> ExitCode {
         Command::Perform(a) => character::perform(a),
         Command::Dataset(a) => dataset::run(&common, a),
         Command::Adapt(a) => adapt::adapt(&common, a),
+        Command::Faces(a) => faces::run(&common, a),
         Command::Animate(a) => animate::run(&common, a),
         Command::Eval(a) => adapt::eval(a),
         Command::SimulateFeedback(a) => adapt::simulate(a),

@@ -51,6 +51,11 @@ pub struct Args {
     /// trained on its own renders and theirs, tested on the characters as above
     #[arg(long, num_args = 1..)]
     companions: Vec<PathBuf>,
+    /// A face library (`byoc faces`), as `byoc adapt` trains with it: a third matrix, each
+    /// cell's adapter trained on its character's renders and the library's faces except
+    /// the two faces of the cell, so that no adapter is tested on a face it has seen
+    #[arg(long)]
+    faces: Option<PathBuf>,
     /// Datasets are cached here between runs
     #[arg(long, default_value = "out/transfer")]
     work: PathBuf,
@@ -243,6 +248,54 @@ fn cell(m: &Metrics) -> String {
     format!("{:.2} r {}", m.ratio, m.mean_r.map_or("-".into(), |r| format!("{r:.2}")))
 }
 
+/// The matrix of adapters trained with a face library.
+struct LibraryMatrix {
+    faces: Vec<String>,
+    matrix: Vec<Vec<Metrics>>,
+    /// The same adapters with the MediaPipe prior off (it is mixed in when predicting).
+    without_prior: Vec<Vec<Metrics>>,
+    /// Per character, its adapter as `byoc adapt` makes it (the library minus its own face).
+    own_adapters: Vec<byoc_core::adapter::Adapter>,
+}
+
+/// Cell (i, j): character i's renders and the library's faces except i's and j's, tested
+/// on j's renders. Cells that leave out the same faces share one adapter.
+fn library_matrix(dir: &Path, train_data: &[Dataset], data: &[Dataset], names: &[String], cfg: &TrainConfig) -> crate::Result<LibraryMatrix> {
+    let topology = &data[0].manifest.topology;
+    let all = byoc_core::synth::library::load_for(dir, topology, &[], usize::MAX)?;
+    let faces: Vec<String> = all.sets.iter().map(|d| d.manifest.character.clone()).collect();
+    if faces.is_empty() {
+        return Err(crate::Error::invalid(format!("the face library in {} has no face with these characters' blendshape names", dir.display())));
+    }
+    let n = data.len();
+    let (mut matrix, mut without_prior) = (vec![vec![Metrics::default(); n]; n], vec![vec![Metrics::default(); n]; n]);
+    let mut own_adapters = Vec::new();
+    for (i, own) in train_data.iter().enumerate() {
+        let mut trained: Vec<(Vec<String>, byoc_core::adapter::Adapter)> = Vec::new();
+        for j in std::iter::once(i).chain((0..n).filter(|&j| j != i)) {
+            let mut left_out: Vec<String> = [&names[i], &names[j]].into_iter().filter(|x| faces.contains(x)).cloned().collect();
+            left_out.sort();
+            left_out.dedup();
+            if !trained.iter().any(|(k, _)| *k == left_out) {
+                let lib = byoc_core::synth::library::load_for(dir, topology, &left_out, own.manifest.n)?;
+                eprintln!("transfer: training on {} and the library's {} ...", names[i], lib.sets.iter().map(|d| d.manifest.character.as_str()).collect::<Vec<_>>().join(", "));
+                let mut t = Trainer::with_companions(own, &lib.sets, cfg.clone())?;
+                while !t.step(5).done {}
+                trained.push((left_out.clone(), t.finish()?));
+            }
+            let adapter = &trained.iter().find(|(k, _)| *k == left_out).expect("trained above").1;
+            matrix[i][j] = train::evaluate(adapter, &data[j])?;
+            let mut bare = adapter.clone();
+            bare.meta.training.mediapipe_prior = 0.0;
+            bare.meta.prior_weights.clear();
+            without_prior[i][j] = train::evaluate(&bare, &data[j])?;
+        }
+        // the first one trained leaves out only the character's own face
+        own_adapters.push(trained.swap_remove(0).1);
+    }
+    Ok(LibraryMatrix { faces, matrix, without_prior, own_adapters })
+}
+
 pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
     let mut spec = Spec::new(a.n, 1);
     spec.sampler = Sampler::parse(&a.sampler)?;
@@ -314,14 +367,26 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
             .into_iter()
             .unzip()
     };
-    // the take is played on each character once, for both sets of adapters
-    let (real, real_with_companions) = match &a.performance {
+    let library = match &a.faces {
+        Some(dir) => Some(library_matrix(dir, train_data, &data, &names, &cfg)?),
+        None => None,
+    };
+    // the take is played on each character once, for every set of adapters
+    let (real, real_with_companions, real_with_library) = match &a.performance {
         Some(p) => {
-            let sets: Vec<&[byoc_core::adapter::Adapter]> = if companion_adapters.is_empty() { vec![&adapters] } else { vec![&adapters, &companion_adapters] };
+            let mut sets: Vec<&[byoc_core::adapter::Adapter]> = vec![&adapters];
+            if !companion_adapters.is_empty() {
+                sets.push(&companion_adapters);
+            }
+            if let Some(l) = &library {
+                sets.push(&l.own_adapters);
+            }
             let mut results = performance_sections(common, p, &a.characters, a.topology.as_ref(), &sets)?.into_iter();
-            (results.next(), results.next())
+            let first = results.next();
+            let second = if companion_adapters.is_empty() { None } else { results.next() };
+            (first, second, results.next())
         }
-        None => (None, None),
+        None => (None, None, None),
     };
     let peer: Vec<Metrics> = data.iter().map(train::mediapipe_peer).collect();
     println!(
@@ -362,6 +427,16 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
         }
         println!("with companions: {}", matrix_summary(&with_companions));
     }
+    if let Some(l) = &library {
+        println!("trained on its own renders and the face library's ({}), never on the two faces of the cell:", l.faces.join(", "));
+        for (i, row) in l.matrix.iter().enumerate() {
+            println!("{:<wr$}{}", names[i], row.iter().map(|s| format!("{:>wc$}", cell(s))).collect::<String>());
+        }
+        println!("with the face library: {}", matrix_summary(&l.matrix));
+        if cfg.mediapipe_prior > 0.0 {
+            println!("the same adapters without the MediaPipe prior: {}", matrix_summary(&l.without_prior));
+        }
+    }
     if let Some(r) = &real {
         print_performance(r);
     }
@@ -369,16 +444,27 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
         println!("the same take, read by the adapters trained with the companions:");
         print_performance(r);
     }
+    if let Some(r) = &real_with_library {
+        println!("the same take, read by the adapters trained with the face library (all but their own face):");
+        print_performance(r);
+    }
     if a.json {
         println!(
             "{}",
             json!({
+                "characters": names,
                 "performance": real.as_ref().map(performance_json),
                 "matrix": matrix.iter().map(|r| r.iter().map(|m| crate::adapt::metrics_json(m, &data[0].manifest.topology)).collect::<Vec<_>>()).collect::<Vec<_>>(),
                 "mediapipe": peer.iter().map(|m| crate::adapt::metrics_json(m, &data[0].manifest.topology)).collect::<Vec<_>>(),
                 "pooled": pooled.iter().map(|m| crate::adapt::metrics_json(m, &data[0].manifest.topology)).collect::<Vec<_>>(),
                 "performance_with_companions": real_with_companions.as_ref().map(performance_json),
                 "companions": a.companions.iter().map(|c| c.display().to_string()).collect::<Vec<_>>(),
+                "face_library": library.as_ref().map(|l| json!({
+                    "faces": l.faces,
+                    "matrix": l.matrix.iter().map(|r| r.iter().map(|m| crate::adapt::metrics_json(m, &data[0].manifest.topology)).collect::<Vec<_>>()).collect::<Vec<_>>(),
+                    "without_prior": l.without_prior.iter().map(|r| r.iter().map(|m| crate::adapt::metrics_json(m, &data[0].manifest.topology)).collect::<Vec<_>>()).collect::<Vec<_>>(),
+                    "performance": real_with_library.as_ref().map(performance_json),
+                })),
                 "with_companions": with_companions.iter().map(|r| r.iter().map(|m| crate::adapt::metrics_json(m, &data[0].manifest.topology)).collect::<Vec<_>>()).collect::<Vec<_>>(),
             })
         );

@@ -30,7 +30,7 @@ fn help_lists_the_pipeline_commands() {
     let o = byoc(&["--help"]);
     assert!(o.status.success());
     let text = String::from_utf8_lossy(&o.stdout);
-    for command in ["track", "dataset", "train", "adapt", "animate", "predict", "character", "perform", "transfer"] {
+    for command in ["track", "dataset", "train", "adapt", "animate", "predict", "character", "perform", "transfer", "faces"] {
         assert!(text.lines().any(|l| l.trim_start().starts_with(command)), "`byoc --help` does not list {command}:\n{text}");
     }
 }
@@ -65,4 +65,8 @@ fn a_character_that_is_not_a_gltf_is_a_clear_error() {
     let e = error_of(&byoc(&["adapt", "--character", fake.to_str().unwrap(), "--out", out.to_str().unwrap()]));
     assert!(e.contains("face.glb"), "the error names the file: {e}");
     assert!(!out.exists());
+    let library = dir.join("faces");
+    let e = error_of(&byoc(&["faces", "--out", library.to_str().unwrap(), fake.to_str().unwrap()]));
+    assert!(e.contains("face.glb"), "the error names the file: {e}");
+    assert!(!library.exists(), "nothing is written");
 }

@@ -124,6 +124,7 @@ namespace UnityEditor
         public static int IntField(GUIContent label, int value, params GUILayoutOption[] options) { throw new NotImplementedException(); }
         public static float FloatField(string label, float value, params GUILayoutOption[] options) { throw new NotImplementedException(); }
         public static float Slider(GUIContent label, float value, float leftValue, float rightValue, params GUILayoutOption[] options) { throw new NotImplementedException(); }
+        public static bool Toggle(GUIContent label, bool value, params GUILayoutOption[] options) { throw new NotImplementedException(); }
         public static string TextField(string label, string text, params GUILayoutOption[] options) { throw new NotImplementedException(); }
         public static void HelpBox(string message, MessageType type) { }
         public static void Space() { }

@@ -277,7 +277,7 @@ namespace Byoc.Interop
 #endif
 
         /// <summary>BYOC_ABI_VERSION of the header these declarations follow.</summary>
-        public const uint BYOC_ABI_VERSION = 5;
+        public const uint BYOC_ABI_VERSION = 6;
 
         public const uint BYOC_PIXEL_RGB8 = 0;
         public const uint BYOC_PIXEL_RGBA8 = 1;
@@ -374,6 +374,9 @@ namespace Byoc.Interop
 
         [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
         public static extern ByocStatus byoc_dataset_load(byte[] dir, byte[] modelsDir, byte[] ortLibrary, out IntPtr dataset);
+
+        [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
+        public static extern ByocStatus byoc_dataset_add_face_library(DatasetHandle dataset, byte[] dir, UIntPtr* faces);
 
         [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
         public static extern ByocStatus byoc_dataset_blendshape_count(DatasetHandle dataset, out UIntPtr count);

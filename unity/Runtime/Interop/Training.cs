@@ -120,6 +120,16 @@ namespace Byoc.Interop
             found = Sizes.ToInt(f);
         }
 
+        /// <summary>Adds the face library in `dir` (`byoc faces`; the models folder's `faces`) to
+        /// what training uses: other faces' renders under these blendshape names. Returns how
+        /// many faces were added (0 when none has every name). Not saved with the dataset.</summary>
+        public unsafe int AddFaceLibrary(string dir)
+        {
+            UIntPtr n;
+            ByocLibrary.Check(ByocNative.byoc_dataset_add_face_library(_handle, Utf8.Required(dir, "dir"), &n), "byoc_dataset_add_face_library");
+            return Sizes.ToInt(n);
+        }
+
         /// <summary>Writes the dataset to a folder (`byoc train --dataset` reads it).</summary>
         public void Save(string dir)
         {

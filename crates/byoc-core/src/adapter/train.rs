@@ -351,6 +351,20 @@ impl Trainer {
         })
     }
 
+    /// Trains on `own` and the `companions` (other faces' renders of the same topology,
+    /// e.g. from the face library) together, and scores on `own`'s test split beside
+    /// `own`'s trivial predictors: the figures say how the adapter reads its character.
+    pub fn with_companions(own: &Dataset, companions: &[Dataset], config: TrainConfig) -> Result<Trainer> {
+        if companions.is_empty() {
+            return Trainer::new(own, config);
+        }
+        let parts: Vec<&Dataset> = std::iter::once(own).chain(companions).collect();
+        let mut t = Trainer::new(&crate::synth::dataset::pooled(&parts)?, config)?;
+        t.test = split_arrays(own, Split::Test);
+        t.train_mean = split_arrays(own, Split::Train).y.mean_axis(Axis(0)).unwrap_or_else(|| Array1::zeros(own.n_outputs()));
+        Ok(t)
+    }
+
     /// Runs up to `epochs` more epochs (fewer when training ends) and reports.
     pub fn step(&mut self, epochs: usize) -> Progress {
         for _ in 0..epochs {
@@ -863,5 +877,21 @@ mod tests {
         let bad = FeedbackSample { features: vec![0.0; 3], ..feedback[0].clone() };
         assert!(finetune(&mut same, &[bad], Some(&d), &FinetuneConfig::default()).is_err());
         assert_eq!(same.mlp.w1, base.mlp.w1);
+    }
+    #[test]
+    fn companions_join_the_training_and_the_figures_are_the_characters_own() {
+        let own = synthetic::linear(200, 3, 1);
+        let other = synthetic::linear(300, 3, 2);
+        let mut t = Trainer::with_companions(&own, &[other.clone()], small()).unwrap();
+        assert_eq!(t.x_train.nrows(), 160 + 240, "both faces' training rows");
+        while !t.step(5).done {}
+        let a = t.finish().unwrap();
+        let m = &a.meta.metrics;
+        let on_own = evaluate(&a, &own).unwrap();
+        assert_eq!(m.test_samples, 20, "the character's test split, not the pooled one");
+        assert!((m.test_mae - on_own.test_mae).abs() < 1e-9 && (m.baseline_mae - on_own.baseline_mae).abs() < 1e-9);
+        assert_eq!(a.meta.character, "synthetic+synthetic");
+        // another topology cannot join
+        assert!(Trainer::with_companions(&own, &[synthetic::linear(50, 4, 3)], small()).is_err());
     }
 }

@@ -409,6 +409,9 @@ pub struct DatasetBuilder {
     models: Option<std::path::PathBuf>,
     ort_library: Option<std::path::PathBuf>,
     tracker: Option<FaceTracker>,
+    /// Other faces' datasets in this one's names (e.g. the face library's) that training
+    /// adds to the samples; they are not part of the dataset and are not saved with it.
+    companions: Vec<Dataset>,
 }
 
 impl DatasetBuilder {
@@ -436,6 +439,7 @@ impl DatasetBuilder {
             models: None,
             ort_library: None,
             tracker: None,
+            companions: Vec::new(),
         })
     }
 
@@ -475,11 +479,27 @@ impl DatasetBuilder {
             models: None,
             ort_library: None,
             tracker: None,
+            companions: Vec::new(),
         })
     }
 
     pub fn names(&self) -> &[String] {
         &self.names
+    }
+    pub fn character(&self) -> &str {
+        &self.character
+    }
+    /// Sets the other faces training adds (replacing any set before); each must have
+    /// this dataset's blendshape names in its order.
+    pub fn set_companions(&mut self, sets: Vec<Dataset>) -> Result<()> {
+        if let Some(d) = sets.iter().find(|d| d.manifest.topology != self.names) {
+            return Err(Error::invalid(format!("{} does not have {}'s blendshape names in its order", d.manifest.character, self.character)));
+        }
+        self.companions = sets;
+        Ok(())
+    }
+    pub fn companions(&self) -> &[Dataset] {
+        &self.companions
     }
     pub fn planned(&self) -> usize {
         self.spec.n

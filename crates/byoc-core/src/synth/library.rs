@@ -1,0 +1,212 @@
+//! The face library: renders of other faces, read under ARKit names, that an adapter
+//! trains on beside its own character's, so that it has seen more than one face.
+//!
+//! An adapter trained on one character's renders learns that face's proportions and how
+//! the base model happens to read them; a real performer's face is another one. Measured
+//! on the cross-face matrix (10,000 own renders, three library faces of 2,000 renders with
+//! an identity warp of 0.2, prior 0): other faces 1.17 → 0.85 of the better trivial
+//! predictor, own face 0.55 → 0.59 (docs/experiments.md).
+//!
+//! A library is a folder of datasets (`byoc dataset` folders), one per face, each made by
+//! [`entry_spec`] with that face's ARKit blendshapes. [`load_for`] gives them to a
+//! character whose every blendshape carries an ARKit name, columns in its order.
+
+use std::path::{Path, PathBuf};
+
+use crate::anim::binding::normalize;
+use crate::error::{Error, Result};
+use crate::synth::dataset::{Dataset, Spec, Split};
+
+/// Renders of each library face, unless told otherwise.
+pub const ENTRY_SAMPLES: usize = 2000;
+/// The identity warp of the library's renders: each face is seen through many face shapes.
+pub const ENTRY_WARP: f32 = 0.2;
+
+/// How the face `name` is rendered for the library (`n` renders): warped, from a seed of its own (a
+/// hash of the name, so that faces never share their random expressions, whatever order
+/// they are added in).
+pub fn entry_spec(name: &str, n: usize) -> Spec {
+    // FNV-1a: stable across builds and platforms, unlike the standard library's hasher
+    let seed = name.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3));
+    Spec { identity_warp: ENTRY_WARP, ..Spec::new(n, seed) }
+}
+
+/// The library faces a character can train with.
+#[derive(Debug)]
+pub struct Companions {
+    /// One dataset per face, columns in the character's topology.
+    pub sets: Vec<Dataset>,
+    /// Faces left out, and why (another character's face of the same name, or names the
+    /// face does not have).
+    pub skipped: Vec<String>,
+}
+
+/// The entries of the library in `dir` (subfolders holding a `manifest.json`), by name.
+pub fn entries(dir: &Path) -> Result<Vec<PathBuf>> {
+    let list = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
+    let mut out = Vec::new();
+    for e in list {
+        let p = e.map_err(|e| Error::io(dir, e))?.path();
+        if p.join("manifest.json").is_file() {
+            out.push(p);
+        }
+    }
+    out.sort();
+    Ok(out)
+}
+
+/// The library's faces for a character of `topology`, leaving out faces named in
+/// `exclude` (the character itself, or a face an evaluation tests on). At most `budget`
+/// renders in all are taken, the same share of each face and of each split, so that the
+/// library never outweighs a small dataset of the character's own. A corrupt entry, or
+/// one made with other features, is an error that names it.
+pub fn load_for(dir: &Path, topology: &[String], exclude: &[String], budget: usize) -> Result<Companions> {
+    let mut sets = Vec::new();
+    let mut skipped = Vec::new();
+    for p in entries(dir)? {
+        let d = Dataset::load(&p).map_err(|e| Error::invalid(format!("face library entry {}: {e} (rebuild the library: `byoc faces`)", p.display())))?;
+        if d.manifest.reference != crate::face::reference::ReferenceFace::builtin().fingerprint() {
+            return Err(Error::invalid(format!("face library entry {} was read against another reference face (rebuild the library: `byoc faces`)", p.display())));
+        }
+        if exclude.iter().any(|x| *x == d.manifest.character) {
+            skipped.push(format!("{} (the same face)", d.manifest.character));
+            continue;
+        }
+        match remap(&d, topology) {
+            Some(r) => sets.push(r),
+            None => skipped.push(format!("{} (not every blendshape name of the character)", d.manifest.character)),
+        }
+    }
+    if !sets.is_empty() {
+        let each = budget / sets.len();
+        sets = sets.iter().map(|d| head(d, each)).collect();
+        sets.retain(|d| d.manifest.n > 0);
+    }
+    Ok(Companions { sets, skipped })
+}
+
+/// `d` with its label columns in the order of `topology`, matched by normalised name;
+/// None when one of the names is not among `d`'s.
+pub fn remap(d: &Dataset, topology: &[String]) -> Option<Dataset> {
+    let theirs: Vec<String> = d.manifest.topology.iter().map(|n| normalize(n)).collect();
+    let columns: Vec<usize> = topology.iter().map(|n| theirs.iter().position(|t| *t == normalize(n))).collect::<Option<_>>()?;
+    let k = d.n_outputs();
+    let mut out = d.clone();
+    out.coefficients = (0..d.manifest.n).flat_map(|i| columns.iter().map(move |&c| d.coefficients[i * k + c])).collect();
+    out.manifest.topology = topology.to_vec();
+    Some(out)
+}
+
+/// The first samples of each split of `d`, about `n` in all (each split keeps its share).
+pub fn head(d: &Dataset, n: usize) -> Dataset {
+    if n >= d.manifest.n {
+        return d.clone();
+    }
+    let total = d.manifest.n.max(1);
+    let k = d.n_outputs();
+    let mut out = Dataset { manifest: d.manifest.clone(), features: Vec::new(), coefficients: Vec::new(), pose: Vec::new(), found: Vec::new() };
+    let mut split = [0usize; 3];
+    for (s, which) in [Split::Train, Split::Val, Split::Test].into_iter().enumerate() {
+        let r = d.range(which);
+        let take = r.len() * n / total;
+        let rows = r.start..r.start + take;
+        split[s] = take;
+        out.features.extend_from_slice(&d.features[rows.start * crate::face::features::FEATURE_LEN..rows.end * crate::face::features::FEATURE_LEN]);
+        out.coefficients.extend_from_slice(&d.coefficients[rows.start * k..rows.end * k]);
+        out.pose.extend_from_slice(&d.pose[rows.start * 3..rows.end * 3]);
+        out.found.extend_from_slice(&d.found[rows]);
+    }
+    out.manifest.spec.split = split;
+    out.manifest.n = split.iter().sum();
+    out.manifest.spec.n = out.manifest.n;
+    out
+}
+
+/// Saves `d` as the library entry of its character, written in a staging folder and
+/// moved in (an interrupted build leaves no half-written entry); replaces an older entry
+/// of that face.
+pub fn save_entry(dir: &Path, d: &Dataset) -> Result<PathBuf> {
+    let name = &d.manifest.character;
+    if name.is_empty() || name.contains(['/', '\\']) || name.starts_with('.') {
+        return Err(Error::invalid(format!("\"{name}\" cannot name a library entry")));
+    }
+    let out = dir.join(name);
+    let staged = crate::util::fsutil::Staged::new(&out)?;
+    d.save(&staged.path(""))?;
+    staged.commit()?;
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::synth::dataset::synthetic;
+
+    fn named(mut d: Dataset, character: &str, names: &[&str]) -> Dataset {
+        d.manifest.character = character.into();
+        d.manifest.topology = names.iter().map(|s| s.to_string()).collect();
+        d
+    }
+
+    fn scratch(tag: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("byoc-library-{tag}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        dir
+    }
+
+    #[test]
+    fn columns_follow_the_characters_names_in_any_spelling_and_order() {
+        let d = named(synthetic::linear(20, 3, 1), "face", &["jawOpen", "eyeBlinkLeft", "mouthSmileLeft"]);
+        let topology: Vec<String> = ["EyeBlink_L", "jawOpen"].iter().map(|s| s.to_string()).collect();
+        let r = remap(&d, &topology).expect("both names are the face's");
+        assert_eq!(r.manifest.topology, topology);
+        for i in 0..20 {
+            assert_eq!(r.label_row(i), &[d.label_row(i)[1], d.label_row(i)[0]]);
+        }
+        assert_eq!(r.features, d.features);
+        assert!(remap(&d, &["tongueOut".to_string()]).is_none(), "a name the face does not have");
+    }
+
+    #[test]
+    fn a_head_keeps_each_splits_share() {
+        let d = synthetic::linear(100, 2, 1);
+        let h = head(&d, 50);
+        assert_eq!(h.manifest.spec.split, [40, 5, 5]);
+        assert_eq!(h.manifest.n, 50);
+        assert_eq!(h.label_row(40), d.label_row(80), "the first validation row");
+        assert_eq!(h.features.len(), 50 * crate::face::features::FEATURE_LEN);
+        assert_eq!(head(&d, 500).manifest.n, 100);
+    }
+
+    #[test]
+    fn the_library_leaves_out_named_faces_and_stays_within_its_budget() {
+        let dir = scratch("load");
+        let names = ["jawOpen", "eyeBlinkLeft"];
+        for (k, face) in ["a", "b", "c"].iter().enumerate() {
+            save_entry(&dir, &named(synthetic::linear(100, 2, k as u64), face, &names)).unwrap();
+        }
+        // a face of other names is skipped, not an error
+        save_entry(&dir, &named(synthetic::linear(100, 2, 9), "d", &["browInnerUp", "cheekPuff"])).unwrap();
+        let topology: Vec<String> = names.iter().map(|s| s.to_string()).collect();
+        let l = load_for(&dir, &topology, &["b".to_string()], 100).unwrap();
+        let got: Vec<&str> = l.sets.iter().map(|d| d.manifest.character.as_str()).collect();
+        assert_eq!(got, ["a", "c"]);
+        assert_eq!(l.sets.iter().map(|d| d.manifest.n).sum::<usize>(), 100, "the budget, shared");
+        assert_eq!(l.skipped.len(), 2, "{:?}", l.skipped);
+        // a corrupt entry is an error that names it
+        std::fs::write(dir.join("c/features.f32"), b"short").unwrap();
+        let e = load_for(&dir, &topology, &[], 100).unwrap_err().to_string();
+        assert!(e.contains("c") && e.contains("byoc faces"), "{e}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn an_entry_needs_a_name_that_is_a_folder() {
+        let dir = scratch("names");
+        for bad in ["", "../x", ".hidden"] {
+            assert!(save_entry(&dir, &named(synthetic::linear(20, 2, 1), bad, &["a", "b"])).is_err(), "{bad:?}");
+        }
+        assert!(!dir.exists() || entries(&dir).unwrap().is_empty());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
