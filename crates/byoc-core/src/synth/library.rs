@@ -3,9 +3,9 @@
 //!
 //! An adapter trained on one character's renders learns that face's proportions and how
 //! the base model happens to read them; a real performer's face is another one. Measured
-//! on the cross-face matrix (10,000 own renders, three library faces of 2,000 renders with
-//! an identity warp of 0.2, prior 0): other faces 1.17 → 0.85 of the better trivial
-//! predictor, own face 0.55 → 0.59 (docs/experiments.md).
+//! with `make transfer` (seven faces, 10,000 own renders each, every cell leaving its two
+//! faces out of the library): other faces 1.01 → 0.94 of the better trivial predictor,
+//! key r 0.68 → 0.74, own face 0.87 → 0.88 (README, "The face library").
 //!
 //! A library is a folder of datasets (`byoc dataset` folders), one per face, each made by
 //! [`entry_spec`] with that face's ARKit blendshapes. [`load_for`] gives them to a
