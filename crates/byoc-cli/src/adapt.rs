@@ -246,10 +246,9 @@ pub fn adapt(common: &crate::Common, a: AdaptArgs) -> crate::Result<()> {
         parts.push(dataset::generate_with(companion, &mut trackers, &spec, |done, _| pb.set_position(done as u64))?);
         pb.finish_and_clear();
     }
-    let library_faces: Vec<Dataset> = library.as_ref().map(|l| l.sets.clone()).unwrap_or_default();
     let t_data = t0.elapsed().as_secs_f64() - t_load;
     // scored on the character's own test renders, not on the other faces'
-    let others: Vec<Dataset> = parts.iter().chain(&library_faces).cloned().collect();
+    let others: Vec<Dataset> = parts.iter().chain(library.iter().flat_map(|l| &l.sets)).cloned().collect();
     let adapter = run_with_progress(train::Trainer::with_companions(&d, &others, cfg.clone())?, cfg.max_epochs)?;
     let t_train = t0.elapsed().as_secs_f64() - t_load - t_data;
     file::save(&adapter, &a.out)?;
@@ -284,7 +283,7 @@ pub fn adapt(common: &crate::Common, a: AdaptArgs) -> crate::Result<()> {
                 "metrics": metrics_json(m, &adapter.meta.topology),
                 "detection_rate": d.manifest.detection_rate, "presence_rate": d.manifest.presence_rate, "epochs": m.epochs,
                 "companions": parts.iter().map(|p| json!({"character": p.manifest.character, "samples": p.manifest.n, "presence_rate": p.manifest.presence_rate})).collect::<Vec<_>>(),
-                "face_library": library_faces.iter().map(|p| json!({"character": p.manifest.character, "samples": p.manifest.n})).collect::<Vec<_>>(),
+                "face_library": library.iter().flat_map(|l| &l.sets).map(|p| json!({"character": p.manifest.character, "samples": p.manifest.n})).collect::<Vec<_>>(),
                 "seconds": {"load": t_load, "dataset": t_data, "train": t_train, "total": total}
             })
         );

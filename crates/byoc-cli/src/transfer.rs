@@ -277,9 +277,9 @@ fn library_matrix(dir: &Path, train_data: &[Dataset], data: &[Dataset], names: &
             left_out.sort();
             left_out.dedup();
             if !trained.iter().any(|(k, _)| *k == left_out) {
-                let lib = byoc_core::synth::library::load_for(dir, topology, &left_out, own.manifest.n)?;
-                eprintln!("transfer: training on {} and the library's {} ...", names[i], lib.sets.iter().map(|d| d.manifest.character.as_str()).collect::<Vec<_>>().join(", "));
-                let mut t = Trainer::with_companions(own, &lib.sets, cfg.clone())?;
+                let lib = byoc_core::synth::library::select(&all.sets, &left_out, own.manifest.n);
+                eprintln!("transfer: training on {} and the library's {} ...", names[i], lib.iter().map(|d| d.manifest.character.as_str()).collect::<Vec<_>>().join(", "));
+                let mut t = Trainer::with_companions(own, &lib, cfg.clone())?;
                 while !t.step(5).done {}
                 trained.push((left_out.clone(), t.finish()?));
             }

@@ -61,8 +61,7 @@ pub fn entries(dir: &Path) -> Result<Vec<PathBuf>> {
 /// library never outweighs a small dataset of the character's own. A corrupt entry, or
 /// one made with other features, is an error that names it.
 pub fn load_for(dir: &Path, topology: &[String], exclude: &[String], budget: usize) -> Result<Companions> {
-    let mut sets = Vec::new();
-    let mut skipped = Vec::new();
+    let (mut sets, mut skipped) = (Vec::new(), Vec::new());
     for p in entries(dir)? {
         let d = Dataset::load(&p).map_err(|e| Error::invalid(format!("face library entry {}: {e} (rebuild the library: `byoc faces`)", p.display())))?;
         if d.manifest.reference != crate::face::reference::ReferenceFace::builtin().fingerprint() {
@@ -77,12 +76,18 @@ pub fn load_for(dir: &Path, topology: &[String], exclude: &[String], budget: usi
             None => skipped.push(format!("{} (not every blendshape name of the character)", d.manifest.character)),
         }
     }
-    if !sets.is_empty() {
-        let each = budget / sets.len();
-        sets = sets.iter().map(|d| head(d, each)).collect();
-        sets.retain(|d| d.manifest.n > 0);
+    Ok(Companions { sets: select(&sets, &[], budget), skipped })
+}
+
+/// Of faces already loaded, those not named in `exclude`, sharing `budget` renders (see
+/// [`load_for`]): an evaluation that leaves out different faces per case loads once.
+pub fn select(sets: &[Dataset], exclude: &[String], budget: usize) -> Vec<Dataset> {
+    let kept: Vec<&Dataset> = sets.iter().filter(|d| !exclude.contains(&d.manifest.character)).collect();
+    if kept.is_empty() {
+        return Vec::new();
     }
-    Ok(Companions { sets, skipped })
+    let each = budget / kept.len();
+    kept.into_iter().map(|d| head(d, each)).filter(|d| d.manifest.n > 0).collect()
 }
 
 /// `d` with its label columns in the order of `topology`, matched by normalised name;
@@ -193,6 +198,11 @@ mod tests {
         assert_eq!(got, ["a", "c"]);
         assert_eq!(l.sets.iter().map(|d| d.manifest.n).sum::<usize>(), 100, "the budget, shared");
         assert_eq!(l.skipped.len(), 2, "{:?}", l.skipped);
+        // the same choice from faces loaded once
+        let all = load_for(&dir, &topology, &[], usize::MAX).unwrap();
+        let again = select(&all.sets, &["b".to_string()], 100);
+        assert_eq!(again.iter().map(|d| (d.manifest.character.as_str(), d.manifest.n)).collect::<Vec<_>>(), [("a", 50), ("c", 50)]);
+        assert!(select(&all.sets, &["a".into(), "b".into(), "c".into()], 100).is_empty());
         // a corrupt entry is an error that names it
         std::fs::write(dir.join("c/features.f32"), b"short").unwrap();
         let e = load_for(&dir, &topology, &[], 100).unwrap_err().to_string();
