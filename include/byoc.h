@@ -400,7 +400,8 @@ byoc_status byoc_dataset_load(const char *dir,
 // dataset's, and a face named like its character, are left out; together the faces add
 // at most as many samples as were planned. `faces` (may be NULL) gets how many faces were
 // added (0 is not an error). Replaces an earlier call's faces; they are not saved with
-// the dataset. A corrupt entry is an error that changes nothing.
+// the dataset. A corrupt entry (or one read against another reference face) is
+// `BYOC_ERR_FORMAT`, naming it, and changes nothing.
 byoc_status byoc_dataset_add_face_library(struct byoc_dataset *dataset,
                                           const char *dir,
                                           size_t *faces);

@@ -244,7 +244,8 @@ pub extern "C" fn byoc_dataset_load(dir: *const c_char, models_dir: *const c_cha
 /// dataset's, and a face named like its character, are left out; together the faces add
 /// at most as many samples as were planned. `faces` (may be NULL) gets how many faces were
 /// added (0 is not an error). Replaces an earlier call's faces; they are not saved with
-/// the dataset. A corrupt entry is an error that changes nothing.
+/// the dataset. A corrupt entry (or one read against another reference face) is
+/// `BYOC_ERR_FORMAT`, naming it, and changes nothing.
 #[no_mangle]
 pub extern "C" fn byoc_dataset_add_face_library(dataset: *mut byoc_dataset, dir: *const c_char, faces: *mut usize) -> byoc_status {
     guard(|| {

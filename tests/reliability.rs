@@ -694,3 +694,29 @@ fn a_failed_animate_changes_nothing_and_leaves_nothing_behind() {
     }
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 2);
 }
+
+/// A face library entry that is cut short is a format error through the ABI (the file is
+/// bad, not the caller's argument), and the call changes nothing: the count it would
+/// have written is left as it was.
+#[test]
+fn a_corrupt_face_library_entry_is_a_format_error_that_changes_nothing() {
+    let own = saved_dataset("rel-library", &synthetic(60, true));
+    let library = own.with_file_name("faces");
+    let mut other = synthetic(40, true);
+    other.manifest.character = "other_face".into();
+    other.manifest.reference = byoc_core::face::reference::ReferenceFace::builtin().fingerprint();
+    byoc_core::synth::library::save_entry(&library, &other).unwrap();
+
+    let mut ds = null_mut();
+    ok(byoc_dataset_load(cstr(&own).as_ptr(), null(), null(), &mut ds));
+    let mut faces = 0usize;
+    ok(byoc_dataset_add_face_library(ds, cstr(&library).as_ptr(), &mut faces));
+    assert_eq!(faces, 1);
+
+    std::fs::write(library.join("other_face/features.f32"), b"cut short").unwrap();
+    let mut faces = 77usize;
+    assert_eq!(byoc_dataset_add_face_library(ds, cstr(&library).as_ptr(), &mut faces), BYOC_ERR_FORMAT, "{}", last_error());
+    assert!(last_error().contains("other_face") && last_error().contains("byoc faces"), "{}", last_error());
+    assert_eq!(faces, 77, "the count is not written on failure");
+    byoc_dataset_free(ds);
+}

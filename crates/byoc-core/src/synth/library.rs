@@ -63,9 +63,10 @@ pub fn entries(dir: &Path) -> Result<Vec<PathBuf>> {
 pub fn load_for(dir: &Path, topology: &[String], exclude: &[String], budget: usize) -> Result<Companions> {
     let (mut sets, mut skipped) = (Vec::new(), Vec::new());
     for p in entries(dir)? {
-        let d = Dataset::load(&p).map_err(|e| Error::invalid(format!("face library entry {}: {e} (rebuild the library: `byoc faces`)", p.display())))?;
+        let what = || format!("face library entry {}", p.display());
+        let d = Dataset::load(&p).map_err(|e| Error::format(what(), format!("{e} (rebuild the library: `byoc faces`)")))?;
         if d.manifest.reference != crate::face::reference::ReferenceFace::builtin().fingerprint() {
-            return Err(Error::invalid(format!("face library entry {} was read against another reference face (rebuild the library: `byoc faces`)", p.display())));
+            return Err(Error::format(what(), "read against another reference face (rebuild the library: `byoc faces`)"));
         }
         if exclude.iter().any(|x| *x == d.manifest.character) {
             skipped.push(format!("{} (the same face)", d.manifest.character));
@@ -205,7 +206,9 @@ mod tests {
         assert!(select(&all.sets, &["a".into(), "b".into(), "c".into()], 100).is_empty());
         // a corrupt entry is an error that names it
         std::fs::write(dir.join("c/features.f32"), b"short").unwrap();
-        let e = load_for(&dir, &topology, &[], 100).unwrap_err().to_string();
+        let e = load_for(&dir, &topology, &[], 100).unwrap_err();
+        assert!(matches!(e, Error::Format { .. }), "a corrupt file, not a bad argument: {e:?}");
+        let e = e.to_string();
         assert!(e.contains("c") && e.contains("byoc faces"), "{e}");
         let _ = std::fs::remove_dir_all(&dir);
     }
