@@ -16,7 +16,8 @@ MAKEFLAGS += --jobs=2
 # not passed on: cargo would try make's job server (and warn) instead of using every core
 unexport MAKEFLAGS
 
-.PHONY: demo test test-rust test-header test-unity fuzz models tools build bench experiments transfer unity-check unity-package clean
+# FORCE: a prerequisite that is always remade (see LIBRARY)
+.PHONY: FORCE demo test test-rust test-header test-unity fuzz models tools build bench experiments transfer unity-check unity-package clean
 
 models:
 	@bash tools/provision.sh
@@ -32,14 +33,18 @@ build:
 # The face library every `byoc adapt` trains with (crates/byoc-core/src/synth/library.rs):
 # the sample astronaut and three faces made from the provisioned group portraits, rendered
 # once. Not the faces the demo drives the astronaut with (obama, obama2, biden).
+# `byoc faces` runs every time (a second when every entry is up to date) and renders again
+# only what a new build reads differently; the stamp moves only then, so the adapter
+# below is retrained exactly when its library changed.
 LIBRARY_CHARS := .cache/faces
 LIBRARY       := $(BYOC_HOME)/faces/.built
-$(LIBRARY): $(CHARS)/astronaut_arkit52.glb | models build
+$(LIBRARY): FORCE | models build
 	@mkdir -p $(LIBRARY_CHARS)
 	@for p in $(BYOC_HOME)/samples/portraits/*.png; do n=$$(basename $${p%.*})_arkit52; \
 	  [ -f $(LIBRARY_CHARS)/$$n.glb ] || $(BIN) character make --photo $$p --topology arkit52 --name $$n --out $(LIBRARY_CHARS)/$$n.glb || exit 1; done
-	$(BIN) faces $< $(LIBRARY_CHARS)/*_arkit52.glb
-	@touch $@
+	@out=$$($(BIN) faces $(CHARS)/astronaut_arkit52.glb $(LIBRARY_CHARS)/*_arkit52.glb) || exit 1; echo "$$out"; \
+	  if [ ! -f $@ ] || echo "$$out" | grep -qv "up to date"; then touch $@; fi
+FORCE:
 
 # The sample character's adapter: trained when absent or older than the character.
 $(ADAPTER): $(CHARS)/astronaut_arkit52.glb $(LIBRARY) | models build

@@ -427,6 +427,7 @@ fn synthetic_dataset(dir: &Path, names: &[String], n: usize, huge: bool) {
             seconds: 1.0,
             renders_per_s: n as f64,
             reader_version: byoc_core::synth::dataset::READER_VERSION,
+            source: None,
         },
         features,
         coefficients,

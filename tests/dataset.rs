@@ -451,6 +451,17 @@ fn adapt_trains_with_the_face_library_but_not_with_its_own_face() {
     // a second run finds both up to date and renders nothing
     let again = cli().args(["faces", "--n", "60", "--out"]).arg(&lib).arg(sample("obama_arkit52")).output().unwrap();
     assert!(String::from_utf8_lossy(&again.stdout).contains("up to date"), "{}", String::from_utf8_lossy(&again.stdout));
+    // a face whose file changed is rendered again, though its name and settings are the same
+    let edited = dir.join("edited");
+    std::fs::create_dir_all(&edited).unwrap();
+    let face = edited.join("astronaut_arkit52.glb");
+    std::fs::copy(sample("obama2_arkit52"), &face).unwrap();
+    let changed = cli().args(["faces", "--n", "60", "--out"]).arg(&lib).arg(&face).output().unwrap();
+    assert!(changed.status.success(), "{}", String::from_utf8_lossy(&changed.stderr));
+    assert!(!String::from_utf8_lossy(&changed.stdout).contains("up to date"), "{}", String::from_utf8_lossy(&changed.stdout));
+    std::fs::copy(sample("astronaut_arkit52"), &face).unwrap();
+    let back = cli().args(["faces", "--n", "60", "--out"]).arg(&lib).arg(&face).output().unwrap();
+    assert!(back.status.success() && !String::from_utf8_lossy(&back.stdout).contains("up to date"), "{}", String::from_utf8_lossy(&back.stdout));
 
     let out = dir.join("astronaut.byoc");
     let adapt = |out: &std::path::Path| {

@@ -38,11 +38,13 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
     // every face is loaded before anything is rendered: a bad one fails first
     let faces: Vec<character::Character> = a.characters.iter().map(|p| character::load_with(p, a.topology.as_ref())).collect::<byoc_core::Result<_>>()?;
     let mut trackers = None;
-    for c in &faces {
+    for (c, path) in faces.iter().zip(&a.characters) {
         let mut spec = library::entry_spec(&c.name, a.n);
         spec.rules.left_out = byoc_core::synth::sampling::suggest(&c.topology()).left_out;
         let entry = dir.join(&c.name);
-        let current = dataset::Dataset::load(&entry).map(|d| d.manifest.made_like(&spec, &c.topology())).unwrap_or(false);
+        let source = library::source_fingerprint(path)?;
+        // an entry is current when this build would make it again from this very file
+        let current = dataset::Dataset::load(&entry).map(|d| d.manifest.made_like(&spec, &c.topology()) && d.manifest.source.as_ref() == Some(&source)).unwrap_or(false);
         if current && !a.force {
             println!("faces: {} is up to date in {}", c.name, entry.display());
             continue;
@@ -51,7 +53,8 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
             trackers = Some(common.dataset_trackers()?);
         }
         let pb = crate::progress::bar(spec.n, &c.name);
-        let d = dataset::generate_with(c, trackers.as_mut().expect("opened above"), &spec, |done, _| pb.set_position(done as u64))?;
+        let mut d = dataset::generate_with(c, trackers.as_mut().expect("opened above"), &spec, |done, _| pb.set_position(done as u64))?;
+        d.manifest.source = Some(source);
         pb.finish_and_clear();
         let saved = library::save_entry(&dir, &d)?;
         println!("faces: {} ({} blendshapes, {} renders, read {:.1}%) -> {}", c.name, c.blendshapes.len(), d.manifest.n, d.manifest.presence_rate * 100.0, saved.display());

@@ -153,6 +153,10 @@ pub struct Manifest {
     /// See [`READER_VERSION`]; manifests written before it read their renders twice.
     #[serde(default = "read_twice")]
     pub reader_version: u32,
+    /// A fingerprint of the character file the renders were made from, where the maker
+    /// recorded one (`byoc faces` does, to see that a face was edited since).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub source: Option<String>,
 }
 
 impl Manifest {
@@ -601,6 +605,7 @@ impl DatasetBuilder {
                 renders_per_s: n as f64 / seconds.max(1e-9),
                 // the host's renders are read as video tracking settles on them
                 reader_version: READ_TWICE,
+                source: None,
             },
             features: self.features.clone(),
             coefficients: self.coefficients.clone(),
@@ -816,6 +821,7 @@ pub fn generate_with(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, m
             seconds,
             renders_per_s: n as f64 / seconds,
             reader_version: READER_VERSION,
+            source: None,
         },
         features,
         coefficients,
@@ -898,6 +904,7 @@ pub(crate) mod synthetic {
             seconds: 0.0,
             renders_per_s: 0.0,
             reader_version: READER_VERSION,
+            source: None,
         }
     }
 }

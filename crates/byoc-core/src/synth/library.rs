@@ -26,9 +26,21 @@ pub const ENTRY_WARP: f32 = 0.2;
 /// hash of the name, so that faces never share their random expressions, whatever order
 /// they are added in).
 pub fn entry_spec(name: &str, n: usize) -> Spec {
-    // FNV-1a: stable across builds and platforms, unlike the standard library's hasher
-    let seed = name.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3));
+    let seed = fnv1a(name.as_bytes());
     Spec { identity_warp: ENTRY_WARP, ..Spec::new(n, seed) }
+}
+
+/// A fingerprint of a character file's bytes (FNV-1a, hex), recorded in its entry so that
+/// `byoc faces` renders a face again once its file has changed. A glTF whose buffers or
+/// images are separate files is fingerprinted by its main file only.
+pub fn source_fingerprint(path: &Path) -> Result<String> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    Ok(format!("fnv1a64:{:016x}", fnv1a(&bytes)))
+}
+
+// FNV-1a: stable across builds and platforms, unlike the standard library's hasher
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
 }
 
 /// The library faces a character can train with.
