@@ -17,7 +17,7 @@ MAKEFLAGS += --jobs=2
 unexport MAKEFLAGS
 
 # FORCE: a prerequisite that is always remade (see LIBRARY)
-.PHONY: FORCE demo test test-rust test-header test-unity fuzz models tools build bench experiments transfer unity-check unity-package clean
+.PHONY: FORCE demo test test-rust test-header test-unity fuzz models tools build library bench experiments transfer unity-check unity-package clean
 
 models:
 	@bash tools/provision.sh
@@ -45,6 +45,7 @@ $(LIBRARY): FORCE | models build
 	@out=$$($(BIN) faces $(CHARS)/astronaut_arkit52.glb $(LIBRARY_CHARS)/*_arkit52.glb) || exit 1; echo "$$out"; \
 	  if [ ! -f $@ ] || echo "$$out" | grep -qv "up to date"; then touch $@; fi
 FORCE:
+library: $(LIBRARY)
 
 # The sample character's adapter: trained when absent or older than the character.
 $(ADAPTER): $(CHARS)/astronaut_arkit52.glb $(LIBRARY) | models build
@@ -137,8 +138,12 @@ unity-check: models tools build $(ADAPTER) $(PHOTO_RGB)
 # this machine's Linux x86_64 build is staged there first. Missing platforms are listed (and
 # left out); REQUIRE_PLATFORMS=all makes them an error.
 NATIVE ?= out/native
-unity-package: models build $(ADAPTER)
-	bash tools/unity_package.sh --linux-lib target/release/libbyoc.so out/unity $(NATIVE) $(BYOC_HOME) $(ADAPTER)
+# The package carries its own, smaller face library (1,000 renders of each face: the wizard's
+# 3,000 samples take at most 750 of each), rendered from the library's faces.
+PKG_FACES := out/unity_faces
+unity-package: models build $(ADAPTER) $(LIBRARY)
+	$(BIN) faces --n 1000 --out $(PKG_FACES) $(CHARS)/astronaut_arkit52.glb $(LIBRARY_CHARS)/*_arkit52.glb
+	FACES_DIR=$(PKG_FACES) bash tools/unity_package.sh --linux-lib target/release/libbyoc.so out/unity $(NATIVE) $(BYOC_HOME) $(ADAPTER)
 
 bench: models build $(ADAPTER)
 	$(BIN) bench

@@ -17,6 +17,8 @@
 #                                                   PluginImporter .meta for its platform only
 #     Plugins/platforms.json                        {"included": [...], "missing": {platform: why}}
 #     Models~/models/*.onnx, face_indices.json, manifest.json     the base model
+#     Models~/faces/<face>/                         the face library (FACES_DIR, default
+#                                                   BYOC_HOME/faces, when there is one)
 #     Samples~/FaceDemo/Characters/                 the sample character and its adapter (ADAPTER,
 #                                                   default .cache/adapters/astronaut_arkit52.byoc)
 #   OUT_DIR/com.byoc.facial-animation-VERSION.tgz  the same as a tarball (package/ prefix, as
@@ -178,6 +180,16 @@ mkdir -p "$DST/Models~/models"
 cp "$HOME_DIR"/models/*.onnx "$DST/Models~/models/"
 cp "$HOME_DIR/face_indices.json" "$HOME_DIR/manifest.json" "$DST/Models~/"
 echo "unity_package: Models~/: $(cd "$DST/Models~" && find . -type f | sed 's|^\./||' | sort | tr '\n' ' ')"
+# the face library the training wizard adds (FACES_DIR, default BYOC_HOME/faces: `byoc faces`):
+# editor only, like the rest of Models~ (builds copy the base model's files alone)
+FACES_DIR="${FACES_DIR:-$HOME_DIR/faces}"
+faces=0
+for e in "$FACES_DIR"/*/; do
+  [ -f "$e/manifest.json" ] || continue
+  mkdir -p "$DST/Models~/faces"; cp -R "${e%/}" "$DST/Models~/faces/"; faces=$((faces + 1))
+done
+if [ "$faces" -gt 0 ]; then echo "unity_package: Models~/faces/: $faces faces ($(du -sh "$DST/Models~/faces" | cut -f1)): $(ls "$DST/Models~/faces" | tr '\n' ' ')"
+else echo "unity_package: warning: no face library in $FACES_DIR (make library, byoc faces): the wizard will train each character on its own renders alone"; fi
 
 # ---- the sample's character and adapter -----------------------------------------------------
 SAMPLE="$DST/Samples~/FaceDemo"

@@ -136,6 +136,29 @@ namespace Byoc.Tests
         }
 
         [Test]
+        static void TheFaceLibraryIsTheFirstFolderWithAnEntry()
+        {
+            string root = Path.Combine(Path.GetTempPath(), "byoc-faces-" + Guid.NewGuid().ToString("N"));
+            string empty = Path.Combine(root, "empty"), strays = Path.Combine(root, "strays"), library = Path.Combine(root, "library"), later = Path.Combine(root, "later");
+            Directory.CreateDirectory(empty);
+            Directory.CreateDirectory(Path.Combine(strays, "not_an_entry"));
+            foreach (string d in new[] { library, later })
+            {
+                Directory.CreateDirectory(Path.Combine(d, "face_a"));
+                File.WriteAllText(Path.Combine(Path.Combine(d, "face_a"), "manifest.json"), "{}");
+            }
+            try
+            {
+                Equal(library, ByocEditorUtil.FirstFaceLibrary(new[] { null, Path.Combine(root, "missing"), empty, strays, library, later }), "the first folder holding an entry");
+                Equal(null, ByocEditorUtil.FirstFaceLibrary(new[] { empty, strays, null }), "no entry anywhere");
+            }
+            finally
+            {
+                Directory.Delete(root, true);
+            }
+        }
+
+        [Test]
         static void GitPackageIdsGiveTheUrlAndRevision()
         {
             string url, rev;

@@ -59,15 +59,6 @@ namespace Byoc.EditorTools
             DisposeAll(true);
         }
 
-        /// <summary>The face library beside the models, or null when there is none.</summary>
-        static string FaceLibraryFolder()
-        {
-            string models = ByocEditorUtil.ModelsFolder();
-            if (string.IsNullOrEmpty(models)) return null;
-            string dir = Path.Combine(models, "faces");
-            return Directory.Exists(dir) ? dir : null;
-        }
-
         void LoadDefaults()
         {
             if (_optionsLoaded) return;
@@ -104,7 +95,7 @@ namespace Byoc.EditorTools
                 patience = Mathf.Max(1, EditorGUILayout.IntField("Patience (epochs)", patience));
                 learningRate = Mathf.Max(1e-6f, EditorGUILayout.FloatField("Learning rate", learningRate));
                 useFaceLibrary = EditorGUILayout.Toggle(new GUIContent("Face library",
-                    "Also train on other faces' renders (the models folder's faces/, made by `make demo` or `byoc faces`), so the adapter has seen more than one face"), useFaceLibrary);
+                    "Also train on other faces' renders (the face library: in the package's Models~/faces, or made by `make library` or `byoc faces`), so the adapter has seen more than one face"), useFaceLibrary);
                 if (character != null)
                 {
                     int shapes = 0;
@@ -225,9 +216,9 @@ namespace Byoc.EditorTools
             options.LearningRate = learningRate;
             options.Seed = (ulong)seed;
             _libraryFaces = 0;
-            string library = useFaceLibrary ? FaceLibraryFolder() : null;
+            string library = useFaceLibrary ? ByocEditorUtil.FaceLibraryFolder() : null;
             if (library != null) _libraryFaces = _dataset.AddFaceLibrary(library);
-            else if (useFaceLibrary) Debug.Log("BYOC: no face library in the models folder (faces/): training on " + character.name + "'s renders alone.");
+            else if (useFaceLibrary) Debug.LogWarning("BYOC: no face library found (the models folder's faces/, the package's Models~/faces, Library/BYOC/faces or BYOC_HOME/faces; `make library` or `byoc faces` builds one): training on " + character.name + "'s renders alone, so the adapter has seen one face only.");
             _trainer = Trainer.Create(_dataset, options);
             _render.Dispose();
             _render = null;

@@ -52,6 +52,36 @@ namespace Byoc.EditorTools
             return ByocModels.Resolve(null);
         }
 
+        /// <summary>The face library the adapter training wizard adds (`byoc faces`), or null: beside
+        /// the model folder in use, in the package's Models~ (the tarball of make unity-package),
+        /// in Library/BYOC/faces (Set Up Native Library from Source), then beside BYOC_HOME.</summary>
+        public static string FaceLibraryFolder()
+        {
+            string models = ModelsFolder();
+            string package = ByocModels.PackageModelsFolder();
+            string home = Environment.GetEnvironmentVariable("BYOC_HOME");
+            return FirstFaceLibrary(new[]
+            {
+                string.IsNullOrEmpty(models) ? null : Path.Combine(models, "faces"),
+                package == null ? null : Path.Combine(package, "faces"),
+                Path.Combine(Path.Combine(ProjectRoot, "Library"), Path.Combine("BYOC", "faces")),
+                string.IsNullOrEmpty(home) ? null : Path.Combine(home, "faces"),
+            });
+        }
+
+        /// <summary>The first folder that holds at least one library entry (a folder with a
+        /// manifest.json), or null. Pure System.IO, for the tests.</summary>
+        public static string FirstFaceLibrary(string[] candidates)
+        {
+            foreach (string dir in candidates)
+            {
+                if (string.IsNullOrEmpty(dir) || !Directory.Exists(dir)) continue;
+                foreach (string entry in Directory.GetDirectories(dir))
+                    if (File.Exists(Path.Combine(entry, "manifest.json"))) return dir;
+            }
+            return null;
+        }
+
         /// <summary>The .byoc file behind an adapter asset.</summary>
         public static string AdapterFile(ByocAdapterAsset adapter)
         {
