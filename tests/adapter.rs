@@ -300,6 +300,31 @@ fn a_real_take_on_another_face_drives_the_adapter_better_than_doing_nothing() {
     assert!(s.ratio < 1.0, "ratio {:.3} to the better trivial predictor", s.ratio);
 }
 
+/// `byoc eval --performance`: any adapter against a real person's captured take, played on
+/// the take's own head, beside MediaPipe FaceLandmarker on the same frames. The sample
+/// adapter (trained as `byoc adapt` trains, with the face library) beats doing nothing; and
+/// `eval` with nothing to test on is refused before anything runs.
+#[test]
+fn eval_scores_an_adapter_on_a_captured_take_beside_facelandmarker() {
+    let Some(adapter) = common::sample_adapter() else { return };
+    let take = common::home().join("samples/performance/facecap.glb");
+    let run = std::process::Command::new(common::byoc_bin()).env("BYOC_HOME", common::home()).args(["eval", "--json", "--adapter"]).arg(&adapter).arg("--performance").arg(&take).output().unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    let v: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).expect("the last line is the JSON summary");
+    let rows = v["performance"]["rows"].as_array().unwrap();
+    let row = |reader: &str| rows.iter().find(|r| r["reader"] == reader && r["frames"] == "on facecap's head");
+    let ours = row("adapter").unwrap_or_else(|| panic!("no adapter row: {v}"));
+    let ratio = ours["metrics"]["ratio"].as_f64().unwrap();
+    assert!(ratio < 1.0, "the adapter reads the take at {ratio:.3} of the better trivial predictor");
+    assert!(row("MediaPipe FaceLandmarker").is_some(), "FaceLandmarker read the same frames: {v}");
+    assert!(stdout.contains("on facecap's head"), "{stdout}");
+
+    let nothing = std::process::Command::new(common::byoc_bin()).args(["eval", "--adapter"]).arg(&adapter).output().unwrap();
+    assert!(!nothing.status.success());
+    assert!(String::from_utf8_lossy(&nothing.stderr).contains("--dataset"), "{}", String::from_utf8_lossy(&nothing.stderr));
+}
+
 /// Transfer: an adapter driven by *another* face must do better than doing nothing. The
 /// obama2 character's adapter, trained with the default configuration on its own renders
 /// and the astronaut's (a companion), reads the obama character's renders (a face it never

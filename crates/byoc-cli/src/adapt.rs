@@ -295,21 +295,43 @@ pub fn adapt(common: &crate::Common, a: AdaptArgs) -> crate::Result<()> {
 pub struct EvalArgs {
     #[arg(long)]
     adapter: PathBuf,
+    /// A dataset (`byoc dataset`, `byoc adapt --dataset-out`) to test on
+    #[arg(long, required_unless_present = "performance")]
+    dataset: Option<PathBuf>,
+    /// A real person's captured take (a glTF head whose ARKit morph weights are animated,
+    /// e.g. provisioned `samples/performance/facecap.glb`), played on its own head and read
+    /// by the adapter, scored against the captured weights beside MediaPipe FaceLandmarker
     #[arg(long)]
-    dataset: PathBuf,
+    performance: Option<PathBuf>,
+    /// Also play the take on this character (the adapter's own, read with the adapter's
+    /// blendshape names)
+    #[arg(long, requires = "performance")]
+    character: Option<PathBuf>,
     #[arg(long)]
     json: bool,
 }
 
-pub fn eval(a: EvalArgs) -> crate::Result<()> {
+pub fn eval(common: &crate::Common, a: EvalArgs) -> crate::Result<()> {
     let t0 = Instant::now();
     let adapter = file::load(&a.adapter)?;
-    let d = Dataset::load(&a.dataset)?;
-    let m = train::evaluate(&adapter, &d)?;
-    println!("{} on {}:", a.adapter.display(), a.dataset.display());
-    print_metrics(&m, &adapter.meta.topology);
+    let mut out = serde_json::Map::new();
+    if let Some(dir) = &a.dataset {
+        let d = Dataset::load(dir)?;
+        let m = train::evaluate(&adapter, &d)?;
+        println!("{} on {}:", a.adapter.display(), dir.display());
+        print_metrics(&m, &adapter.meta.topology);
+        out.insert("metrics".into(), metrics_json(&m, &adapter.meta.topology));
+    }
+    if let Some(take) = &a.performance {
+        let characters: Vec<PathBuf> = a.character.iter().cloned().collect();
+        let names = character::TopologyChoice::Names(adapter.meta.topology.clone());
+        let r = crate::transfer::performance_section(common, take, &characters, Some(&names), std::slice::from_ref(&adapter))?;
+        crate::transfer::print_performance(&r);
+        out.insert("performance".into(), crate::transfer::performance_json(&r));
+    }
     if a.json {
-        println!("{}", json!({"metrics": metrics_json(&m, &adapter.meta.topology), "seconds": {"total": t0.elapsed().as_secs_f64()}}));
+        out.insert("seconds".into(), json!({"total": t0.elapsed().as_secs_f64()}));
+        println!("{}", serde_json::Value::Object(out));
     }
     Ok(())
 }

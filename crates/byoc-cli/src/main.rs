@@ -65,7 +65,7 @@ enum Command {
     SimulateFeedback(adapt::SimulateArgs),
     /// Fine-tune an adapter on a feedback log of user adjustments
     Finetune(adapt::FinetuneArgs),
-    /// Test an adapter on a dataset
+    /// Test an adapter on a dataset, or on a real person's captured take beside MediaPipe FaceLandmarker
     Eval(adapt::EvalArgs),
     /// Blendshape coefficients by name for images, folders or videos
     Predict(adapt::PredictArgs),
@@ -131,7 +131,7 @@ fn main() -> ExitCode {
         Command::Adapt(a) => adapt::adapt(&common, a),
         Command::Faces(a) => faces::run(&common, a),
         Command::Animate(a) => animate::run(&common, a),
-        Command::Eval(a) => adapt::eval(a),
+        Command::Eval(a) => adapt::eval(&common, a),
         Command::SimulateFeedback(a) => adapt::simulate(a),
         Command::Finetune(a) => adapt::finetune(a),
         Command::Train(a) => adapt::train_cmd(a),

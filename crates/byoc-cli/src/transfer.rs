@@ -190,6 +190,16 @@ pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[P
             rows.push(PerformanceRow { reader: format!("{} adapter", c.name), frames: format!("on {take}'s head"), found: found_head, metrics: score_take(&read_by(a, &on_head)?, &a.meta.topology, &perf)?.0 });
         }
     }
+    // with no character to play it on, every adapter reads the take's own head alone
+    if characters.is_empty() {
+        for (rows, set) in rows.iter_mut().zip(sets) {
+            for a in set.iter() {
+                let (m, ch) = score_take(&read_by(a, &on_head)?, &a.meta.topology, &perf)?;
+                channels = ch;
+                rows.push(PerformanceRow { reader: "adapter".into(), frames: format!("on {take}'s head"), found: found_head, metrics: m });
+            }
+        }
+    }
     let raw: Vec<Option<Vec<f32>>> = on_head.raw_scores.iter().map(|s| s.map(|s| s.to_vec())).collect();
     for (rows, set) in rows.iter_mut().zip(sets) {
         if let Some(a) = set.first() {
@@ -202,7 +212,7 @@ pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[P
     Ok(rows.into_iter().map(|rows| PerformanceResult { take: take.clone(), frames: perf.len(), channels: channels.clone(), rows }).collect())
 }
 
-fn print_performance(r: &PerformanceResult) {
+pub fn print_performance(r: &PerformanceResult) {
     println!();
     println!("real performance {} ({} frames, {} channels scored against the captured weights); ratio to the better trivial predictor, key r", r.take, r.frames, r.channels.len());
     for row in &r.rows {
@@ -222,7 +232,7 @@ fn print_performance(r: &PerformanceResult) {
     }
 }
 
-fn performance_json(r: &PerformanceResult) -> serde_json::Value {
+pub fn performance_json(r: &PerformanceResult) -> serde_json::Value {
     json!({
         "take": r.take, "frames": r.frames, "channels": r.channels,
         "rows": r.rows.iter().map(|row| json!({"reader": row.reader, "frames": row.frames, "faces": row.found, "metrics": crate::adapt::metrics_json(&row.metrics, &r.channels)})).collect::<Vec<_>>(),
