@@ -218,15 +218,26 @@ impl Dataset {
         &self.coefficients[i * n..(i + 1) * n]
     }
 
+    /// Writes the dataset into `dir`, replacing one that is there. The arrays are written
+    /// beside it first and moved in together; the old manifest goes before them and the new
+    /// one last, so a save cut short leaves a folder that does not load (no manifest), never
+    /// one that loads the old labels against the new features.
     pub fn save(&self, dir: &Path) -> Result<()> {
-        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+        use crate::util::fsutil::{write_atomic, Staged};
         let f32s = |v: &[f32]| v.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>();
-        crate::util::fsutil::write_atomic(&dir.join("features.f32"), &f32s(&self.features))?;
-        crate::util::fsutil::write_atomic(&dir.join("coefficients.f32"), &f32s(&self.coefficients))?;
-        crate::util::fsutil::write_atomic(&dir.join("pose.f32"), &f32s(&self.pose))?;
-        crate::util::fsutil::write_atomic(&dir.join("found.u8"), &self.found.iter().map(|&b| b as u8).collect::<Vec<_>>())?;
+        let staged = Staged::new(dir)?;
+        write_atomic(&staged.path("features.f32"), &f32s(&self.features))?;
+        write_atomic(&staged.path("coefficients.f32"), &f32s(&self.coefficients))?;
+        write_atomic(&staged.path("pose.f32"), &f32s(&self.pose))?;
+        write_atomic(&staged.path("found.u8"), &self.found.iter().map(|&b| b as u8).collect::<Vec<_>>())?;
+        let manifest = dir.join("manifest.json");
+        match std::fs::remove_file(&manifest) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(Error::io(&manifest, e)),
+            _ => {}
+        }
+        staged.commit()?;
         let json = serde_json::to_vec_pretty(&self.manifest).expect("manifest serialises");
-        crate::util::fsutil::write_atomic(&dir.join("manifest.json"), &json)
+        write_atomic(&manifest, &json)
     }
 
     pub fn load(dir: &Path) -> Result<Dataset> {
@@ -912,6 +923,22 @@ pub(crate) mod synthetic {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Saving over a dataset replaces all of it (another size included) and leaves nothing
+    /// beside the folder.
+    #[test]
+    fn a_dataset_saved_over_another_replaces_it_whole() {
+        let root = std::env::temp_dir().join(format!("byoc-dataset-save-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        let dir = root.join("data");
+        let (a, b) = (synthetic::linear(30, 3, 1), synthetic::linear(50, 3, 2));
+        a.save(&dir).unwrap();
+        b.save(&dir).unwrap();
+        let again = Dataset::load(&dir).unwrap();
+        assert_eq!((again.manifest.n, &again.features, &again.coefficients), (50, &b.features, &b.coefficients));
+        assert_eq!(std::fs::read_dir(&root).unwrap().count(), 1, "no staging folder is left");
+        let _ = std::fs::remove_dir_all(&root);
+    }
 
     #[test]
     fn pooled_datasets_keep_each_split_of_every_part() {
