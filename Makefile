@@ -152,19 +152,21 @@ bench: models build $(ADAPTER)
 experiments: models build
 	$(BIN) experiments
 
-# The cross-face matrix over every ARKit-52 face we have: the three sample characters and
-# four more made from other portraits (biden.jpg and the three faces cut from the group
-# photo, the library's), each adapter trained as `byoc adapt` trains it (TRANSFER_N
+# The cross-face matrix over every ARKit-52 face we have: the three sample characters, four
+# more made from other portraits (biden.jpg and the three faces cut from the group photo,
+# the library's) and the VRoid's ARKit set, each adapter trained as `byoc adapt` trains it (TRANSFER_N
 # renders, default 10,000), then the captured take played on each and on its own head;
 # then the same with the face library (every cell leaves out the two faces it is about).
 # Datasets are cached in out/transfer.
 TRANSFER_N ?= 10000
 FACES      := out/transfer/faces
+# the VRoid's ARKit set too, where ../shared is beside the checkout (read by the first face's names)
+VROID      := $(wildcard ../shared/characters/vroid.glb)
 transfer: models build $(LIBRARY)
 	@mkdir -p $(FACES)
 	@[ -f $(FACES)/biden_arkit52.glb ] || $(BIN) character make --photo $(BYOC_HOME)/samples/photos/biden.jpg --topology arkit52 --name biden_arkit52 --out $(FACES)/biden_arkit52.glb
 	$(BIN) transfer $(CHARS)/astronaut_arkit52.glb $(CHARS)/obama_arkit52.glb $(CHARS)/obama2_arkit52.glb \
-	  $(FACES)/biden_arkit52.glb $$(ls $(LIBRARY_CHARS)/*_arkit52.glb) --n $(TRANSFER_N) \
+	  $(FACES)/biden_arkit52.glb $$(ls $(LIBRARY_CHARS)/*_arkit52.glb) $(VROID) --n $(TRANSFER_N) \
 	  --faces $(BYOC_HOME)/faces --performance $(BYOC_HOME)/samples/performance/facecap.glb
 
 clean:

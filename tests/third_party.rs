@@ -257,3 +257,32 @@ fn a_scissored_render_draws_the_region_exactly_as_the_whole_picture() {
         }
     }
 }
+
+/// `byoc transfer` reads every character by the first one's blendshape names: the VRoid's
+/// ARKit set, stored in another order, joins the sample astronaut's matrix without a
+/// `--topology` list, and each cell is scored under the same names.
+#[test]
+fn transfer_reads_the_vroid_by_the_first_faces_names() {
+    if !characters_ready() || !common::models() {
+        return;
+    }
+    let work = common::tmp_dir("transfer-vroid");
+    let run = std::process::Command::new(common::byoc_bin())
+        .env("BYOC_HOME", common::home())
+        .args(["transfer", "--n", "40", "--max-epochs", "2", "--json", "--work"])
+        .arg(&work)
+        .arg(common::sample_character("astronaut_arkit52"))
+        .arg(shared("vroid.glb"))
+        .output()
+        .unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    let v: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).expect("the last line is the JSON summary");
+    let names: Vec<&str> = v["characters"].as_array().unwrap().iter().map(|n| n.as_str().unwrap()).collect();
+    assert_eq!(names, ["astronaut_arkit52", "vroid"]);
+    let matrix = v["matrix"].as_array().unwrap();
+    assert_eq!(matrix.len(), 2);
+    let per = matrix[1][0]["per_blendshape"].as_object().unwrap();
+    assert_eq!(per.len(), 52);
+    assert!(per.contains_key("jawOpen") && per.contains_key("eyeBlinkLeft"));
+}

@@ -18,7 +18,8 @@ use serde_json::json;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// Characters of one topology (at least two)
+    /// Characters with the blendshape names of the first (at least two); each is read by
+    /// those names, whatever its own order (a VRoid's ARKit set beside the sample faces)
     #[arg(required = true, num_args = 2..)]
     characters: Vec<PathBuf>,
     /// Samples per character dataset
@@ -29,8 +30,9 @@ pub struct Args {
     /// Identity augmentation of every character's dataset (see `byoc dataset --help`)
     #[arg(long, default_value_t = Spec::new(1, 1).identity_warp)]
     identity_warp: f32,
-    /// Which blendshapes of every character: arkit | vrm | raw | a JSON list of names | a
-    /// topology JSON file (e.g. `arkit` for a VRoid export that carries several sets)
+    /// Which blendshapes of the first character: arkit | vrm | raw | a JSON list of names |
+    /// a topology JSON file (e.g. `arkit` for a VRoid export that carries several sets);
+    /// the others are read by the names it gives
     #[arg(long)]
     topology: Option<character::TopologyChoice>,
     #[command(flatten)]
@@ -310,12 +312,16 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
     let mut spec = Spec::new(a.n, 1);
     spec.sampler = Sampler::parse(&a.sampler)?;
     let cfg: TrainConfig = a.model.config()?;
+    // the first character's blendshapes (as --topology picks them), by name for every one
+    let first = character::load_with(&a.characters[0], a.topology.as_ref())?;
+    let names_of_first = character::TopologyChoice::Names(first.topology());
+    let topology = Some(&names_of_first);
     // adapters are tested on the characters as they are; with identity augmentation they
     // are trained on warped renders of them
-    let data: Vec<Dataset> = a.characters.iter().map(|c| dataset_for(common, &a.work, c, a.topology.as_ref(), &spec)).collect::<crate::Result<_>>()?;
+    let data: Vec<Dataset> = a.characters.iter().map(|c| dataset_for(common, &a.work, c, topology, &spec)).collect::<crate::Result<_>>()?;
     let warped: Vec<Dataset> = if a.identity_warp > 0.0 {
         let spec = Spec { identity_warp: a.identity_warp, ..spec.clone() };
-        a.characters.iter().map(|c| dataset_for(common, &a.work, c, a.topology.as_ref(), &spec)).collect::<crate::Result<_>>()?
+        a.characters.iter().map(|c| dataset_for(common, &a.work, c, topology, &spec)).collect::<crate::Result<_>>()?
     } else {
         Vec::new()
     };
@@ -356,7 +362,7 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
         (Vec::new(), Vec::new())
     } else {
         let spec = Spec { identity_warp: a.identity_warp, ..spec.clone() };
-        let companions: Vec<Dataset> = a.companions.iter().map(|c| dataset_for(common, &a.work, c, a.topology.as_ref(), &spec)).collect::<crate::Result<_>>()?;
+        let companions: Vec<Dataset> = a.companions.iter().map(|c| dataset_for(common, &a.work, c, topology, &spec)).collect::<crate::Result<_>>()?;
         if companions.iter().any(|d| d.manifest.topology != data[0].manifest.topology) {
             return Err(crate::Error::invalid("the companions must share the characters' topology (names and order)"));
         }
@@ -391,7 +397,7 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
             if let Some(l) = &library {
                 sets.push(&l.own_adapters);
             }
-            let mut results = performance_sections(common, p, &a.characters, a.topology.as_ref(), &sets)?.into_iter();
+            let mut results = performance_sections(common, p, &a.characters, topology, &sets)?.into_iter();
             let first = results.next();
             let second = if companion_adapters.is_empty() { None } else { results.next() };
             (first, second, results.next())
