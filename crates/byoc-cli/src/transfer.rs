@@ -174,6 +174,11 @@ pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[P
     eprintln!("transfer: playing {take} ({} frames) on its own head ...", perf.len());
     let (on_head, head_peer) = play_and_peer(&head)?;
     let found_head = on_head.features.iter().flatten().count();
+    // an adapter reading the take on its own head, and the channels scored
+    let head_row = |a: &byoc_core::adapter::Adapter, reader: String| -> crate::Result<(PerformanceRow, Vec<String>)> {
+        let (m, ch) = score_take(&read_by(a, &on_head)?, &a.meta.topology, &perf)?;
+        Ok((PerformanceRow { reader, frames: format!("on {take}'s head"), found: found_head, metrics: m }, ch))
+    };
     for (i, c_path) in characters.iter().enumerate() {
         let c = character::load_with(c_path, topology)?;
         eprintln!("transfer: playing {take} on {} ...", c.name);
@@ -189,16 +194,16 @@ pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[P
                 rows.push(PerformanceRow { reader: "MediaPipe FaceLandmarker".into(), frames: format!("on {}", c.name), found: p.iter().flatten().count(), metrics: score_take(&by_name(&a.meta.topology, p), &a.meta.topology, &perf)?.0 });
             }
             rows.push(PerformanceRow { reader: "our copy of its scores (raw)".into(), frames: format!("on {}", c.name), found: found_own, metrics: score_take(&by_name(&a.meta.topology, &raw), &a.meta.topology, &perf)?.0 });
-            rows.push(PerformanceRow { reader: format!("{} adapter", c.name), frames: format!("on {take}'s head"), found: found_head, metrics: score_take(&read_by(a, &on_head)?, &a.meta.topology, &perf)?.0 });
+            rows.push(head_row(a, format!("{} adapter", c.name))?.0);
         }
     }
     // with no character to play it on, every adapter reads the take's own head alone
     if characters.is_empty() {
         for (rows, set) in rows.iter_mut().zip(sets) {
             for a in set.iter() {
-                let (m, ch) = score_take(&read_by(a, &on_head)?, &a.meta.topology, &perf)?;
+                let (row, ch) = head_row(a, "adapter".into())?;
                 channels = ch;
-                rows.push(PerformanceRow { reader: "adapter".into(), frames: format!("on {take}'s head"), found: found_head, metrics: m });
+                rows.push(row);
             }
         }
     }

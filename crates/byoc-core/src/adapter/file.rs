@@ -19,6 +19,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{Adapter, AdapterMeta, Mlp, Normalizer};
 use crate::error::{Error, Result};
+use crate::util::hash::fnv1a;
 use crate::face::features::{FEATURE_LEN, FEATURE_VERSION};
 
 const MAGIC: &[u8; 8] = b"BYOCADPT";
@@ -32,15 +33,6 @@ struct Header {
     normalization: super::NormalizationKind,
     pose_scale: f32,
     tensors: Vec<(String, Vec<usize>)>,
-}
-
-fn fnv1a(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf29ce484222325;
-    for b in bytes {
-        h ^= *b as u64;
-        h = h.wrapping_mul(0x100000001b3);
-    }
-    h
 }
 
 pub fn to_bytes(a: &Adapter) -> Vec<u8> {

@@ -86,15 +86,9 @@ impl ReferenceFace {
 
     /// A short identity of the shape, recorded by everything trained on its features.
     pub fn fingerprint(&self) -> String {
-        // FNV-1a over the rounded coordinates: stable across platforms and serde versions
-        let mut h: u64 = 0xcbf29ce484222325;
-        for v in self.points.iter().flatten() {
-            for b in ((v * 1e5).round() as i64).to_le_bytes() {
-                h ^= b as u64;
-                h = h.wrapping_mul(0x100000001b3);
-            }
-        }
-        format!("{h:016x}")
+        // over the rounded coordinates: stable across platforms and serde versions
+        let bytes: Vec<u8> = self.points.iter().flatten().flat_map(|v| ((v * 1e5).round() as i64).to_le_bytes()).collect();
+        format!("{:016x}", crate::util::hash::fnv1a(&bytes))
     }
 
     /// Builds the reference from several landmark sets of (roughly) neutral faces, given

@@ -15,6 +15,7 @@ use std::path::{Path, PathBuf};
 
 use crate::anim::binding::normalize;
 use crate::error::{Error, Result};
+use crate::util::hash::fnv1a;
 use crate::synth::dataset::{Dataset, Spec, Split};
 
 /// Renders of each library face, unless told otherwise.
@@ -36,11 +37,6 @@ pub fn entry_spec(name: &str, n: usize) -> Spec {
 pub fn source_fingerprint(path: &Path) -> Result<String> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
     Ok(format!("fnv1a64:{:016x}", fnv1a(&bytes)))
-}
-
-// FNV-1a: stable across builds and platforms, unlike the standard library's hasher
-fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
 }
 
 /// The library faces a character can train with.
@@ -140,18 +136,16 @@ pub fn head(d: &Dataset, n: usize) -> Dataset {
     out
 }
 
-/// Saves `d` as the library entry of its character, written in a staging folder and
-/// moved in (an interrupted build leaves no half-written entry); replaces an older entry
-/// of that face.
+/// Saves `d` as the library entry of its character, replacing an older entry of that face.
+/// [`Dataset::save`] writes the manifest last, so an interrupted build leaves a folder
+/// without one, which [`entries`] does not list.
 pub fn save_entry(dir: &Path, d: &Dataset) -> Result<PathBuf> {
     let name = &d.manifest.character;
     if name.is_empty() || name.contains(['/', '\\']) || name.starts_with('.') {
         return Err(Error::invalid(format!("\"{name}\" cannot name a library entry")));
     }
     let out = dir.join(name);
-    let staged = crate::util::fsutil::Staged::new(&out)?;
-    d.save(&staged.path(""))?;
-    staged.commit()?;
+    d.save(&out)?;
     Ok(out)
 }
 
