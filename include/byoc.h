@@ -17,7 +17,7 @@
 #include <stdint.h>
 
 // Bumped whenever a signature, a struct layout or a meaning changes.
-#define BYOC_ABI_VERSION 6
+#define BYOC_ABI_VERSION 7
 
 // Values in one frame's expression features (feature layout 4: 1404 landmark offsets,
 // then MediaPipe's 52 blendshape scores).
@@ -25,6 +25,10 @@
 
 // Values in a stored neutral face (468 points × xyz, then its 52 blendshape scores).
 #define BYOC_NEUTRAL_LEN 1456
+
+// The layout version of features and stored neutrals: a neutral saved under another one
+// is not a face of this build's (calibrate again).
+#define BYOC_FEATURE_VERSION 4
 
 // The widest hidden layer `byoc_trainer_new` accepts.
 #define BYOC_MAX_HIDDEN 4096
@@ -669,6 +673,12 @@ byoc_status byoc_recording_finish(const struct byoc_recording *recording,
                                   const struct byoc_ramp *ramp,
                                   struct byoc_clip **out);
 
+// Maps the clip's estimates through a performer's range (a file saved by
+// `byoc_tracker_range_save` or `byoc range`, for the recording's adapter); `path` NULL
+// clears it. A clip made with a range logs no fine-tuning feedback (its adjustments are
+// of mapped values). A refused file changes nothing.
+byoc_status byoc_recording_set_range(struct byoc_recording *recording, const char *path);
+
 // Defaults: 1 thread, video mode, One Euro smoothing, generic neutral.
 byoc_status byoc_tracker_options_default(struct byoc_tracker_options *out);
 
@@ -726,6 +736,55 @@ byoc_status byoc_tracker_get_neutral(const struct byoc_tracker *tracker,
 byoc_status byoc_tracker_set_neutral(struct byoc_tracker *tracker,
                                      const float *neutral,
                                      size_t len);
+
+// How many named expressions a calibration take can have (`byoc_range_expression`).
+size_t byoc_range_expression_count(void);
+
+// Copies expression `index`'s name (what `byoc_tracker_range_capture` takes) and the
+// prompt to show the performer (UTF-8, NUL-terminated). `*_needed` (may be NULL) get the
+// sizes they take; a NULL buffer of length 0 is skipped, so a host can read one of the
+// two, or ask for both sizes.
+byoc_status byoc_range_expression(size_t index,
+                                  char *name,
+                                  size_t name_len,
+                                  size_t *name_needed,
+                                  char *prompt,
+                                  size_t prompt_len,
+                                  size_t *prompt_needed);
+
+// Starts a calibration take of the performer's range for the loaded adapter (dropping
+// one in progress). Then, for frames of the relaxed face and of named expressions,
+// process the frame and call `byoc_tracker_range_capture`; end with
+// `byoc_tracker_range_finish`.
+byoc_status byoc_tracker_range_begin(struct byoc_tracker *tracker);
+
+// Adds the last frame processed (with a face, since the adapter and the neutral were set)
+// to the take: `expression` NULL for the relaxed face (the neutral), else a name of `byoc_range_expression` made at `weight` in (0, 1] (1: as
+// far as the performer can; ignored for the neutral).
+byoc_status byoc_tracker_range_capture(struct byoc_tracker *tracker,
+                                       const char *expression,
+                                       float weight);
+
+// Ends the take (it needs at least one neutral frame) and maps every coefficient through
+// the range from the next frame on; `unread` (may be NULL) gets how many of the
+// blendshapes the take's expressions name barely moved (their gain is left as it was).
+// On failure the take is kept.
+byoc_status byoc_tracker_range_finish(struct byoc_tracker *tracker, uint32_t *unread);
+
+// Saves the tracker's range as JSON, atomically (`byoc range` and `byoc animate --range`
+// read the same file).
+byoc_status byoc_tracker_range_save(const struct byoc_tracker *tracker, const char *path);
+
+// Loads a range saved before (it must be for the loaded adapter's blendshapes); `path`
+// NULL clears it (coefficients as the adapter gives them). A refused file changes
+// nothing.
+byoc_status byoc_tracker_range_load(struct byoc_tracker *tracker, const char *path);
+
+// `active` gets 1 when coefficients go through a range, `taking` 1 while a calibration
+// take is in progress (either may be NULL).
+byoc_status byoc_tracker_range_state(const struct byoc_tracker *tracker,
+                                     uint32_t *active,
+                                     uint32_t *taking);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -40,14 +40,21 @@ pub mod tracker;
 pub use boundary::{byoc_last_error, byoc_status, panic_inside_boundary};
 
 /// Bumped whenever a signature, a struct layout or a meaning changes.
-pub const BYOC_ABI_VERSION: u32 = 6;
+pub const BYOC_ABI_VERSION: u32 = 7;
 
 /// Values in one frame's expression features (feature layout 4: 1404 landmark offsets,
 /// then MediaPipe's 52 blendshape scores).
 pub const BYOC_FEATURE_LEN: usize = 1456;
 /// Values in a stored neutral face (468 points × xyz, then its 52 blendshape scores).
 pub const BYOC_NEUTRAL_LEN: usize = 1456;
-const _: () = assert!(BYOC_FEATURE_LEN == byoc_core::face::features::FEATURE_LEN && BYOC_NEUTRAL_LEN == byoc_core::face::features::NEUTRAL_LEN);
+/// The layout version of features and stored neutrals: a neutral saved under another one
+/// is not a face of this build's (calibrate again).
+pub const BYOC_FEATURE_VERSION: u32 = 4;
+const _: () = assert!(
+    BYOC_FEATURE_LEN == byoc_core::face::features::FEATURE_LEN
+        && BYOC_NEUTRAL_LEN == byoc_core::face::features::NEUTRAL_LEN
+        && BYOC_FEATURE_VERSION == byoc_core::face::features::FEATURE_VERSION
+);
 
 /// The ABI version this library implements; compare with `BYOC_ABI_VERSION`.
 #[no_mangle]

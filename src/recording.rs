@@ -4,6 +4,7 @@
 //! exactly as `byoc animate` does.
 
 use crate::adapter::byoc_adapter;
+use std::ffi::c_char;
 use crate::clip::{byoc_clip, byoc_clip_options, byoc_ramp, ramp_arg, settings};
 use crate::tracker::byoc_tracker;
 use crate::arguments::*;
@@ -117,5 +118,20 @@ pub extern "C" fn byoc_recording_finish(recording: *const byoc_recording, pictur
         })?;
         write_opt(out, register::<byoc_clip>(clip));
         Ok(())
+    })
+}
+
+/// Maps the clip's estimates through a performer's range (a file saved by
+/// `byoc_tracker_range_save` or `byoc range`, for the recording's adapter); `path` NULL
+/// clears it. A clip made with a range logs no fine-tuning feedback (its adjustments are
+/// of mapped values). A refused file changes nothing.
+#[no_mangle]
+pub extern "C" fn byoc_recording_set_range(recording: *mut byoc_recording, path: *const c_char) -> byoc_status {
+    guard(|| {
+        let r = match opt_path_arg(path, "path")? {
+            Some(p) => Some(byoc_core::anim::range::Range::load(&p)?),
+            None => None,
+        };
+        with(recording, "recording", |s| Ok(s.recording.set_range(r)?))
     })
 }

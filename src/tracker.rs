@@ -285,3 +285,112 @@ pub extern "C" fn byoc_tracker_set_neutral(tracker: *mut byoc_tracker, neutral: 
         })
     })
 }
+
+/// How many named expressions a calibration take can have (`byoc_range_expression`).
+#[no_mangle]
+pub extern "C" fn byoc_range_expression_count() -> usize {
+    byoc_core::anim::range::EXPRESSIONS.len()
+}
+
+/// Copies expression `index`'s name (what `byoc_tracker_range_capture` takes) and the
+/// prompt to show the performer (UTF-8, NUL-terminated). `*_needed` (may be NULL) get the
+/// sizes they take; a NULL buffer of length 0 is skipped, so a host can read one of the
+/// two, or ask for both sizes.
+#[no_mangle]
+pub extern "C" fn byoc_range_expression(
+    index: usize,
+    name: *mut c_char,
+    name_len: usize,
+    name_needed: *mut usize,
+    prompt: *mut c_char,
+    prompt_len: usize,
+    prompt_needed: *mut usize,
+) -> byoc_status {
+    guard(|| {
+        let all = byoc_core::anim::range::EXPRESSIONS;
+        let e = all.get(index).ok_or_else(|| Failure::invalid(format!("expression {index} is out of range ({} expressions)", all.len())))?;
+        write_opt(name_needed, e.name.len() + 1);
+        write_opt(prompt_needed, e.prompt.len() + 1);
+        for (text, buf, len, needed) in [(e.name, name, name_len, name_needed), (e.prompt, prompt, prompt_len, prompt_needed)] {
+            if !(buf.is_null() && len == 0) {
+                write_string(text, buf, len, needed)?;
+            }
+        }
+        Ok(())
+    })
+}
+
+/// Starts a calibration take of the performer's range for the loaded adapter (dropping
+/// one in progress). Then, for frames of the relaxed face and of named expressions,
+/// process the frame and call `byoc_tracker_range_capture`; end with
+/// `byoc_tracker_range_finish`.
+#[no_mangle]
+pub extern "C" fn byoc_tracker_range_begin(tracker: *mut byoc_tracker) -> byoc_status {
+    guard(|| with(tracker, "tracker", |t| Ok(t.begin_range()?)))
+}
+
+/// Adds the last frame processed (with a face, since the adapter and the neutral were set)
+/// to the take: `expression` NULL for the relaxed face (the neutral), else a name of `byoc_range_expression` made at `weight` in (0, 1] (1: as
+/// far as the performer can; ignored for the neutral).
+#[no_mangle]
+pub extern "C" fn byoc_tracker_range_capture(tracker: *mut byoc_tracker, expression: *const c_char, weight: f32) -> byoc_status {
+    guard(|| {
+        let e = if expression.is_null() { None } else { Some(string_arg(expression, "expression")?) };
+        with(tracker, "tracker", |t| Ok(t.capture_range(e.as_deref(), weight)?))
+    })
+}
+
+/// Ends the take (it needs at least one neutral frame) and maps every coefficient through
+/// the range from the next frame on; `unread` (may be NULL) gets how many of the
+/// blendshapes the take's expressions name barely moved (their gain is left as it was).
+/// On failure the take is kept.
+#[no_mangle]
+pub extern "C" fn byoc_tracker_range_finish(tracker: *mut byoc_tracker, unread: *mut u32) -> byoc_status {
+    guard(|| {
+        with(tracker, "tracker", |t| {
+            let (_, readings) = t.finish_range()?;
+            write_opt(unread, readings.iter().filter(|r| !r.read).count() as u32);
+            Ok(())
+        })
+    })
+}
+
+/// Saves the tracker's range as JSON, atomically (`byoc range` and `byoc animate --range`
+/// read the same file).
+#[no_mangle]
+pub extern "C" fn byoc_tracker_range_save(tracker: *const byoc_tracker, path: *const c_char) -> byoc_status {
+    guard(|| {
+        let p = path_arg(path, "path")?;
+        with(tracker, "tracker", |t| {
+            let r = t.range().ok_or_else(|| Failure::invalid("the tracker has no range: calibrate one or load one first"))?;
+            Ok(r.save(&p)?)
+        })
+    })
+}
+
+/// Loads a range saved before (it must be for the loaded adapter's blendshapes); `path`
+/// NULL clears it (coefficients as the adapter gives them). A refused file changes
+/// nothing.
+#[no_mangle]
+pub extern "C" fn byoc_tracker_range_load(tracker: *mut byoc_tracker, path: *const c_char) -> byoc_status {
+    guard(|| {
+        let r = match opt_path_arg(path, "path")? {
+            Some(p) => Some(byoc_core::anim::range::Range::load(&p)?),
+            None => None,
+        };
+        with(tracker, "tracker", |t| Ok(t.set_range(r)?))
+    })
+}
+
+/// `active` gets 1 when coefficients go through a range, `taking` 1 while a calibration
+/// take is in progress (either may be NULL).
+#[no_mangle]
+pub extern "C" fn byoc_tracker_range_state(tracker: *const byoc_tracker, active: *mut u32, taking: *mut u32) -> byoc_status {
+    guard(|| {
+        with(tracker, "tracker", |t| {
+            write_opt(active, t.range().is_some() as u32);
+            write_opt(taking, t.is_taking_range() as u32);
+            Ok(())
+        })
+    })
+}

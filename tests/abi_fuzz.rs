@@ -137,6 +137,15 @@ const EXPORTS: &[&str] = &[
     "byoc_tracker_reset",
     "byoc_tracker_get_neutral",
     "byoc_tracker_set_neutral",
+    "byoc_range_expression_count",
+    "byoc_range_expression",
+    "byoc_tracker_range_begin",
+    "byoc_tracker_range_capture",
+    "byoc_tracker_range_finish",
+    "byoc_tracker_range_save",
+    "byoc_tracker_range_load",
+    "byoc_tracker_range_state",
+    "byoc_recording_set_range",
 ];
 
 fn header() -> String {
@@ -1160,7 +1169,24 @@ impl<'a> World<'a> {
     }
 
     fn op_library(&mut self) {
-        match self.r.below(10) {
+        match self.r.below(12) {
+            10 | 11 => {
+                let n = call!(self, byoc_range_expression_count());
+                let index = if self.r.chance(0.8) { self.r.below(n.max(1)) } else { n + self.r.below(3) };
+                let (nl, pl) = (self.r.pick(&[0usize, 1, 4, 16, 64]), self.r.pick(&[0usize, 1, 8, 64, 200]));
+                let (mut name, mut prompt) = (vec![SENT; nl + 4], vec![SENT; pl + 4]);
+                let (mut nn, mut pn) = (SENT_PTR, SENT_PTR);
+                self.desc = format!("byoc_range_expression({index} of {n}, name[{nl}], prompt[{pl}])");
+                let s = call!(self, byoc_range_expression(index, name.as_mut_ptr() as *mut c_char, nl, &mut nn, prompt.as_mut_ptr() as *mut c_char, pl, &mut pn));
+                if self.status(s, &[], None) {
+                    let fits = |b: &[u8], len: usize, need: usize| need <= len && b[need - 1] == 0 && b[len..].iter().all(|&x| x == SENT) && std::str::from_utf8(&b[..need - 1]).is_ok();
+                    if index >= n || !fits(&name, nl, nn) || !fits(&prompt, pl, pn) {
+                        self.fail("range-expression", None, format!("expression {index} of {n}: sizes {nn} / {pn} in buffers of {nl} / {pl}"));
+                    }
+                } else if index < n && (nn == SENT_PTR || pn == SENT_PTR) {
+                    self.fail("range-expression", None, "the sizes needed were not given".into());
+                }
+            }
             0..=3 => {
                 self.desc = "byoc_abi_version()".into();
                 let v = call!(self, byoc_abi_version());
@@ -2744,7 +2770,56 @@ impl<'a> World<'a> {
     fn op_tracker(&mut self) {
         let (t, role) = self.pick(Kind::Tracker, false);
         let h = self.meta(Kind::Tracker, t, role);
-        match self.r.below(12) {
+        match self.r.below(16) {
+            12 => {
+                // a calibration take: begin, capture (the neutral, an expression, nonsense), finish
+                let s = match self.r.below(4) {
+                    0 => {
+                        self.desc = format!("byoc_tracker_range_begin({t:#x} {role:?})");
+                        call!(self, byoc_tracker_range_begin(t as *mut _))
+                    }
+                    1 | 2 => {
+                        let e = if self.r.chance(0.3) { None } else { Some(cs(self.r.pick(&["jawOpen", "smile", "BLINK", "yawn", ""]))) };
+                        let w = if self.r.chance(0.8) { self.r.f32(0.1, 1.0) } else { self.r.pick(NASTY_F32) };
+                        self.desc = format!("byoc_tracker_range_capture({t:#x} {role:?}, {e:?}, {w})");
+                        call!(self, byoc_tracker_range_capture(t as *mut _, e.as_ref().map_or(null(), |c| c.as_ptr()), w))
+                    }
+                    _ => {
+                        let mut unread = u32::from_ne_bytes([SENT; 4]);
+                        self.desc = format!("byoc_tracker_range_finish({t:#x} {role:?})");
+                        let s = call!(self, byoc_tracker_range_finish(t as *mut _, &mut unread));
+                        if s == BYOC_OK && unread as usize > h.n {
+                            self.fail("range-finish", None, format!("{unread} unread of {} blendshapes", h.n));
+                        }
+                        s
+                    }
+                };
+                self.status(s, &[role], None);
+            }
+            13 => {
+                let (mut active, mut taking) = (u32::from_ne_bytes([SENT; 4]), u32::from_ne_bytes([SENT; 4]));
+                self.desc = format!("byoc_tracker_range_state({t:#x} {role:?})");
+                let s = call!(self, byoc_tracker_range_state(t as *const _, &mut active, &mut taking));
+                if self.status(s, &[role], None) {
+                    if active > 1 || taking > 1 {
+                        self.fail("flag", None, format!("active = {active}, taking = {taking}"));
+                    }
+                } else {
+                    self.untouched("range state", active == u32::from_ne_bytes([SENT; 4]) && taking == u32::from_ne_bytes([SENT; 4]));
+                }
+            }
+            14 => {
+                let (path, _) = self.path(&self.dir.join("range.json"));
+                self.desc = format!("byoc_tracker_range_save({t:#x} {role:?}, {path:?})");
+                let s = call!(self, byoc_tracker_range_save(t as *const _, path.as_ptr()));
+                self.status(s, &[role], None);
+            }
+            15 => {
+                let path = self.range_path();
+                self.desc = format!("byoc_tracker_range_load({t:#x} {role:?}, {path:?})");
+                let s = call!(self, byoc_tracker_range_load(t as *mut _, path.as_ref().map_or(null(), |c| c.as_ptr())));
+                self.status(s, &[role], None);
+            }
             0 | 1 => {
                 let (a, arole) = if self.r.chance(0.15) { (0, Role::Live) } else { self.pick(Kind::Adapter, true) };
                 let ah = self.meta(Kind::Adapter, a, arole);
@@ -2869,10 +2944,32 @@ impl<'a> World<'a> {
         }
     }
 
+    /// A range file to load: one a tracker saved, a damaged copy of it, nonsense, or NULL.
+    fn range_path(&mut self) -> Option<CString> {
+        let saved = self.dir.join("range.json");
+        match self.r.below(6) {
+            0 | 1 => Some(cp(&saved)),
+            2 | 3 => {
+                let b = self.corrupt(&std::fs::read(&saved).unwrap_or_else(|_| b"{\"format\": \"byoc-range\"}".to_vec()));
+                let p = self.dir.join("corrupt.range.json");
+                std::fs::write(&p, b).unwrap();
+                Some(cp(&p))
+            }
+            4 => Some(self.path(&self.dir.join("missing.range.json")).0),
+            _ => None,
+        }
+    }
+
     fn op_recording(&mut self) {
         let (rec, role) = self.pick(Kind::Recording, false);
         let h = self.meta(Kind::Recording, rec, role);
-        match self.r.below(6) {
+        match self.r.below(7) {
+            6 => {
+                let path = self.range_path();
+                self.desc = format!("byoc_recording_set_range({rec:#x} {role:?}, {path:?})");
+                let s = call!(self, byoc_recording_set_range(rec as *mut _, path.as_ref().map_or(null(), |c| c.as_ptr())));
+                self.status(s, &[role], None);
+            }
             0..=2 => {
                 let (t, trole) = self.pick(Kind::Tracker, false);
                 let live = role == Role::Live && trole == Role::Live;

@@ -135,12 +135,22 @@ fn every_export_survives_null_arguments() {
     st!(byoc_tracker_reset(null_mut()));
     st!(byoc_tracker_get_neutral(null(), null_mut(), 0, null_mut()));
     st!(byoc_tracker_set_neutral(null_mut(), null(), 0));
+    assert!(byoc_range_expression_count() >= 10);
+    called.insert("byoc_range_expression_count".into());
+    st!(byoc_range_expression(usize::MAX, null_mut(), 0, null_mut(), null_mut(), 0, null_mut()));
+    st!(byoc_tracker_range_begin(null_mut()));
+    st!(byoc_tracker_range_capture(null_mut(), null(), 1.0));
+    st!(byoc_tracker_range_finish(null_mut(), null_mut()));
+    st!(byoc_tracker_range_save(null(), null()));
+    st!(byoc_tracker_range_load(null_mut(), null()));
+    st!(byoc_tracker_range_state(null(), null_mut(), null_mut()));
     // recording
     st!(byoc_recording_new(null(), BYOC_CLIP_NEUTRAL_AUTO, 0, null(), 0, null(), null_mut()));
     void!(byoc_recording_free(null_mut()));
     st!(byoc_recording_push(null_mut(), null_mut(), null(), 0.0, null_mut()));
     st!(byoc_recording_counts(null(), null_mut(), null_mut()));
     st!(byoc_recording_finish(null(), 0, null(), null_mut()));
+    st!(byoc_recording_set_range(null_mut(), null()));
 
     let header = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/include/byoc.h")).unwrap();
     let mut exported = BTreeSet::new();

@@ -457,6 +457,18 @@ fn a_headless_session_drives_a_mock_mesh_through_the_c_abi() {
     byoc_adapter_free(adapter);
 }
 
+/// A tracker with the default options but no smoothing, so that each frame's coefficients
+/// are the adapter's for that frame alone.
+fn unsmoothed_tracker() -> *mut byoc_tracker {
+    let home = cpath(&common::home());
+    let mut opts = unsafe { std::mem::zeroed() };
+    ok(byoc_tracker_options_default(&mut opts));
+    opts.smoothing.kind = BYOC_SMOOTHING_NONE;
+    let mut t = null_mut();
+    ok(byoc_tracker_new(home.as_ptr(), null(), &opts, &mut t));
+    t
+}
+
 fn normalize_like_artist(s: &str) -> String {
     byoc_core::anim::binding::normalize(s)
 }
@@ -469,12 +481,7 @@ fn a_persisted_neutral_restores_the_same_coefficients() {
     let dir = common::tmp_dir("abi-neutral");
     let adapter = adapter_through_the_abi(&dir);
     let frames = performance();
-    let home = cpath(&common::home());
-    let mut opts = unsafe { std::mem::zeroed() };
-    ok(byoc_tracker_options_default(&mut opts));
-    opts.smoothing.kind = BYOC_SMOOTHING_NONE;
-    let mut a = null_mut();
-    ok(byoc_tracker_new(home.as_ptr(), null(), &opts, &mut a));
+    let a = unsmoothed_tracker();
     ok(byoc_tracker_set_adapter(a, adapter));
     let mut face = byoc_face::default();
     let mut c1 = vec![0.0f32; 52];
@@ -488,8 +495,7 @@ fn a_persisted_neutral_restores_the_same_coefficients() {
     ok(byoc_tracker_process(a, &frames[12].1.view(), 1.0, &mut face, c1.as_mut_ptr(), 52, null_mut(), 0, null_mut(), 0));
 
     // a new session (another day) restores the neutral and sees the same
-    let mut b = null_mut();
-    ok(byoc_tracker_new(home.as_ptr(), null(), &opts, &mut b));
+    let b = unsmoothed_tracker();
     ok(byoc_tracker_set_adapter(b, adapter));
     ok(byoc_tracker_set_neutral(b, neutral.as_ptr(), neutral.len()));
     let mut c2 = vec![0.0f32; 52];
@@ -571,5 +577,102 @@ fn a_clip_from_one_picture_ramps_up_and_back() {
     assert_eq!(byoc_clip_new_from_image(adapter, null(), &face, peak.as_ptr(), 52, null(), 0, &ramp, &mut c2), BYOC_ERR_INVALID_ARGUMENT);
     assert!(c2.is_null(), "*out untouched on error");
     byoc_clip_free(clip);
+    byoc_adapter_free(adapter);
+}
+
+/// A performer's range through the ABI: a take of the rest and a jaw-open frame, then the
+/// coefficients are the adapter's mapped through it; saved, it restores the same mapping
+/// in another tracker; a damaged file changes nothing.
+#[test]
+fn a_range_calibrated_live_is_saved_restored_and_applied() {
+    if !common::models() {
+        return;
+    }
+    let dir = common::tmp_dir("abi-range");
+    let adapter = adapter_through_the_abi(&dir);
+    let frames = performance();
+    let (a, b) = (unsmoothed_tracker(), unsmoothed_tracker());
+    let n = adapter_names(adapter).len();
+    let state = |t: *const byoc_tracker| {
+        let (mut active, mut taking) = (9, 9);
+        ok(byoc_tracker_range_state(t, &mut active, &mut taking));
+        (active, taking)
+    };
+    assert_eq!(byoc_tracker_range_begin(a), BYOC_ERR_INVALID_ARGUMENT, "no adapter yet");
+    ok(byoc_tracker_set_adapter(a, adapter));
+    ok(byoc_tracker_set_adapter(b, adapter));
+    assert_eq!(byoc_tracker_range_capture(a, null(), 1.0), BYOC_ERR_INVALID_ARGUMENT, "no take begun");
+    ok(byoc_tracker_range_begin(a));
+    assert_eq!(state(a), (0, 1));
+    assert_eq!(byoc_tracker_range_capture(a, null(), 1.0), BYOC_ERR_INVALID_ARGUMENT, "no face seen yet");
+    let mut face = byoc_face::default();
+    let (mut ca, mut cb) = (vec![0.0f32; n], vec![0.0f32; n]);
+    // the rest (frame 0), and the jaw at its widest (frame 11 of the performance)
+    ok(byoc_tracker_process(a, &frames[0].1.view(), 0.0, &mut face, ca.as_mut_ptr(), n, null_mut(), 0, null_mut(), 0));
+    ok(byoc_tracker_calibrate(a));
+    assert_eq!(byoc_tracker_range_capture(a, null(), 1.0), BYOC_ERR_INVALID_ARGUMENT, "the frame was read with the old neutral");
+    ok(byoc_tracker_process(a, &frames[0].1.view(), 0.01, &mut face, ca.as_mut_ptr(), n, null_mut(), 0, null_mut(), 0));
+    ok(byoc_tracker_range_capture(a, null(), 1.0));
+    ok(byoc_tracker_process(a, &frames[11].1.view(), 0.5, &mut face, ca.as_mut_ptr(), n, null_mut(), 0, null_mut(), 0));
+    let jaw_before = ca[adapter_names(adapter).iter().position(|x| x == "jawOpen").unwrap()];
+    let yawn = cstr("yawn");
+    assert_eq!(byoc_tracker_range_capture(a, yawn.as_ptr(), 1.0), BYOC_ERR_INVALID_ARGUMENT);
+    let jaw = cstr("jawOpen");
+    assert_eq!(byoc_tracker_range_capture(a, jaw.as_ptr(), f32::NAN), BYOC_ERR_INVALID_ARGUMENT);
+    ok(byoc_tracker_range_capture(a, jaw.as_ptr(), 0.8));
+    let mut unread = 99;
+    ok(byoc_tracker_range_finish(a, &mut unread));
+    assert!(unread <= 1, "jawOpen is the one blendshape named");
+    assert_eq!(state(a), (1, 0));
+    let path = dir.join("me.range.json");
+    ok(byoc_tracker_range_save(a, cpath(&path).as_ptr()));
+    let range = byoc_core::anim::range::Range::load(&path).unwrap();
+    let j = range.topology.iter().position(|x| x == "jawOpen").unwrap();
+    assert!((range.gain[j] * (jaw_before - range.rest[j]) - 0.8).abs() < 1e-4 || range.gain[j] == byoc_core::anim::range::MAX_GAIN || range.gain[j] == byoc_core::anim::range::MIN_GAIN);
+
+    // the same frames in a tracker without the range, mapped by hand, are what `a` gives
+    ok(byoc_tracker_process(b, &frames[0].1.view(), 0.0, &mut face, cb.as_mut_ptr(), n, null_mut(), 0, null_mut(), 0));
+    ok(byoc_tracker_calibrate(b));
+    ok(byoc_tracker_process(b, &frames[0].1.view(), 0.01, &mut face, cb.as_mut_ptr(), n, null_mut(), 0, null_mut(), 0));
+    ok(byoc_tracker_process(b, &frames[11].1.view(), 0.5, &mut face, cb.as_mut_ptr(), n, null_mut(), 0, null_mut(), 0));
+    ok(byoc_tracker_process(a, &frames[20].1.view(), 1.0, &mut face, ca.as_mut_ptr(), n, null_mut(), 0, null_mut(), 0));
+    ok(byoc_tracker_process(b, &frames[20].1.view(), 1.0, &mut face, cb.as_mut_ptr(), n, null_mut(), 0, null_mut(), 0));
+    let mut want = cb.clone();
+    range.apply(&mut want);
+    assert_eq!(ca, want);
+    // restored from the file, `b` maps the same way; a damaged file changes nothing
+    ok(byoc_tracker_range_load(b, cpath(&path).as_ptr()));
+    ok(byoc_tracker_process(b, &frames[21].1.view(), 1.1, &mut face, cb.as_mut_ptr(), n, null_mut(), 0, null_mut(), 0));
+    ok(byoc_tracker_process(a, &frames[21].1.view(), 1.1, &mut face, ca.as_mut_ptr(), n, null_mut(), 0, null_mut(), 0));
+    assert_eq!(ca, cb);
+    let bad = dir.join("bad.range.json");
+    std::fs::write(&bad, &std::fs::read(&path).unwrap()[..40]).unwrap();
+    assert_eq!(byoc_tracker_range_load(b, cpath(&bad).as_ptr()), BYOC_ERR_FORMAT);
+    assert_eq!(state(b), (1, 0));
+    ok(byoc_tracker_range_load(b, null()));
+    assert_eq!(state(b), (0, 0));
+    assert_eq!(byoc_tracker_range_save(b, cpath(&dir.join("none.json")).as_ptr()), BYOC_ERR_INVALID_ARGUMENT, "no range to save");
+
+    // the expressions a host shows the performer
+    let count = byoc_range_expression_count();
+    let (mut need_name, mut need_prompt) = (0, 0);
+    ok(byoc_range_expression(0, null_mut(), 0, &mut need_name, null_mut(), 0, &mut need_prompt));
+    let mut short = [0u8; 3];
+    assert_eq!(byoc_range_expression(0, short.as_mut_ptr() as *mut c_char, 3, null_mut(), null_mut(), 0, null_mut()), BYOC_ERR_BUFFER_TOO_SMALL);
+    let (mut name, mut prompt) = (vec![0u8; need_name], vec![0u8; need_prompt]);
+    ok(byoc_range_expression(0, name.as_mut_ptr() as *mut c_char, name.len(), null_mut(), prompt.as_mut_ptr() as *mut c_char, prompt.len(), null_mut()));
+    assert_eq!(&name[..name.len() - 1], b"jawOpen");
+    assert!(prompt.len() > 10);
+    assert_eq!(byoc_range_expression(count, name.as_mut_ptr() as *mut c_char, name.len(), null_mut(), prompt.as_mut_ptr() as *mut c_char, prompt.len(), null_mut()), BYOC_ERR_INVALID_ARGUMENT);
+
+    // a recording takes the same file
+    let mut rec = null_mut();
+    ok(byoc::recording::byoc_recording_new(adapter, byoc::recording::BYOC_CLIP_NEUTRAL_AUTO, 0, null(), 0, null(), &mut rec));
+    ok(byoc::recording::byoc_recording_set_range(rec, cpath(&path).as_ptr()));
+    assert_eq!(byoc::recording::byoc_recording_set_range(rec, cpath(&bad).as_ptr()), BYOC_ERR_FORMAT);
+    ok(byoc::recording::byoc_recording_set_range(rec, null()));
+    byoc::recording::byoc_recording_free(rec);
+    byoc_tracker_free(a);
+    byoc_tracker_free(b);
     byoc_adapter_free(adapter);
 }

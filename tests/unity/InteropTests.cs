@@ -642,6 +642,59 @@ namespace Byoc.Tests
         }
 
         [Test]
+        static void ARangeTakeMapsTheCoefficientsAndRoundTripsThroughItsFile()
+        {
+            var expressions = Tracker.RangeExpressions();
+            Assert.True(expressions.Length >= 10, expressions.Length + " expressions");
+            Assert.Equal("jawOpen", expressions[0].Name, "the first expression");
+            Assert.True(expressions.All(e => e.Prompt.Length > 5), "every expression has a prompt");
+            string path = Path.Combine(Path.GetTempPath(), "byoc-range-" + Guid.NewGuid().ToString("N") + ".json");
+            using (var adapter = Adapter.Load(AdapterPath))
+            using (var tracker = OpenTracker(adapter))
+            using (var other = OpenTracker(adapter))
+            {
+                try
+                {
+                    Assert.True(!tracker.HasRange && !tracker.IsTakingRange, "no range at first");
+                    tracker.BeginRange();
+                    Assert.True(tracker.IsTakingRange, "taking");
+                    Assert.True(ProcessPhoto(tracker, 0).HasFace, "face");
+                    tracker.Calibrate();
+                    ProcessPhoto(tracker, 0.5);
+                    tracker.CaptureRange(null);
+                    // the same picture as the smile: it cannot rise over the rest
+                    ProcessPhoto(tracker, 1);
+                    tracker.CaptureRange("smile", 1f);
+                    var refused = Assert.Status(ByocStatus.InvalidArgument, () => tracker.CaptureRange("yawn"), "an unknown expression");
+                    Assert.True(refused.NativeMessage.Contains("unknown expression"), refused.NativeMessage);
+                    Assert.Equal(2, tracker.FinishRange(), "both smile blendshapes are unread");
+                    Assert.True(tracker.HasRange && !tracker.IsTakingRange, "the range is on");
+                    tracker.SaveRange(path);
+                    ProcessPhoto(tracker, 2);
+                    AssertCoefficients(tracker.Coefficients, 52, "through the range");
+                    Assert.True(tracker.Coefficients.All(v => v == 0f), "the face taken as the rest reads 0 everywhere");
+                    other.LoadRange(path);
+                    Assert.True(other.HasRange, "loaded");
+                    ProcessPhoto(other, 0);
+                    other.Calibrate();
+                    ProcessPhoto(other, 0.5);
+                    ProcessPhoto(other, 1);
+                    ProcessPhoto(other, 2);
+                    for (int i = 0; i < 52; i++) Assert.Near(tracker.Coefficients[i], other.Coefficients[i], 1e-5, "coefficient " + i + " with the loaded range");
+                    File.WriteAllText(path, "{\"format\": \"byoc-range\"");
+                    Assert.Status(ByocStatus.Format, () => other.LoadRange(path), "a truncated range file");
+                    Assert.True(other.HasRange, "a refused file changes nothing");
+                    other.LoadRange(null);
+                    Assert.True(!other.HasRange, "cleared");
+                }
+                finally
+                {
+                    if (File.Exists(path)) File.Delete(path);
+                }
+            }
+        }
+
+        [Test]
         static void ClipSessionRoundTripsThroughJson()
         {
             using (var adapter = Adapter.Load(AdapterPath))

@@ -159,6 +159,56 @@ namespace Byoc.Tests
         }
 
         [Test]
+        static void ARangeIsKeptPerUserAndTopology()
+        {
+            string[] arkit = { "jawOpen", "eyeBlinkLeft" }, other = { "A", "I" };
+            string a = RangeStore.PathFor("/data/BYOC", "me", arkit);
+            Equal(a, RangeStore.PathFor("/data/BYOC", "me", (string[])arkit.Clone()), "the same names give the same file");
+            Check(a != RangeStore.PathFor("/data/BYOC", "me", other), "other names, another file");
+            Check(a != RangeStore.PathFor("/data/BYOC", "you", arkit), "another user, another file");
+            Equal(RangeStore.PathFor("/data/BYOC", null, arkit), RangeStore.PathFor("/data/BYOC", "default", arkit), "no user id is the default user");
+            Equal("811c9dc5", RangeStore.TopologyHash(new string[0]), "FNV-1a of nothing");
+            Equal("e40c292c", RangeStore.TopologyHash(new[] { "a" }), "FNV-1a of \"a\"");
+        }
+
+        [Test]
+        static void ANeutralSavedBeforeTheLayoutVersionLoadsAndAnotherLayoutDoesNot()
+        {
+            string dir = Path.Combine(Path.GetTempPath(), "byoc-neutral-" + Guid.NewGuid().ToString("N"));
+            Directory.CreateDirectory(dir);
+            try
+            {
+                var v = new float[ByocNative.NeutralLength];
+                for (int i = 0; i < v.Length; i++) v[i] = i * 0.001f;
+                string now = Path.Combine(dir, "now.bin");
+                NeutralStore.Save(now, v);
+                Check(NeutralStore.Load(now).SequenceEqual(v), "a neutral saved now loads");
+                // what package versions up to ABI 6 wrote: "BYOCNTR2", the ABI version, the values
+                Func<string, uint, string> legacy = (magic, version) =>
+                {
+                    string p = Path.Combine(dir, magic + version + ".bin");
+                    using (var w = new BinaryWriter(File.Create(p)))
+                    {
+                        w.Write(System.Text.Encoding.ASCII.GetBytes(magic));
+                        w.Write(version);
+                        w.Write(v.Length);
+                        foreach (float x in v) w.Write(x);
+                    }
+                    return p;
+                };
+                Check(NeutralStore.Load(legacy("BYOCNTR2", 6)).SequenceEqual(v), "an ABI 6 neutral (layout 4) is kept across the update");
+                Equal(null, NeutralStore.Load(legacy("BYOCNTR2", 5)), "an older ABI's neutral");
+                Equal(null, NeutralStore.Load(legacy("BYOCNTR3", ByocNative.BYOC_FEATURE_VERSION + 1)), "another feature layout");
+                File.WriteAllBytes(Path.Combine(dir, "short.bin"), new byte[] { (byte)'B', (byte)'Y' });
+                Equal(null, NeutralStore.Load(Path.Combine(dir, "short.bin")), "a truncated file");
+            }
+            finally
+            {
+                Directory.Delete(dir, true);
+            }
+        }
+
+        [Test]
         static void GitPackageIdsGiveTheUrlAndRevision()
         {
             string url, rev;

@@ -60,6 +60,8 @@ namespace Byoc
         [Tooltip("Calibrated neutral faces are saved per user id under persistentDataPath/BYOC.")]
         public string userId = "default";
         public bool persistNeutral = true;
+        [Tooltip("A performer's range (BeginRangeTake / CaptureRange / FinishRangeTake) is saved per user id and adapter under persistentDataPath/BYOC, and loaded when the animator opens.")]
+        public bool persistRange = true;
         [Tooltip("Key that calibrates the neutral (None: call Calibrate() from your UI). Read through the Input System or the legacy Input Manager, whichever is active.")]
         public KeyCode calibrateKey = KeyCode.None;
         [Tooltip("Open the base model on a background thread (no main-thread hitch); off: in OnEnable.")]
@@ -71,6 +73,9 @@ namespace Byoc
 
         /// <summary>Raised on the main thread when a calibration finished (true) or failed (false).</summary>
         public event Action<FaceAnimator, bool> CalibrationFinished;
+        /// <summary>A range step (BeginRangeTake, CaptureRange, FinishRangeTake, ClearRange) ran on the
+        /// tracker's thread: its name and the error message, or null when it worked.</summary>
+        public event Action<FaceAnimator, string, string> RangeStepFinished;
 
         // results (main thread)
         public bool IsRunning { get { return _tracker != null; } }
@@ -86,6 +91,10 @@ namespace Byoc
         /// <summary>Head rotation in Unity's convention (the library's x, y, z, w as -x, -y, z, w).</summary>
         public Quaternion HeadRotation { get; private set; }
         public bool IsCalibrated { get; private set; }
+        /// <summary>Coefficients go through the performer's range.</summary>
+        public bool HasRange { get; private set; }
+        /// <summary>From BeginRangeTake until FinishRangeTake (or a failed begin).</summary>
+        public bool IsTakingRange { get; private set; }
         public string LastError { get; private set; }
         public int FramesProcessed { get; private set; }
 
@@ -114,6 +123,11 @@ namespace Byoc
         bool _hasPending;
         // queued for the worker: 0 none, 1 calibrate, 2 reset (the last request wins)
         int _request;
+        // range steps queued for the tracker's thread, run in order (under _gate)
+        readonly System.Collections.Generic.List<Action> _jobs = new System.Collections.Generic.List<Action>();
+        // range step results for the main thread (under _resultLock)
+        readonly System.Collections.Generic.List<RangeResult> _rangeResults = new System.Collections.Generic.List<RangeResult>();
+        string _rangePath;
         bool _calibrationDone;
         string _calibrationError;
         OpenJob _opening;
@@ -234,6 +248,9 @@ namespace Byoc
                 Options = BuildOptions(),
                 NeutralPath = NeutralStore.PathFor(userId),
                 PersistNeutral = persistNeutral,
+                RangeFolder = System.IO.Path.GetDirectoryName(NeutralStore.PathFor(userId)),
+                UserId = userId,
+                PersistRange = persistRange,
             };
         }
 
@@ -250,6 +267,10 @@ namespace Byoc
             _neutralPath = job.NeutralPath;
             IsCalibrated = job.NeutralRestored;
             if (job.NeutralWarning != null) Debug.LogWarning("BYOC: " + job.NeutralWarning, this);
+            _rangePath = job.RangePath;
+            HasRange = job.RangeRestored;
+            IsTakingRange = false;
+            if (job.RangeWarning != null) Debug.LogWarning("BYOC: " + job.RangeWarning, this);
             if (processOnWorkerThread && Application.platform != RuntimePlatform.WebGLPlayer)
             {
                 _stop = false;
@@ -276,9 +297,10 @@ namespace Byoc
         /// an abandoning component, frees the handles.</summary>
         sealed class OpenJob
         {
-            public string AdapterFile, ModelsDir, OrtLibrary, NeutralPath;
+            public string AdapterFile, ModelsDir, OrtLibrary, NeutralPath, RangeFolder, UserId, RangePath;
             public ByocTrackerOptions Options;
-            public bool PersistNeutral;
+            public bool PersistNeutral, PersistRange, RangeRestored;
+            public string RangeWarning;
             public Tracker Tracker;
             public Adapter Adapter;
             public bool NeutralRestored;
@@ -309,6 +331,19 @@ namespace Byoc
                         catch (ByocException e)
                         {
                             NeutralWarning = "ignoring the saved neutral " + NeutralPath + ": " + e.NativeMessage;
+                        }
+                    }
+                    if (RangeFolder != null) RangePath = RangeStore.PathFor(RangeFolder, UserId, a.Names);
+                    if (PersistRange && RangePath != null && System.IO.File.Exists(RangePath))
+                    {
+                        try
+                        {
+                            t.LoadRange(RangePath);
+                            RangeRestored = true;
+                        }
+                        catch (ByocException e)
+                        {
+                            RangeWarning = "ignoring the saved range " + RangePath + ": " + e.NativeMessage;
                         }
                     }
                 }
@@ -355,6 +390,7 @@ namespace Byoc
                 _opening = null;
             }
             if (source != null) source.FrameReady -= OnFrame;
+            lock (_gate) _jobs.Clear();
             if (_worker != null)
             {
                 _stop = true;
@@ -427,6 +463,7 @@ namespace Byoc
                 int request = Interlocked.Exchange(ref _request, 0);
                 if (request == 1) CalibrateOnWorker();
                 else if (request == 2) ResetOnWorker();
+                RunJobs();
                 FaceFrame meta;
                 lock (_gate)
                 {
@@ -524,6 +561,16 @@ namespace Byoc
                 }
             }
             if (calibrationFinished) EndCalibration(calibrationError);
+            RangeResult[] rangeResults = null;
+            lock (_resultLock)
+            {
+                if (_rangeResults.Count > 0)
+                {
+                    rangeResults = _rangeResults.ToArray();
+                    _rangeResults.Clear();
+                }
+            }
+            if (rangeResults != null) foreach (var r in rangeResults) EndRangeStep(r);
             if (!fresh) return;
             HasFace = LastFace.HasFace;
             if (HasFace) HeadRotation = HeadPose.ToUnity(LastFace);
@@ -617,6 +664,126 @@ namespace Byoc
             }
             var handler = CalibrationFinished;
             if (handler != null) handler(this, error == null);
+        }
+
+        // ---- a performer's range ----------------------------------------------------------
+
+        /// <summary>Starts a calibration take of the performer's range (Tracker.RangeExpressions lists
+        /// what to ask for). Then, while the performer holds each pose, CaptureRange: null for the
+        /// relaxed face, else an expression name; end with FinishRangeTake. Each step runs on the
+        /// tracker's thread, on the newest frame it has read (RangeStepFinished tells the outcome).
+        /// Calibrate the neutral first: a capture needs a frame read after it.</summary>
+        public bool BeginRangeTake()
+        {
+            IsTakingRange = _tracker != null;
+            return RunRangeStep("begin", t => t.BeginRange());
+        }
+
+        /// <summary>Adds the newest frame to the take: expression null for the relaxed face, else an
+        /// expression name made at weight in (0, 1] (1: as far as the performer can).</summary>
+        public bool CaptureRange(string expression, float weight = 1f)
+        {
+            return RunRangeStep(expression == null ? "neutral" : expression, t => t.CaptureRange(expression, weight));
+        }
+
+        /// <summary>Ends the take: coefficients go through the range from then on, and it is saved
+        /// for this user and adapter (persistRange).</summary>
+        public bool FinishRangeTake()
+        {
+            return RunRangeStep("finish", t =>
+            {
+                int unread = t.FinishRange();
+                if (unread > 0) Debug.LogWarning("BYOC: " + unread + " blendshape(s) the take's expressions name barely moved; they keep their default range.");
+                if (persistRange && _rangePath != null)
+                {
+                    System.IO.Directory.CreateDirectory(System.IO.Path.GetDirectoryName(_rangePath));
+                    t.SaveRange(_rangePath);
+                }
+            });
+        }
+
+        /// <summary>Coefficients as the adapter gives them again; forgets the saved range.</summary>
+        public bool ClearRange()
+        {
+            return RunRangeStep("clear", t =>
+            {
+                t.LoadRange(null);
+                if (_rangePath != null && System.IO.File.Exists(_rangePath)) System.IO.File.Delete(_rangePath);
+            });
+        }
+
+        /// <summary>Runs a range step on the thread that owns the tracker (queued to the worker,
+        /// or now); false when not running.</summary>
+        bool RunRangeStep(string step, Action<Tracker> op)
+        {
+            if (_tracker == null) return false;
+            Action job = () =>
+            {
+                string error = null;
+                bool has = false, taking = false;
+                try
+                {
+                    lock (_trackerLock)
+                    {
+                        if (_tracker == null) error = "the tracker was closed";
+                        else
+                        {
+                            op(_tracker);
+                        }
+                        if (_tracker != null)
+                        {
+                            has = _tracker.HasRange;
+                            taking = _tracker.IsTakingRange;
+                        }
+                    }
+                }
+                catch (ByocException e) { error = e.NativeMessage; }
+                catch (System.IO.IOException e) { error = e.Message; }
+                catch (UnauthorizedAccessException e) { error = e.Message; }
+                lock (_resultLock) _rangeResults.Add(new RangeResult { Step = step, Error = error, HasRange = has, Taking = taking });
+            };
+            if (_worker != null)
+            {
+                lock (_gate) _jobs.Add(job);
+                _signal.Set();
+            }
+            else
+            {
+                job();
+            }
+            return true;
+        }
+
+        void RunJobs()
+        {
+            Action[] jobs;
+            lock (_gate)
+            {
+                if (_jobs.Count == 0) return;
+                jobs = _jobs.ToArray();
+                _jobs.Clear();
+            }
+            foreach (var j in jobs) j();
+        }
+
+        /// <summary>What a range step left, for the main thread.</summary>
+        struct RangeResult
+        {
+            public string Step, Error;
+            public bool HasRange, Taking;
+        }
+
+        void EndRangeStep(RangeResult r)
+        {
+            HasRange = r.HasRange;
+            IsTakingRange = r.Taking;
+            if (r.Error != null)
+            {
+                LastError = r.Error;
+                Debug.LogWarning("BYOC: range " + r.Step + " failed: " + r.Error, this);
+            }
+            var handler = RangeStepFinished;
+            if (handler != null) handler(this, r.Step, r.Error);
         }
 
         /// <summary>Back to the generic neutral; forgets the saved one (queued to the worker

@@ -6,12 +6,17 @@ using UnityEngine;
 namespace Byoc
 {
     /// <summary>Persists a user's calibrated neutral face (byoc_tracker_get_neutral, ByocNative.NeutralLength floats)
-    /// under Application.persistentDataPath/BYOC/, one file per user id. The file records the ABI version it
-    /// was made with: a neutral of another version (e.g. from an earlier landmark model) is not loaded, and the
-    /// user calibrates again.</summary>
+    /// under Application.persistentDataPath/BYOC/, one file per user id. The file records the feature layout
+    /// it was made with (ByocNative.BYOC_FEATURE_VERSION): a neutral of another layout (e.g. from an earlier
+    /// landmark model) is not loaded, and the user calibrates again. A library update that keeps the layout
+    /// keeps every saved neutral.</summary>
     public static class NeutralStore
     {
-        static readonly byte[] Magic = { (byte)'B', (byte)'Y', (byte)'O', (byte)'C', (byte)'N', (byte)'T', (byte)'R', (byte)'2' };
+        static readonly byte[] Magic = { (byte)'B', (byte)'Y', (byte)'O', (byte)'C', (byte)'N', (byte)'T', (byte)'R', (byte)'3' };
+        // Files of package versions up to ABI 6 recorded the ABI version instead; ABI 6's
+        // neutrals are of feature layout 4.
+        static readonly byte[] MagicAbi = { (byte)'B', (byte)'Y', (byte)'O', (byte)'C', (byte)'N', (byte)'T', (byte)'R', (byte)'2' };
+        const uint LastAbiFile = 6, LayoutOfLastAbiFile = 4;
 
         /// <summary>The file for a user (main thread: uses Application.persistentDataPath).</summary>
         public static string PathFor(string userId)
@@ -28,7 +33,7 @@ namespace Byoc
             using (var w = new BinaryWriter(File.Create(tmp)))
             {
                 w.Write(Magic);
-                w.Write(ByocNative.BYOC_ABI_VERSION);
+                w.Write(ByocNative.BYOC_FEATURE_VERSION);
                 w.Write(neutral.Length);
                 for (int i = 0; i < neutral.Length; i++) w.Write(neutral[i]);
             }
@@ -45,9 +50,10 @@ namespace Byoc
                 using (var r = new BinaryReader(File.OpenRead(path)))
                 {
                     byte[] m = r.ReadBytes(Magic.Length);
-                    if (m.Length != Magic.Length) return null;
-                    for (int i = 0; i < Magic.Length; i++) if (m[i] != Magic[i]) return null;
-                    if (r.ReadUInt32() != ByocNative.BYOC_ABI_VERSION) return null;
+                    uint version = r.ReadUInt32();
+                    bool current = Same(m, Magic) && version == ByocNative.BYOC_FEATURE_VERSION;
+                    bool legacy = Same(m, MagicAbi) && version == LastAbiFile && ByocNative.BYOC_FEATURE_VERSION == LayoutOfLastAbiFile;
+                    if (!current && !legacy) return null;
                     int n = r.ReadInt32();
                     if (n <= 0 || n > 1 << 20) return null;
                     var v = new float[n];
@@ -59,6 +65,13 @@ namespace Byoc
             {
                 return null;
             }
+        }
+
+        static bool Same(byte[] a, byte[] b)
+        {
+            if (a.Length != b.Length) return false;
+            for (int i = 0; i < a.Length; i++) if (a[i] != b[i]) return false;
+            return true;
         }
 
         public static void Delete(string path)

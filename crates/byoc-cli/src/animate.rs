@@ -50,6 +50,9 @@ pub struct Args {
     /// Per-frame smoothing before keyframing: none, one-euro or ema (the paper's 0.6 / 0.8)
     #[arg(long, default_value = "none")]
     smoothing: String,
+    /// A performer's range (`byoc range`) the adapter's outputs are mapped through
+    #[arg(long)]
+    range: Option<PathBuf>,
     #[arg(long)]
     out: PathBuf,
 }
@@ -125,6 +128,9 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
     let settings = ClipSettings { key_every: a.key_every, interpolation: parse_interpolation(&a.interpolation)?, smoothing: parse_smoothing(&a.smoothing)? };
     // unrelated pictures are not a clip: their times only order them
     let mut recording = Recording::new(&adapter, a.neutral, settings)?;
+    if let Some(p) = &a.range {
+        recording.set_range(Some(byoc_core::anim::range::Range::load(p)?))?;
+    }
     let mut frames = Vec::new();
     for (i, f) in FrameSource::open(&a.inputs, 30.0)?.enumerate() {
         let f = f?;

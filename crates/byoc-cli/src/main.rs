@@ -16,6 +16,7 @@ mod experiments;
 mod faces;
 mod transfer;
 mod progress;
+mod range;
 mod reference;
 mod track;
 
@@ -55,6 +56,8 @@ enum Command {
     Rules(dataset::RulesCommand),
     /// Drive a character from faces in pictures or video: previews and coefficients
     Animate(animate::Args),
+    /// A performer's range from a calibration take (their neutral and named expressions)
+    Range(range::Args),
     /// Make an adapter for a character: dataset, training, test
     Adapt(adapt::AdaptArgs),
     /// Build the face library: other faces' renders every adapter also trains on
@@ -131,6 +134,7 @@ fn main() -> ExitCode {
         Command::Adapt(a) => adapt::adapt(&common, a),
         Command::Faces(a) => faces::run(&common, a),
         Command::Animate(a) => animate::run(&common, a),
+        Command::Range(a) => range::run(&common, a),
         Command::Eval(a) => adapt::eval(&common, a),
         Command::SimulateFeedback(a) => adapt::simulate(a),
         Command::Finetune(a) => adapt::finetune(a),

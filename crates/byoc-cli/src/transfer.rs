@@ -106,6 +106,48 @@ fn score_take(pred: &[Option<Vec<f32>>], topology: &[String], perf: &Performance
     Ok((Metrics::from_scores(&s), names))
 }
 
+/// A performer's range simulated on the take: its first half is the calibration take (the
+/// neutral is the face at rest; each named expression is the first-half frame where the
+/// take's weights of its blendshapes are highest, meant at that weight), its second half
+/// is scored, with the outputs as they are and through the range. `rest`: the outputs at
+/// the face's rest.
+fn range_rows(topology: &[String], rest: &[f32], pred: &[Option<Vec<f32>>], perf: &Performance, reader: &str, frames: &str) -> crate::Result<Vec<PerformanceRow>> {
+    use byoc_core::anim::range::{RangeBuilder, EXPRESSIONS};
+    use byoc_core::face::blendshapes::arkit_channel;
+    let half = perf.len() / 2;
+    let mut b = RangeBuilder::new(topology)?;
+    b.add_neutral(rest)?;
+    for e in EXPRESSIONS {
+        let ks: Vec<usize> = e.channels.iter().filter_map(|c| arkit_channel(c)).filter(|&k| perf.recorded[k]).collect();
+        if ks.is_empty() {
+            continue;
+        }
+        let strength = |i: usize| ks.iter().map(|&k| perf.weights[i][k]).sum::<f32>() / ks.len() as f32;
+        let best = (0..half).filter(|&i| pred[i].is_some()).max_by(|&i, &j| strength(i).total_cmp(&strength(j)));
+        if let Some(i) = best.filter(|&i| strength(i) >= 0.3) {
+            b.add(e.name, strength(i).min(1.0), pred[i].as_ref().expect("filtered"))?;
+        }
+    }
+    let (range, _) = b.finish()?;
+    let second = Performance { times: perf.times[half..].to_vec(), weights: perf.weights[half..].to_vec(), recorded: perf.recorded, head: perf.head[half..].to_vec(), node: perf.node };
+    let mapped: Vec<Option<Vec<f32>>> = pred[half..].iter().map(|p| p.as_ref().map(|v| {
+        let mut v = v.clone();
+        range.apply(&mut v);
+        v
+    })).collect();
+    let found = pred[half..].iter().flatten().count();
+    let frames = format!("{frames}, 2nd half");
+    Ok(vec![
+        PerformanceRow { reader: reader.to_string(), frames: frames.clone(), found, metrics: score_take(&pred[half..], topology, &second)?.0 },
+        PerformanceRow { reader: format!("{reader} + range (1st half)"), frames, found, metrics: score_take(&mapped, topology, &second)?.0 },
+    ])
+}
+
+/// An adapter's outputs at the neutral itself (features all 0, head straight).
+fn adapter_rest(a: &byoc_core::adapter::Adapter) -> crate::Result<Vec<f32>> {
+    Ok(a.predict(&vec![0.0; byoc_core::face::features::FEATURE_LEN], [0.0; 3])?)
+}
+
 /// The take played on each character and on its own head; every adapter reads both, and
 /// MediaPipe's raw scores (mapped by name) read the same frames.
 /// MediaPipe's own FaceLandmarker (the provisioned Python package and `.task`, VIDEO
@@ -175,9 +217,13 @@ pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[P
     let (on_head, head_peer) = play_and_peer(&head)?;
     let found_head = on_head.features.iter().flatten().count();
     // an adapter reading the take on its own head, and the channels scored
-    let head_row = |a: &byoc_core::adapter::Adapter, reader: String| -> crate::Result<(PerformanceRow, Vec<String>)> {
-        let (m, ch) = score_take(&read_by(a, &on_head)?, &a.meta.topology, &perf)?;
-        Ok((PerformanceRow { reader, frames: format!("on {take}'s head"), found: found_head, metrics: m }, ch))
+    let head_rows = |a: &byoc_core::adapter::Adapter, reader: String| -> crate::Result<(Vec<PerformanceRow>, Vec<String>)> {
+        let pred = read_by(a, &on_head)?;
+        let (m, ch) = score_take(&pred, &a.meta.topology, &perf)?;
+        let frames = format!("on {take}'s head");
+        let mut rows = vec![PerformanceRow { reader: reader.clone(), frames: frames.clone(), found: found_head, metrics: m }];
+        rows.extend(range_rows(&a.meta.topology, &adapter_rest(a)?, &pred, &perf, &reader, &frames)?);
+        Ok((rows, ch))
     };
     for (i, c_path) in characters.iter().enumerate() {
         let c = character::load_with(c_path, topology)?;
@@ -187,23 +233,28 @@ pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[P
         let raw: Vec<Option<Vec<f32>>> = on_own.raw_scores.iter().map(|s| s.map(|s| s.to_vec())).collect();
         for (rows, set) in rows.iter_mut().zip(sets) {
             let Some(a) = set.get(i) else { continue };
-            let (m, ch) = score_take(&read_by(a, &on_own)?, &a.meta.topology, &perf)?;
+            let pred = read_by(a, &on_own)?;
+            let (m, ch) = score_take(&pred, &a.meta.topology, &perf)?;
             channels = ch;
-            rows.push(PerformanceRow { reader: format!("{} adapter", c.name), frames: format!("on {}", c.name), found: found_own, metrics: m });
+            let (reader, frames) = (format!("{} adapter", c.name), format!("on {}", c.name));
+            rows.push(PerformanceRow { reader: reader.clone(), frames: frames.clone(), found: found_own, metrics: m });
+            rows.extend(range_rows(&a.meta.topology, &adapter_rest(a)?, &pred, &perf, &reader, &frames)?);
             if let Some(p) = &own_peer {
-                rows.push(PerformanceRow { reader: "MediaPipe FaceLandmarker".into(), frames: format!("on {}", c.name), found: p.iter().flatten().count(), metrics: score_take(&by_name(&a.meta.topology, p), &a.meta.topology, &perf)?.0 });
+                let fl = by_name(&a.meta.topology, p);
+                rows.push(PerformanceRow { reader: "MediaPipe FaceLandmarker".into(), frames: frames.clone(), found: p.iter().flatten().count(), metrics: score_take(&fl, &a.meta.topology, &perf)?.0 });
+                rows.extend(range_rows(&a.meta.topology, &vec![0.0; a.outputs()], &fl, &perf, "MediaPipe FaceLandmarker", &frames)?);
             }
             rows.push(PerformanceRow { reader: "our copy of its scores (raw)".into(), frames: format!("on {}", c.name), found: found_own, metrics: score_take(&by_name(&a.meta.topology, &raw), &a.meta.topology, &perf)?.0 });
-            rows.push(head_row(a, format!("{} adapter", c.name))?.0);
+            rows.extend(head_rows(a, format!("{} adapter", c.name))?.0);
         }
     }
     // with no character to play it on, every adapter reads the take's own head alone
     if characters.is_empty() {
         for (rows, set) in rows.iter_mut().zip(sets) {
             for a in set.iter() {
-                let (row, ch) = head_row(a, "adapter".into())?;
+                let (r, ch) = head_rows(a, "adapter".into())?;
                 channels = ch;
-                rows.push(row);
+                rows.extend(r);
             }
         }
     }
@@ -211,7 +262,9 @@ pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[P
     for (rows, set) in rows.iter_mut().zip(sets) {
         if let Some(a) = set.first() {
             if let Some(p) = &head_peer {
-                rows.push(PerformanceRow { reader: "MediaPipe FaceLandmarker".into(), frames: format!("on {take}'s head"), found: p.iter().flatten().count(), metrics: score_take(&by_name(&a.meta.topology, p), &a.meta.topology, &perf)?.0 });
+                let (fl, frames) = (by_name(&a.meta.topology, p), format!("on {take}'s head"));
+                rows.push(PerformanceRow { reader: "MediaPipe FaceLandmarker".into(), frames: frames.clone(), found: p.iter().flatten().count(), metrics: score_take(&fl, &a.meta.topology, &perf)?.0 });
+                rows.extend(range_rows(&a.meta.topology, &vec![0.0; a.outputs()], &fl, &perf, "MediaPipe FaceLandmarker", &frames)?);
             }
             rows.push(PerformanceRow { reader: "our copy of its scores (raw)".into(), frames: format!("on {take}'s head"), found: found_head, metrics: score_take(&by_name(&a.meta.topology, &raw), &a.meta.topology, &perf)?.0 });
         }
@@ -225,7 +278,7 @@ pub fn print_performance(r: &PerformanceResult) {
     for row in &r.rows {
         let m = &row.metrics;
         println!(
-            "  {:<34} {:<26} faces {:>4}/{:<4} ratio {:.2}  MAE {:.4} (zero {:.4})  mean r {}  key r {}",
+            "  {:<46} {:<36} faces {:>4}/{:<4} ratio {:.2}  MAE {:.4} (zero {:.4})  mean r {}  key r {}",
             row.reader,
             row.frames,
             row.found,

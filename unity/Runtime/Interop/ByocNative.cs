@@ -277,7 +277,7 @@ namespace Byoc.Interop
 #endif
 
         /// <summary>BYOC_ABI_VERSION of the header these declarations follow.</summary>
-        public const uint BYOC_ABI_VERSION = 6;
+        public const uint BYOC_ABI_VERSION = 7;
 
         public const uint BYOC_PIXEL_RGB8 = 0;
         public const uint BYOC_PIXEL_RGBA8 = 1;
@@ -313,7 +313,9 @@ namespace Byoc.Interop
         /// <summary>The most frames byoc_clip_new_from_image makes ((rise + hold + fall) * fps + 1).</summary>
         public const uint BYOC_MAX_PICTURE_FRAMES = 100000;
 
-        /// <summary>Expression features per frame (feature layout 3: 1404 landmark offsets, then 52 blendshape scores).</summary>
+        /// <summary>The layout version of features and stored neutrals (a neutral of another one is not loaded).</summary>
+        public const uint BYOC_FEATURE_VERSION = 4;
+        /// <summary>Expression features per frame (feature layout 4: 1404 landmark offsets, then 52 blendshape scores).</summary>
         public const uint BYOC_FEATURE_LEN = 1456;
         /// <summary>Values of a stored neutral face (468 points x xyz, then its 52 blendshape scores).</summary>
         public const uint BYOC_NEUTRAL_LEN = 1456;
@@ -558,6 +560,31 @@ namespace Byoc.Interop
         [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
         public static extern ByocStatus byoc_tracker_set_neutral(TrackerHandle tracker, float* neutral, UIntPtr len);
 
+        // ---- a performer's range -------------------------------------------------------
+        [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
+        public static extern UIntPtr byoc_range_expression_count();
+
+        [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
+        public static extern ByocStatus byoc_range_expression(UIntPtr index, byte* name, UIntPtr nameLen, UIntPtr* nameNeeded, byte* prompt, UIntPtr promptLen, UIntPtr* promptNeeded);
+
+        [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
+        public static extern ByocStatus byoc_tracker_range_begin(TrackerHandle tracker);
+
+        [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
+        public static extern ByocStatus byoc_tracker_range_capture(TrackerHandle tracker, byte[] expression, float weight);
+
+        [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
+        public static extern ByocStatus byoc_tracker_range_finish(TrackerHandle tracker, out uint unread);
+
+        [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
+        public static extern ByocStatus byoc_tracker_range_save(TrackerHandle tracker, byte[] path);
+
+        [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
+        public static extern ByocStatus byoc_tracker_range_load(TrackerHandle tracker, byte[] path);
+
+        [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
+        public static extern ByocStatus byoc_tracker_range_state(TrackerHandle tracker, out uint active, out uint taking);
+
         // ---- recording -----------------------------------------------------------------
         [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
         public static extern ByocStatus byoc_recording_new(AdapterHandle adapter, uint neutral, uint neutralFrame, float* stored, UIntPtr storedLen, ByocClipOptions* options, out IntPtr recording);
@@ -573,5 +600,8 @@ namespace Byoc.Interop
 
         [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
         public static extern ByocStatus byoc_recording_finish(RecordingHandle recording, uint picture, ByocRamp* ramp, out IntPtr clip);
+
+        [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
+        public static extern ByocStatus byoc_recording_set_range(RecordingHandle recording, byte[] path);
     }
 }

@@ -68,6 +68,13 @@ namespace Byoc.Interop
             return Push(tracker, ref f, time);
         }
 
+        /// <summary>Maps the clip's estimates through a performer's range file (Tracker.SaveRange,
+        /// `byoc range`); null clears it. A clip made with a range logs no fine-tuning feedback.</summary>
+        public void SetRange(string path)
+        {
+            ByocLibrary.Check(ByocNative.byoc_recording_set_range(_handle, Utf8.Z(path)), "byoc_recording_set_range");
+        }
+
         public int FrameCount { get { UIntPtr n, f; Counts(out n, out f); return Sizes.ToInt(n); } }
         public int FaceCount { get { UIntPtr n, f; Counts(out n, out f); return Sizes.ToInt(f); } }
 

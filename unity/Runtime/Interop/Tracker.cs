@@ -191,6 +191,80 @@ namespace Byoc.Interop
             }
         }
 
+        // ---- a performer's range (byoc_tracker_range_*) ----------------------------------
+
+        /// <summary>The named expressions of a calibration take, in the order to ask for them:
+        /// the name CaptureRange takes and the prompt to show the performer.</summary>
+        public static unsafe RangeExpression[] RangeExpressions()
+        {
+            ByocLibrary.EnsureCompatible();
+            int n = Sizes.ToInt(ByocNative.byoc_range_expression_count());
+            var all = new RangeExpression[n];
+            for (int i = 0; i < n; i++)
+            {
+                UIntPtr index = Sizes.U(i);
+                string name = Utf8.Read((buf, len, needed) => ByocNative.byoc_range_expression(index, buf, len, needed, null, UIntPtr.Zero, null), "byoc_range_expression");
+                string prompt = Utf8.Read((buf, len, needed) => ByocNative.byoc_range_expression(index, null, UIntPtr.Zero, null, buf, len, needed), "byoc_range_expression");
+                all[i] = new RangeExpression(name, prompt);
+            }
+            return all;
+        }
+
+        /// <summary>Starts a calibration take for the loaded adapter (dropping one in progress).
+        /// Then, for frames of the relaxed face and of named expressions: Process the frame and
+        /// CaptureRange; end with FinishRange.</summary>
+        public void BeginRange()
+        {
+            ByocLibrary.Check(ByocNative.byoc_tracker_range_begin(_handle), "byoc_tracker_range_begin");
+        }
+
+        /// <summary>Adds the last frame processed to the take: expression null for the relaxed
+        /// face, else a RangeExpression name made at weight in (0, 1] (1: as far as the performer can).</summary>
+        public void CaptureRange(string expression, float weight = 1f)
+        {
+            ByocLibrary.Check(ByocNative.byoc_tracker_range_capture(_handle, Utf8.Z(expression), weight), "byoc_tracker_range_capture");
+        }
+
+        /// <summary>Ends the take (it needs a neutral frame); coefficients go through the range from
+        /// the next frame on. Returns how many named blendshapes the take barely moved.</summary>
+        public int FinishRange()
+        {
+            uint unread;
+            ByocLibrary.Check(ByocNative.byoc_tracker_range_finish(_handle, out unread), "byoc_tracker_range_finish");
+            return (int)unread;
+        }
+
+        /// <summary>Saves the range as JSON, atomically (the file `byoc animate --range` reads).</summary>
+        public void SaveRange(string path)
+        {
+            ByocLibrary.Check(ByocNative.byoc_tracker_range_save(_handle, Utf8.Required(path, "path")), "byoc_tracker_range_save");
+        }
+
+        /// <summary>Loads a saved range (for the loaded adapter's blendshapes); null clears it. A refused
+        /// file changes nothing.</summary>
+        public void LoadRange(string path)
+        {
+            ByocLibrary.Check(ByocNative.byoc_tracker_range_load(_handle, Utf8.Z(path)), "byoc_tracker_range_load");
+        }
+
+        /// <summary>Whether coefficients go through a range.</summary>
+        public bool HasRange { get { uint a, t; RangeState(out a, out t); return a != 0; } }
+        /// <summary>Whether a calibration take is in progress.</summary>
+        public bool IsTakingRange { get { uint a, t; RangeState(out a, out t); return t != 0; } }
+
+        void RangeState(out uint active, out uint taking)
+        {
+            ByocLibrary.Check(ByocNative.byoc_tracker_range_state(_handle, out active, out taking), "byoc_tracker_range_state");
+        }
+
         public void Dispose() { _handle.Dispose(); }
+    }
+
+    /// <summary>One named expression of a calibration take.</summary>
+    public struct RangeExpression
+    {
+        public readonly string Name;
+        public readonly string Prompt;
+        public RangeExpression(string name, string prompt) { Name = name; Prompt = prompt; }
     }
 }

@@ -12,6 +12,7 @@ use crate::face::features::{Neutral, NeutralSource, Reading, FEATURE_VERSION};
 use crate::face::frame::Frame;
 use crate::face::pose::HeadPose;
 use crate::face::reference::ReferenceFace;
+use crate::anim::range::{ChannelReading, Range, RangeBuilder};
 use crate::anim::smoothing::{Smoother, Smoothing};
 use crate::face::tracker::{FaceTracker, TrackedFace, TrackerOptions};
 
@@ -71,6 +72,12 @@ pub struct LiveTracker {
     last_face_time: Option<f64>,
     /// The last face read (shape, scores): what `calibrate_now` takes.
     last_shape: Option<(Vec<Vec3>, [f32; crate::face::blendshapes::NUM_SCORES])>,
+    /// The performer's range, applied to the adapter's outputs before smoothing.
+    range: Option<Range>,
+    /// A calibration take in progress, and the last frame's outputs before the range:
+    /// what a capture takes.
+    range_take: Option<RangeBuilder>,
+    last_outputs: Option<Vec<f32>>,
 }
 
 impl LiveTracker {
@@ -87,17 +94,78 @@ impl LiveTracker {
             last_time: None,
             last_face_time: None,
             last_shape: None,
+            range: None,
+            range_take: None,
+            last_outputs: None,
         })
     }
 
-    /// Loads or replaces the adapter (the tracker keeps running; smoothing restarts).
+    /// Loads or replaces the adapter (the tracker keeps running; smoothing restarts). A
+    /// range or calibration take made for other blendshapes is dropped.
     pub fn set_adapter(&mut self, adapter: Option<Adapter>) -> Result<()> {
         if let Some(a) = &adapter {
             a.check_features(FEATURE_VERSION, &ReferenceFace::builtin().fingerprint())?;
         }
+        let topology = adapter.as_ref().map(|a| a.meta.topology.clone()).unwrap_or_default();
+        if self.range.as_ref().is_some_and(|r| r.check_topology(&topology).is_err()) {
+            self.range = None;
+        }
+        self.range_take = None;
+        self.last_outputs = None;
         self.adapter = adapter;
         self.smoother.reset();
         Ok(())
+    }
+
+    /// Sets or clears the performer's range (`anim::range`); refused when it was made
+    /// for other blendshapes than the adapter's.
+    pub fn set_range(&mut self, range: Option<Range>) -> Result<()> {
+        if let Some(r) = &range {
+            let a = self.adapter.as_ref().ok_or_else(|| Error::invalid("load an adapter before its range"))?;
+            r.check_topology(&a.meta.topology)?;
+        }
+        self.range = range;
+        self.smoother.reset();
+        Ok(())
+    }
+
+    pub fn range(&self) -> Option<&Range> {
+        self.range.as_ref()
+    }
+
+    pub fn is_taking_range(&self) -> bool {
+        self.range_take.is_some()
+    }
+
+    /// Starts a calibration take (dropping one in progress): then, for each frame of the
+    /// relaxed face or of a named expression, [`LiveTracker::capture_range`], and
+    /// [`LiveTracker::finish_range`].
+    pub fn begin_range(&mut self) -> Result<()> {
+        let a = self.adapter.as_ref().ok_or_else(|| Error::invalid("load an adapter before calibrating its range"))?;
+        self.range_take = Some(RangeBuilder::new(&a.meta.topology)?);
+        Ok(())
+    }
+
+    /// Adds the last frame processed to the take: as the neutral (`expression` None) or as
+    /// a frame of a named expression made at `weight`. The frame must have been read with
+    /// the current adapter and neutral (calibrating the neutral asks for a new frame).
+    pub fn capture_range(&mut self, expression: Option<&str>, weight: f32) -> Result<()> {
+        let outputs = self.last_outputs.as_ref().ok_or_else(|| Error::invalid("no face processed since the adapter or the neutral was set: nothing to capture"))?;
+        let take = self.range_take.as_mut().ok_or_else(|| Error::invalid("no calibration take begun"))?;
+        match expression {
+            None => take.add_neutral(outputs),
+            Some(e) => take.add(e, weight, outputs),
+        }
+    }
+
+    /// Ends the take and uses its range; the take is kept when it cannot make one.
+    pub fn finish_range(&mut self) -> Result<(Range, Vec<ChannelReading>)> {
+        let take = self.range_take.as_ref().ok_or_else(|| Error::invalid("no calibration take begun"))?;
+        let (range, readings) = take.finish()?;
+        self.range_take = None;
+        self.range = Some(range.clone());
+        self.smoother.reset();
+        Ok((range, readings))
     }
 
     pub fn adapter(&self) -> Option<&Adapter> {
@@ -116,6 +184,7 @@ impl LiveTracker {
     pub fn calibrate_now(&mut self) -> Result<()> {
         let (shape, scores) = self.last_shape.as_ref().ok_or_else(|| Error::invalid("no face seen yet to calibrate the neutral from"))?;
         self.neutral = Neutral::calibrated(Reading { shape, scores })?;
+        self.last_outputs = None;
         self.smoother.reset();
         Ok(())
     }
@@ -124,13 +193,17 @@ impl LiveTracker {
     /// gave them).
     pub fn set_neutral(&mut self, values: &[f32]) -> Result<()> {
         self.neutral = Neutral::from_values(values)?;
+        self.last_outputs = None;
         self.calibrate_next = false;
         self.smoother.reset();
         Ok(())
     }
 
-    /// Back to the mode's starting neutral and a fresh tracking state.
+    /// Back to the mode's starting neutral and a fresh tracking state; a calibration take
+    /// in progress is dropped, the range (like the adapter) stays.
     pub fn reset(&mut self) {
+        self.range_take = None;
+        self.last_outputs = None;
         self.tracker.reset();
         self.smoother.reset();
         self.neutral = Neutral::generic();
@@ -184,6 +257,12 @@ impl LiveTracker {
             Some(a) => a.predict(&features, [pose.yaw, pose.pitch, pose.roll])?,
             None => Vec::new(),
         };
+        if self.adapter.is_some() {
+            self.last_outputs = Some(coefficients.clone());
+        }
+        if let Some(r) = &self.range {
+            r.apply(&mut coefficients);
+        }
         let mut rotation = Quat::from_array(pose.quaternion).normalize();
         self.smoother.apply(time, &mut coefficients, &mut rotation);
         self.last_shape = Some((face.head_shape, face.scores));

@@ -20,6 +20,7 @@ use glam::{Quat, Vec3};
 use crate::adapter::Adapter;
 use crate::face::blendshapes::NUM_SCORES;
 use crate::anim::clip::{Clip, ClipSettings, Estimate, Ramp};
+use crate::anim::range::Range;
 use crate::error::{Error, Result};
 use crate::face::features::{Neutral, NeutralChoice, Reading, FEATURE_VERSION};
 use crate::face::pose::HeadPose;
@@ -59,6 +60,7 @@ pub struct Recording {
     neutral: NeutralSetting,
     settings: ClipSettings,
     frames: Vec<(f64, Option<RecordedFace>)>,
+    range: Option<Range>,
 }
 
 impl Recording {
@@ -77,7 +79,7 @@ impl Recording {
         adapter.check_features(FEATURE_VERSION, &ReferenceFace::builtin().fingerprint())?;
         // the settings are checked now, not after a whole video was tracked
         Clip::new(adapter.meta.topology.clone(), settings.clone())?;
-        Ok(Recording { topology: adapter.meta.topology.clone(), neutral, settings, frames: Vec::new() })
+        Ok(Recording { topology: adapter.meta.topology.clone(), neutral, settings, frames: Vec::new(), range: None })
     }
 
     /// Appends the frame taken at `time` seconds (not before the previous one) and its
@@ -101,6 +103,17 @@ impl Recording {
             Some(&(last, _)) if time < last => Err(Error::invalid(format!("frame times must not go backwards ({time} s after {last} s)"))),
             _ => Ok(()),
         }
+    }
+
+    /// Maps every estimate through a performer's range (None: the adapter's outputs as
+    /// they are). A clip made with a range carries no features, so its adjustments are
+    /// not fine-tuning feedback: the adapter would learn the range's mapping twice.
+    pub fn set_range(&mut self, range: Option<Range>) -> Result<()> {
+        if let Some(r) = &range {
+            r.check_topology(&self.topology)?;
+        }
+        self.range = range;
+        Ok(())
     }
 
     pub fn len(&self) -> usize {
@@ -137,7 +150,15 @@ impl Recording {
                     Some(f) => {
                         let features = neutral.features(f.reading())?;
                         let pose = [f.pose.yaw, f.pose.pitch, f.pose.roll];
-                        Some(Estimate { coefficients: adapter.predict(&features, pose)?, rotation: Quat::from_array(f.pose.quaternion).normalize(), features: Some((features, pose)) })
+                        let mut coefficients = adapter.predict(&features, pose)?;
+                        let features = match &self.range {
+                            Some(r) => {
+                                r.apply(&mut coefficients);
+                                None
+                            }
+                            None => Some((features, pose)),
+                        };
+                        Some(Estimate { coefficients, rotation: Quat::from_array(f.pose.quaternion).normalize(), features })
                     }
                     None => None,
                 };
@@ -216,6 +237,30 @@ mod tests {
         // a stored neutral is used as given
         let s = Recording::with_neutral(&a, Neutral::calibrated(face(0.05).reading()).unwrap(), ClipSettings::default()).unwrap();
         assert!(s.neutral().unwrap().source == crate::face::features::NeutralSource::Calibrated);
+    }
+
+    #[test]
+    fn a_range_maps_every_estimate_and_keeps_its_frames_out_of_feedback() {
+        let a = adapter();
+        let mut r = Recording::new(&a, NeutralChoice::Frame(0), ClipSettings::default()).unwrap();
+        r.push(0.0, Some(face(0.0))).unwrap();
+        r.push(0.1, Some(face(0.05))).unwrap();
+        let plain = r.estimates(&a).unwrap();
+        let mut range = Range::identity(&a.meta.topology);
+        range.rest[0] = 0.1;
+        range.gain[0] = 1.5;
+        assert!(r.set_range(Some(Range::identity(&["other".to_string()]))).is_err(), "made for other blendshapes");
+        r.set_range(Some(range.clone())).unwrap();
+        let mapped = r.estimates(&a).unwrap();
+        for (p, m) in plain.iter().zip(&mapped) {
+            let (p, m) = (p.1.as_ref().unwrap(), m.1.as_ref().unwrap());
+            let mut want = p.coefficients.clone();
+            range.apply(&mut want);
+            assert_eq!(m.coefficients, want);
+            assert!(p.features.is_some() && m.features.is_none());
+        }
+        r.set_range(None).unwrap();
+        assert_eq!(r.estimates(&a).unwrap()[1].1.as_ref().unwrap().coefficients, plain[1].1.as_ref().unwrap().coefficients);
     }
 
     #[test]
