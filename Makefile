@@ -34,8 +34,9 @@ build:
 # the sample astronaut and three faces made from the provisioned group portraits, rendered
 # once. Not the faces the demo drives the astronaut with (obama, obama2, biden).
 # `byoc faces` runs every time (a second when every entry is up to date) and renders again
-# only what a new build reads differently; the stamp moves only then, so the adapter
-# below is retrained exactly when its library changed.
+# only what a new build reads differently; the stamp (the faces it holds) moves only then
+# or when a face was added or removed by hand, so the adapter below is retrained exactly
+# when its library changed.
 LIBRARY_CHARS := .cache/faces
 LIBRARY       := $(BYOC_HOME)/faces/.built
 $(LIBRARY): FORCE | models build
@@ -43,7 +44,8 @@ $(LIBRARY): FORCE | models build
 	@for p in $(BYOC_HOME)/samples/portraits/*.png; do n=$$(basename $${p%.*})_arkit52; \
 	  [ -f $(LIBRARY_CHARS)/$$n.glb ] || $(BIN) character make --photo $$p --topology arkit52 --name $$n --out $(LIBRARY_CHARS)/$$n.glb || exit 1; done
 	@out=$$($(BIN) faces $(CHARS)/astronaut_arkit52.glb $(LIBRARY_CHARS)/*_arkit52.glb) || exit 1; echo "$$out"; \
-	  if [ ! -f $@ ] || echo "$$out" | grep -qv "up to date"; then touch $@; fi
+	  held=$$(cd $(BYOC_HOME)/faces && ls -d */); \
+	  if [ ! -f $@ ] || echo "$$out" | grep -qv "up to date" || [ "$$held" != "$$(cat $@)" ]; then echo "$$held" > $@; fi
 FORCE:
 library: $(LIBRARY)
 
@@ -149,7 +151,9 @@ bench: models build $(ADAPTER)
 	$(BIN) bench
 	$(BIN) bench-adapter --adapter $(ADAPTER)
 
-experiments: models build
+# the paper's tables on our characters, and what transfers between faces, with the face
+# library as `byoc adapt` trains with it: docs/experiments.md
+experiments: models build $(LIBRARY)
 	$(BIN) experiments
 
 # The cross-face matrix over every ARKit-52 face we have: the three sample characters, four
