@@ -319,6 +319,12 @@ fn eval_scores_an_adapter_on_a_captured_take_beside_facelandmarker() {
     assert!(ratio < 1.0, "the adapter reads the take at {ratio:.3} of the better trivial predictor");
     assert!(row("MediaPipe FaceLandmarker").is_some(), "FaceLandmarker read the same frames: {v}");
     assert!(stdout.contains("on facecap's head"), "{stdout}");
+    // the second-half rows (a performer's range from the first half) count their own frames
+    let frames = v["performance"]["frames"].as_u64().unwrap();
+    let half = rows.iter().find(|r| r["frames"] == "on facecap's head, 2nd half").unwrap_or_else(|| panic!("no second-half row: {v}"));
+    assert_eq!(half["scored"].as_u64(), Some(frames - frames / 2), "{half}");
+    assert!(half["faces"].as_u64().unwrap() <= frames - frames / 2, "{half}");
+    assert_eq!(ours["scored"].as_u64(), Some(frames), "{ours}");
 
     let nothing = std::process::Command::new(common::byoc_bin()).args(["eval", "--adapter"]).arg(&adapter).output().unwrap();
     assert!(!nothing.status.success());

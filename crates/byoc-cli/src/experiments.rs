@@ -170,12 +170,12 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
     let calm = byoc_core::face::features::Neutral::calibrated((&smiling).into())?;
     let mut real = String::from("\n### Real photos: jawOpen of the astronaut adapter\n\nobama2.jpg (speaking) with obama.jpg (smiling, mouth closed) as the calibration frame; the last row is MediaPipe's own jawOpen score on each photo.\n\n| adapter | jawOpen, calibration frame | jawOpen, speaking |\n|---|---|---|\n");
     let alone = TrainConfig { mediapipe_prior: 0.0, score_gain_jitter: 0.0, ..base.clone() };
-    let default_label = format!("the default ({}, gain jitter {}, MediaPipe prior {})", base.inputs.name(), base.score_gain_jitter, base.mediapipe_prior);
+    let default_label = format!("{}, gain jitter {}, MediaPipe prior {}", base.inputs.name(), base.score_gain_jitter, base.mediapipe_prior);
     let variants = [
-        (TrainConfig { inputs: Inputs::Offsets, ..alone.clone() }, "landmark offsets only (layout 1's input; no prior, no jitter)"),
-        (TrainConfig { inputs: Inputs::Scores, ..alone.clone() }, "MediaPipe's scores, the adapter alone (no prior, no gain jitter)"),
-        (TrainConfig { inputs: Inputs::All, ..alone.clone() }, "offsets and scores (no prior, no jitter)"),
-        (base.clone(), default_label.as_str()),
+        (TrainConfig { inputs: Inputs::Offsets, ..alone.clone() }, "landmark offsets only (layout 1's input; no prior, no jitter)".to_string()),
+        (TrainConfig { inputs: Inputs::Scores, ..alone.clone() }, "MediaPipe's scores, the adapter alone (no prior, no gain jitter)".to_string()),
+        (TrainConfig { inputs: Inputs::All, ..alone.clone() }, "offsets and scores (no prior, no jitter)".to_string()),
+        (base.clone(), format!("{default_label} (the default without the face library)")),
     ];
     let mut default_faces = Vec::new();
     for (cfg, label) in variants {
@@ -214,6 +214,40 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
         }
         app.push_str(&format!("\nOff-diagonal mean: ratio {:.2}, r {:.2}.\n", off / cells_n as f64, off_r / cells_n as f64));
     }
+    // the default as `byoc adapt` makes it: beside its character's renders, the face
+    // library's (`byoc faces`, built by `make demo`); every cell leaves out its two faces
+    eprintln!("experiments: the face library ...");
+    let library_dir = byoc_core::onnx::runtime::find_home(common.home.as_deref())?.join("faces");
+    if !library_dir.is_dir() {
+        return Err(crate::Error::invalid(format!("no face library in {}: build it with `make library` (or `byoc faces`)", library_dir.display())));
+    }
+    let sets: Vec<Dataset> = faces.iter().map(|f| data[f].clone()).collect();
+    let names: Vec<String> = sets.iter().map(|d| d.manifest.character.clone()).collect();
+    let library = crate::transfer::library_matrix(&library_dir, &sets, &sets, &names, &base)?;
+    let library_label = format!("the default: {default_label} and the face library ({})", library.faces.join(", "));
+    app.push_str(&format!(
+        "\n### {library_label}\n\nEach cell's adapter is trained on its character's renders and the library's, never on the two faces of the cell (`byoc transfer --faces`).\n\n| trained on | test: astronaut | test: obama | test: obama2 |\n|---|---|---|---|\n"
+    ));
+    let off_diagonal = |m: &[Vec<Metrics>]| -> (f64, f64, f64) {
+        let cells: Vec<&Metrics> = m.iter().enumerate().flat_map(|(i, row)| row.iter().enumerate().filter(move |(j, _)| *j != i).map(|(_, c)| c)).collect();
+        let own = m.iter().enumerate().map(|(i, row)| row[i].ratio).sum::<f64>() / m.len() as f64;
+        let n = cells.len() as f64;
+        (cells.iter().map(|c| c.ratio).sum::<f64>() / n, cells.iter().map(|c| c.mean_r.unwrap_or(0.0)).sum::<f64>() / n, own)
+    };
+    for (i, f) in faces.iter().enumerate() {
+        app.push_str(&format!("| {f} | {} |\n", library.matrix[i].iter().map(|m| cell(m)).collect::<Vec<_>>().join(" | ")));
+    }
+    let ((off, r, own), (off_bare, r_bare, own_bare)) = (off_diagonal(&library.matrix), off_diagonal(&library.without_prior));
+    app.push_str(&format!(
+        "\nOff-diagonal mean: ratio {off:.2}, r {r:.2}; own face {own:.2}. The same adapters without the MediaPipe prior: ratio {off_bare:.2}, r {r_bare:.2}; own face {own_bare:.2}.\n"
+    ));
+    matrices.push(json!({"inputs": "the face library (default)", "faces": faces, "ratio": library.matrix.iter().map(|row| row.iter().map(|m| m.ratio).collect::<Vec<_>>()).collect::<Vec<_>>()}));
+    {
+        let ad = &library.own_adapters[0];
+        let jaw = ad.meta.topology.iter().position(|n| n == "jawOpen").expect("ARKit");
+        let at = |f: &byoc_core::face::tracker::TrackedFace| -> crate::Result<f32> { Ok(ad.predict(&calm.features(f.into())?, [f.pose.yaw, f.pose.pitch, f.pose.roll])?[jaw]) };
+        real.push_str(&format!("| the default with the face library | {:.2} | {:.2} |\n", at(&smiling)?, at(&speaking)?));
+    }
     real.push_str(&format!(
         "| MediaPipe's own score (no adapter) | {:.2} | {:.2} |\n",
         smiling.scores[25],
@@ -225,19 +259,23 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
     eprintln!("experiments: the captured take ...");
     let take = byoc_core::onnx::runtime::find_home(common.home.as_deref())?.join("samples/performance/facecap.glb");
     let face_paths: Vec<PathBuf> = faces.iter().map(|f| chars.join(format!("{f}.glb"))).collect();
-    let perf = crate::transfer::performance_section(common, &take, &face_paths, None, &default_faces)?;
+    let perf = crate::transfer::performance_sections(common, &take, &face_paths, None, &[&library.own_adapters, &default_faces])?;
     app.push_str(&format!(
         "\n## A real person's performance\n\nA take captured from a real person with a face-capture app ({} frames at 30 fps, {} ARKit channels with their weights; provisioned from PyPI, never committed: `samples/performance/facecap.glb`). \
          It is played on each sample face (the performance rendered on the character itself) and on the take's own head, an artist-made head no adapter saw (the performance coming from another face), \
-         read by the default adapter of each face and, on the same frames, by MediaPipe's own scores with no adapter: the peer a user would otherwise pick. \
-         Scored against the captured weights; frames without a face count as predicting 0. The same figures: `byoc transfer Samples~/Characters/{{astronaut,obama,obama2}}_arkit52.glb --performance $BYOC_HOME/samples/performance/facecap.glb`.\n\n\
-         | reader | frames | faces found | MAE | zero MAE | ratio to better | mean r | key r |\n|---|---|---|---|---|---|---|---|\n",
-        perf.frames,
-        perf.channels.len()
+         read by each face's adapter and, on the same frames, by MediaPipe's own scores with no adapter: the peer a user would otherwise pick. \
+         Scored against the captured weights; frames without a face count as predicting 0. \
+         Rows marked *2nd half* score the take's second half only; *+ range* applies a performer's range (`byoc range`) calibrated on its first half: the face at rest as the neutral, and for each named expression the first-half frame where the captured weights of its blendshapes are highest, meant at that weight. \
+         The same figures: `byoc transfer Samples~/Characters/{{astronaut,obama,obama2}}_arkit52.glb --faces $BYOC_HOME/faces --performance $BYOC_HOME/samples/performance/facecap.glb`.\n",
+        perf[0].frames,
+        perf[0].channels.len()
     ));
-    for r in &perf.rows {
-        let m = &r.metrics;
-        app.push_str(&format!("| {} | {} | {}/{} | {:.4} | {:.4} | **{:.2}** | {} | {} |\n", r.reader, r.frames, r.found, perf.frames, m.test_mae, m.zero_mae, m.ratio, opt(m.mean_r, 2), opt(m.key_r, 2)));
+    for (section, title) in perf.iter().zip(["The default adapters (with the face library)", "The adapters trained on their character alone (`--no-faces`)"]) {
+        app.push_str(&format!("\n### {title}\n\n| reader | frames | faces found | MAE | zero MAE | ratio to better | mean r | key r |\n|---|---|---|---|---|---|---|---|\n"));
+        for r in &section.rows {
+            let m = &r.metrics;
+            app.push_str(&format!("| {} | {} | {}/{} | {:.4} | {:.4} | **{:.2}** | {} | {} |\n", r.reader, r.frames, r.found, r.scored, m.test_mae, m.zero_mae, m.ratio, opt(m.mean_r, 2), opt(m.key_r, 2)));
+        }
     }
 
     // report
@@ -262,7 +300,7 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
         a.n,
         byoc_core::face::features::FEATURE_VERSION
     ));
-    md.push_str("## Table 1: model variants (ARKit-52 character)\n\nThe paper's ablation: hidden size, activation, clamp. Our default otherwise (L1 loss, PCA 160 with one shared scale, head-pose inputs).\n\n");
+    md.push_str("## Table 1: model variants (ARKit-52 character)\n\nThe paper's ablation: hidden size, activation, clamp. Our default otherwise (L1 loss, PCA 160 with one shared scale, head-pose inputs), trained on the character's renders alone here and in the next two sections: the face library's part is measured with the cross-face tables below.\n\n");
     md.push_str(&table(&t1, "hidden | activation | clamp"));
     md.push_str("\nAnd the choices we made, each changed alone from our default:\n\n");
     md.push_str(&table(&t1b, "variant"));
@@ -276,7 +314,7 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
     }
     md.push_str("\n## Samplers: the paper's mix against ours\n\nThe paper's mix; layout 1's sparse sampler; the expressions sampler (mixes of expression atoms such as a smile, a viseme or a blink over a dense low-level base, crates/byoc-core/src/synth/expressions.rs), the default. Each adapter tested on every test set (same character): test MAE, its ratio to the better trivial predictor of that test set, mean r.\n\n");
     md.push_str(&samplers);
-    md.push_str(&format!("\n## Same topology, different appearance: what transfers\n\nARKit-52 on three faces; an adapter trained on one face is tested on the others' renders. Each cell: test MAE, its ratio to the better trivial predictor of that test set, mean r. Features are relative to each character's own rest pose. The rest poses are neutral (`shapes::neutralize` closes the photos' lips and brings the mouth corners to the lip line); cheeks and eyes keep the photos' expressions. The first three tables are the adapter alone with each choice of inputs; the last is the default, which adds identity augmentation in score space (each training sample's scores scaled by random per-channel gains in [e^-{g}, e^{g}]) and mixes MediaPipe's own score into every output of the same name (`(1 - {a}) * adapter + {a} * score`).\n", g = TrainConfig::default().score_gain_jitter, a = TrainConfig::default().mediapipe_prior));
+    md.push_str(&format!("\n## Same topology, different appearance: what transfers\n\nARKit-52 on three faces; an adapter trained on one face is tested on the others' renders. Each cell: test MAE, its ratio to the better trivial predictor of that test set, mean r. Features are relative to each character's own rest pose. The rest poses are neutral (`shapes::neutralize` closes the photos' lips and brings the mouth corners to the lip line); cheeks and eyes keep the photos' expressions. The first three tables are the adapter alone with each choice of inputs; the fourth adds identity augmentation in score space (each training sample's scores scaled by random per-channel gains in [e^-{g}, e^{g}]) and mixes MediaPipe's own score into every output of the same name (`(1 - {a}) * adapter + {a} * score`); the last, the default, trains it with the face library as well.\n", g = TrainConfig::default().score_gain_jitter, a = TrainConfig::default().mediapipe_prior));
     md.push_str(&app);
     if plotted {
         md.push_str("\n![cross-face ratio to the better trivial predictor, per choice of inputs](experiments/transfer.png)\n");

@@ -90,7 +90,9 @@ fn dataset_for(common: &crate::Common, work: &Path, glb: &Path, topology: Option
 pub struct PerformanceRow {
     pub reader: String,
     pub frames: String,
+    /// Frames with a face found, of the frames scored.
     pub found: usize,
+    pub scored: usize,
     pub metrics: Metrics,
 }
 
@@ -138,8 +140,8 @@ fn range_rows(topology: &[String], rest: &[f32], pred: &[Option<Vec<f32>>], perf
     let found = pred[half..].iter().flatten().count();
     let frames = format!("{frames}, 2nd half");
     Ok(vec![
-        PerformanceRow { reader: reader.to_string(), frames: frames.clone(), found, metrics: score_take(&pred[half..], topology, &second)?.0 },
-        PerformanceRow { reader: format!("{reader} + range (1st half)"), frames, found, metrics: score_take(&mapped, topology, &second)?.0 },
+        PerformanceRow { reader: reader.to_string(), frames: frames.clone(), found, scored: perf.len() - half, metrics: score_take(&pred[half..], topology, &second)?.0 },
+        PerformanceRow { reader: format!("{reader} + range (1st half)"), frames, found, scored: perf.len() - half, metrics: score_take(&mapped, topology, &second)?.0 },
     ])
 }
 
@@ -221,7 +223,7 @@ pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[P
         let pred = read_by(a, &on_head)?;
         let (m, ch) = score_take(&pred, &a.meta.topology, &perf)?;
         let frames = format!("on {take}'s head");
-        let mut rows = vec![PerformanceRow { reader: reader.clone(), frames: frames.clone(), found: found_head, metrics: m }];
+        let mut rows = vec![PerformanceRow { reader: reader.clone(), frames: frames.clone(), found: found_head, scored: perf.len(), metrics: m }];
         rows.extend(range_rows(&a.meta.topology, &adapter_rest(a)?, &pred, &perf, &reader, &frames)?);
         Ok((rows, ch))
     };
@@ -237,14 +239,14 @@ pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[P
             let (m, ch) = score_take(&pred, &a.meta.topology, &perf)?;
             channels = ch;
             let (reader, frames) = (format!("{} adapter", c.name), format!("on {}", c.name));
-            rows.push(PerformanceRow { reader: reader.clone(), frames: frames.clone(), found: found_own, metrics: m });
+            rows.push(PerformanceRow { reader: reader.clone(), frames: frames.clone(), found: found_own, scored: perf.len(), metrics: m });
             rows.extend(range_rows(&a.meta.topology, &adapter_rest(a)?, &pred, &perf, &reader, &frames)?);
             if let Some(p) = &own_peer {
                 let fl = by_name(&a.meta.topology, p);
-                rows.push(PerformanceRow { reader: "MediaPipe FaceLandmarker".into(), frames: frames.clone(), found: p.iter().flatten().count(), metrics: score_take(&fl, &a.meta.topology, &perf)?.0 });
+                rows.push(PerformanceRow { reader: "MediaPipe FaceLandmarker".into(), frames: frames.clone(), found: p.iter().flatten().count(), scored: perf.len(), metrics: score_take(&fl, &a.meta.topology, &perf)?.0 });
                 rows.extend(range_rows(&a.meta.topology, &vec![0.0; a.outputs()], &fl, &perf, "MediaPipe FaceLandmarker", &frames)?);
             }
-            rows.push(PerformanceRow { reader: "our copy of its scores (raw)".into(), frames: format!("on {}", c.name), found: found_own, metrics: score_take(&by_name(&a.meta.topology, &raw), &a.meta.topology, &perf)?.0 });
+            rows.push(PerformanceRow { reader: "our copy of its scores (raw)".into(), frames: format!("on {}", c.name), found: found_own, scored: perf.len(), metrics: score_take(&by_name(&a.meta.topology, &raw), &a.meta.topology, &perf)?.0 });
             rows.extend(head_rows(a, format!("{} adapter", c.name))?.0);
         }
     }
@@ -263,10 +265,10 @@ pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[P
         if let Some(a) = set.first() {
             if let Some(p) = &head_peer {
                 let (fl, frames) = (by_name(&a.meta.topology, p), format!("on {take}'s head"));
-                rows.push(PerformanceRow { reader: "MediaPipe FaceLandmarker".into(), frames: frames.clone(), found: p.iter().flatten().count(), metrics: score_take(&fl, &a.meta.topology, &perf)?.0 });
+                rows.push(PerformanceRow { reader: "MediaPipe FaceLandmarker".into(), frames: frames.clone(), found: p.iter().flatten().count(), scored: perf.len(), metrics: score_take(&fl, &a.meta.topology, &perf)?.0 });
                 rows.extend(range_rows(&a.meta.topology, &vec![0.0; a.outputs()], &fl, &perf, "MediaPipe FaceLandmarker", &frames)?);
             }
-            rows.push(PerformanceRow { reader: "our copy of its scores (raw)".into(), frames: format!("on {take}'s head"), found: found_head, metrics: score_take(&by_name(&a.meta.topology, &raw), &a.meta.topology, &perf)?.0 });
+            rows.push(PerformanceRow { reader: "our copy of its scores (raw)".into(), frames: format!("on {take}'s head"), found: found_head, scored: perf.len(), metrics: score_take(&by_name(&a.meta.topology, &raw), &a.meta.topology, &perf)?.0 });
         }
     }
     Ok(rows.into_iter().map(|rows| PerformanceResult { take: take.clone(), frames: perf.len(), channels: channels.clone(), rows }).collect())
@@ -282,7 +284,7 @@ pub fn print_performance(r: &PerformanceResult) {
             row.reader,
             row.frames,
             row.found,
-            r.frames,
+            row.scored,
             m.ratio,
             m.test_mae,
             m.zero_mae,
@@ -295,7 +297,7 @@ pub fn print_performance(r: &PerformanceResult) {
 pub fn performance_json(r: &PerformanceResult) -> serde_json::Value {
     json!({
         "take": r.take, "frames": r.frames, "channels": r.channels,
-        "rows": r.rows.iter().map(|row| json!({"reader": row.reader, "frames": row.frames, "faces": row.found, "metrics": crate::adapt::metrics_json(&row.metrics, &r.channels)})).collect::<Vec<_>>(),
+        "rows": r.rows.iter().map(|row| json!({"reader": row.reader, "frames": row.frames, "faces": row.found, "scored": row.scored, "metrics": crate::adapt::metrics_json(&row.metrics, &r.channels)})).collect::<Vec<_>>(),
     })
 }
 
@@ -319,18 +321,18 @@ fn cell(m: &Metrics) -> String {
 }
 
 /// The matrix of adapters trained with a face library.
-struct LibraryMatrix {
-    faces: Vec<String>,
-    matrix: Vec<Vec<Metrics>>,
+pub(crate) struct LibraryMatrix {
+    pub(crate) faces: Vec<String>,
+    pub(crate) matrix: Vec<Vec<Metrics>>,
     /// The same adapters with the MediaPipe prior off (it is mixed in when predicting).
-    without_prior: Vec<Vec<Metrics>>,
+    pub(crate) without_prior: Vec<Vec<Metrics>>,
     /// Per character, its adapter as `byoc adapt` makes it (the library minus its own face).
-    own_adapters: Vec<byoc_core::adapter::Adapter>,
+    pub(crate) own_adapters: Vec<byoc_core::adapter::Adapter>,
 }
 
 /// Cell (i, j): character i's renders and the library's faces except i's and j's, tested
 /// on j's renders. Cells that leave out the same faces share one adapter.
-fn library_matrix(dir: &Path, train_data: &[Dataset], data: &[Dataset], names: &[String], cfg: &TrainConfig) -> crate::Result<LibraryMatrix> {
+pub(crate) fn library_matrix(dir: &Path, train_data: &[Dataset], data: &[Dataset], names: &[String], cfg: &TrainConfig) -> crate::Result<LibraryMatrix> {
     let topology = &data[0].manifest.topology;
     let all = byoc_core::synth::library::load_for(dir, topology, &[], usize::MAX)?;
     let faces: Vec<String> = all.sets.iter().map(|d| d.manifest.character.clone()).collect();
