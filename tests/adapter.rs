@@ -277,6 +277,49 @@ fn the_mediapipe_prior_mixes_mediapipes_own_scores_by_name() {
     assert!(named >= 50, "ARKit-52 shares 51 names with MediaPipe's scores, found {named}");
 }
 
+/// `byoc eval --mediapipe-prior`: one adapter scored at several prior weights (the prior is
+/// mixed in when predicting, so nothing is retrained). Each weight gives what the library
+/// computes for the adapter with that weight, the adapter's own weight gives the plain
+/// figures, and a weight outside [0, 1] is refused before anything is read.
+#[test]
+fn eval_scores_one_adapter_at_several_prior_weights() {
+    if !common::models() {
+        return;
+    }
+    let dir = common::tmp_dir("eval-priors");
+    let data_dir = dir.join("data");
+    data().save(&data_dir).unwrap();
+    let ap = dir.join("a.byoc");
+    file::save(trained(), &ap).unwrap();
+    let own = trained().meta.training.mediapipe_prior;
+    let eval = |extra: &[&str]| std::process::Command::new(common::byoc_bin()).args(["eval", "--json", "--adapter"]).arg(&ap).arg("--dataset").arg(&data_dir).args(extra).output().unwrap();
+    let summary = |o: &std::process::Output| -> serde_json::Value {
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_str(String::from_utf8_lossy(&o.stdout).lines().last().unwrap()).unwrap()
+    };
+    let plain = summary(&eval(&[]));
+    let weights = format!("0,{own},1");
+    let swept = summary(&eval(&["--mediapipe-prior", &weights]));
+    let v = swept["mediapipe_prior"].as_array().unwrap_or_else(|| panic!("{swept}"));
+    assert_eq!(v.len(), 3, "{swept}");
+    for (entry, w) in v.iter().zip([0.0, own, 1.0]) {
+        assert_eq!(entry["mediapipe_prior"].as_f64().unwrap() as f32, w);
+        let mut a = trained().clone();
+        a.meta.training.mediapipe_prior = w;
+        let expected = train::evaluate(&a, data()).unwrap().test_mae;
+        let got = entry["metrics"]["test_mae"].as_f64().unwrap();
+        assert!((got - expected).abs() < 1e-9, "prior {w}: {got} against {expected}");
+    }
+    assert_eq!(v[1]["metrics"]["test_mae"], plain["metrics"]["test_mae"], "the adapter's own weight is the plain figure");
+    assert_ne!(v[0]["metrics"]["test_mae"], v[2]["metrics"]["test_mae"], "the weight changes the reading");
+    for bad in ["1.5", "-0.1", "nan"] {
+        let o = eval(&["--mediapipe-prior", bad]);
+        assert!(!o.status.success(), "{bad} accepted");
+        assert!(String::from_utf8_lossy(&o.stderr).contains("--mediapipe-prior"), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// Transfer to a real person: the captured take (provisioned `samples/performance`) played
 /// on the take's own head, a face the adapter never saw, read by the astronaut's adapter
 /// and scored against the weights captured from the performer. It must beat doing nothing.

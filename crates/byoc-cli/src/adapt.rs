@@ -307,28 +307,68 @@ pub struct EvalArgs {
     /// blendshape names)
     #[arg(long, requires = "performance")]
     character: Option<PathBuf>,
+    /// Score the adapter as if its MediaPipe prior had each of these weights (a list:
+    /// 0,0.5,0.75,1), replacing the weights fine-tuning set per blendshape: the trade-off
+    /// between reading the character's renders and reading real people
+    #[arg(long, value_delimiter = ',', value_name = "W,...", allow_negative_numbers = true)]
+    mediapipe_prior: Vec<f32>,
     #[arg(long)]
     json: bool,
+}
+
+/// The adapter as given, or one copy per prior weight asked for (with its label).
+fn prior_variants(adapter: &Adapter, weights: &[f32]) -> crate::Result<Vec<(Option<f32>, Adapter)>> {
+    if weights.is_empty() {
+        return Ok(vec![(None, adapter.clone())]);
+    }
+    if let Some(w) = weights.iter().find(|w| !(0.0..=1.0).contains(*w)) {
+        return Err(crate::Error::invalid(format!("--mediapipe-prior takes weights in [0, 1], got {w}")));
+    }
+    Ok(weights.iter().map(|&w| (Some(w), crate::transfer::with_prior(adapter, w))).collect())
 }
 
 pub fn eval(common: &crate::Common, a: EvalArgs) -> crate::Result<()> {
     let t0 = Instant::now();
     let adapter = file::load(&a.adapter)?;
-    let mut out = serde_json::Map::new();
+    let variants = prior_variants(&adapter, &a.mediapipe_prior)?;
+    let label = |w: Option<f32>| w.map_or(String::new(), |w| format!(" with the MediaPipe prior at {w}"));
+    // one JSON object per variant; without --mediapipe-prior the one is the whole summary
+    let mut parts: Vec<serde_json::Map<String, serde_json::Value>> = variants.iter().map(|(w, _)| {
+        let mut m = serde_json::Map::new();
+        if let Some(w) = w {
+            m.insert("mediapipe_prior".into(), json!(w));
+        }
+        m
+    }).collect();
     if let Some(dir) = &a.dataset {
         let d = Dataset::load(dir)?;
-        let m = train::evaluate(&adapter, &d)?;
-        println!("{} on {}:", a.adapter.display(), dir.display());
-        print_metrics(&m, &adapter.meta.topology);
-        out.insert("metrics".into(), metrics_json(&m, &adapter.meta.topology));
+        for ((w, ad), part) in variants.iter().zip(&mut parts) {
+            let m = train::evaluate(ad, &d)?;
+            println!("{} on {}{}:", a.adapter.display(), dir.display(), label(*w));
+            print_metrics(&m, &ad.meta.topology);
+            part.insert("metrics".into(), metrics_json(&m, &ad.meta.topology));
+        }
     }
     if let Some(take) = &a.performance {
         let characters: Vec<PathBuf> = a.character.iter().cloned().collect();
         let names = character::TopologyChoice::Names(adapter.meta.topology.clone());
-        let r = crate::transfer::performance_section(common, take, &characters, Some(&names), std::slice::from_ref(&adapter))?;
-        crate::transfer::print_performance(&r);
-        out.insert("performance".into(), crate::transfer::performance_json(&r));
+        let sets: Vec<&[Adapter]> = variants.iter().map(|(_, ad)| std::slice::from_ref(ad)).collect();
+        let results = crate::transfer::performance_sections(common, take, &characters, Some(&names), &sets)?;
+        for (((w, _), r), part) in variants.iter().zip(&results).zip(&mut parts) {
+            if w.is_some() {
+                println!("\n{}{}:", a.adapter.display(), label(*w));
+            }
+            crate::transfer::print_performance(r);
+            part.insert("performance".into(), crate::transfer::performance_json(r));
+        }
     }
+    let mut out = if a.mediapipe_prior.is_empty() {
+        parts.remove(0)
+    } else {
+        let mut m = serde_json::Map::new();
+        m.insert("mediapipe_prior".into(), serde_json::Value::Array(parts.into_iter().map(serde_json::Value::Object).collect()));
+        m
+    };
     if a.json {
         out.insert("seconds".into(), json!({"total": t0.elapsed().as_secs_f64()}));
         println!("{}", serde_json::Value::Object(out));

@@ -223,7 +223,7 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
     }
     let sets: Vec<Dataset> = faces.iter().map(|f| data[f].clone()).collect();
     let names: Vec<String> = sets.iter().map(|d| d.manifest.character.clone()).collect();
-    let library = crate::transfer::library_matrix(&library_dir, &sets, &sets, &names, &base)?;
+    let library = crate::transfer::library_matrix(&library_dir, &sets, &sets, &names, &base, &[])?;
     let library_label = format!("the default: {default_label} and the face library ({})", library.faces.join(", "));
     app.push_str(&format!(
         "\n### {library_label}\n\nEach cell's adapter is trained on its character's renders and the library's, never on the two faces of the cell (`byoc transfer --faces`).\n\n| trained on | test: astronaut | test: obama | test: obama2 |\n|---|---|---|---|\n"

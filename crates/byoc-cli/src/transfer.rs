@@ -58,6 +58,11 @@ pub struct Args {
     /// the two faces of the cell, so that no adapter is tested on a face it has seen
     #[arg(long)]
     faces: Option<PathBuf>,
+    /// With --faces: also score the face library's adapters with the MediaPipe prior at each
+    /// of these weights (0,0.5,0.75,1; it is mixed in when predicting, so these are the
+    /// same adapters), on the matrix and on the captured take
+    #[arg(long, value_delimiter = ',', value_name = "W,...", requires = "faces", allow_negative_numbers = true)]
+    priors: Vec<f32>,
     /// Datasets are cached here between runs
     #[arg(long, default_value = "out/transfer")]
     work: PathBuf,
@@ -177,12 +182,10 @@ fn facelandmarker_scores(home: &Path, dir: &Path, n: usize) -> crate::Result<Vec
     Ok(scores)
 }
 
-pub fn performance_section(common: &crate::Common, path: &Path, characters: &[PathBuf], topology: Option<&character::TopologyChoice>, adapters: &[byoc_core::adapter::Adapter]) -> crate::Result<PerformanceResult> {
-    Ok(performance_sections(common, path, characters, topology, &[adapters])?.remove(0))
-}
-
-/// [`performance_section`] for several sets of adapters (one per character in each set),
-/// playing the take on each character once for all of them: one result per set.
+/// A real person's captured take, played on each character (read by that character's
+/// adapter in each set of adapters, one per character) and on the take's own head, beside
+/// MediaPipe FaceLandmarker on the same frames, scored against the captured weights. The
+/// take is played on each face once for all the sets: one result per set.
 pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[PathBuf], topology: Option<&character::TopologyChoice>, sets: &[&[byoc_core::adapter::Adapter]]) -> crate::Result<Vec<PerformanceResult>> {
     let perf = Performance::load(path)?;
     let take = path.file_stem().unwrap_or_default().to_string_lossy().into_owned();
@@ -328,11 +331,22 @@ pub(crate) struct LibraryMatrix {
     pub(crate) without_prior: Vec<Vec<Metrics>>,
     /// Per character, its adapter as `byoc adapt` makes it (the library minus its own face).
     pub(crate) own_adapters: Vec<byoc_core::adapter::Adapter>,
+    /// Per weight asked for, the matrix with the prior at that weight.
+    pub(crate) by_prior: Vec<(f32, Vec<Vec<Metrics>>)>,
+}
+
+/// The adapter with its MediaPipe prior at `weight` everywhere (fine-tuned per-blendshape
+/// weights dropped): the prior is mixed in when predicting, so nothing is retrained.
+pub(crate) fn with_prior(a: &byoc_core::adapter::Adapter, weight: f32) -> byoc_core::adapter::Adapter {
+    let mut a = a.clone();
+    a.meta.training.mediapipe_prior = weight;
+    a.meta.prior_weights.clear();
+    a
 }
 
 /// Cell (i, j): character i's renders and the library's faces except i's and j's, tested
 /// on j's renders. Cells that leave out the same faces share one adapter.
-pub(crate) fn library_matrix(dir: &Path, train_data: &[Dataset], data: &[Dataset], names: &[String], cfg: &TrainConfig) -> crate::Result<LibraryMatrix> {
+pub(crate) fn library_matrix(dir: &Path, train_data: &[Dataset], data: &[Dataset], names: &[String], cfg: &TrainConfig, priors: &[f32]) -> crate::Result<LibraryMatrix> {
     let topology = &data[0].manifest.topology;
     let all = byoc_core::synth::library::load_for(dir, topology, &[], usize::MAX)?;
     let faces: Vec<String> = all.sets.iter().map(|d| d.manifest.character.clone()).collect();
@@ -342,6 +356,7 @@ pub(crate) fn library_matrix(dir: &Path, train_data: &[Dataset], data: &[Dataset
     let n = data.len();
     let (mut matrix, mut without_prior) = (vec![vec![Metrics::default(); n]; n], vec![vec![Metrics::default(); n]; n]);
     let mut own_adapters = Vec::new();
+    let mut by_prior: Vec<(f32, Vec<Vec<Metrics>>)> = priors.iter().map(|&w| (w, vec![vec![Metrics::default(); n]; n])).collect();
     for (i, own) in train_data.iter().enumerate() {
         let mut trained: Vec<(Vec<String>, byoc_core::adapter::Adapter)> = Vec::new();
         for j in std::iter::once(i).chain((0..n).filter(|&j| j != i)) {
@@ -357,15 +372,15 @@ pub(crate) fn library_matrix(dir: &Path, train_data: &[Dataset], data: &[Dataset
             }
             let adapter = &trained.iter().find(|(k, _)| *k == left_out).expect("trained above").1;
             matrix[i][j] = train::evaluate(adapter, &data[j])?;
-            let mut bare = adapter.clone();
-            bare.meta.training.mediapipe_prior = 0.0;
-            bare.meta.prior_weights.clear();
-            without_prior[i][j] = train::evaluate(&bare, &data[j])?;
+            without_prior[i][j] = train::evaluate(&with_prior(adapter, 0.0), &data[j])?;
+            for (w, m) in by_prior.iter_mut() {
+                m[i][j] = train::evaluate(&with_prior(adapter, *w), &data[j])?;
+            }
         }
         // the first one trained leaves out only the character's own face
         own_adapters.push(trained.swap_remove(0).1);
     }
-    Ok(LibraryMatrix { faces, matrix, without_prior, own_adapters })
+    Ok(LibraryMatrix { faces, matrix, without_prior, own_adapters, by_prior })
 }
 
 pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
@@ -443,12 +458,19 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
             .into_iter()
             .unzip()
     };
+    if let Some(w) = a.priors.iter().find(|w| !(0.0..=1.0).contains(*w)) {
+        return Err(crate::Error::invalid(format!("--priors takes weights in [0, 1], got {w}")));
+    }
     let library = match &a.faces {
-        Some(dir) => Some(library_matrix(dir, train_data, &data, &names, &cfg)?),
+        Some(dir) => Some(library_matrix(dir, train_data, &data, &names, &cfg, &a.priors)?),
         None => None,
     };
     // the take is played on each character once, for every set of adapters
-    let (real, real_with_companions, real_with_library) = match &a.performance {
+    let swept: Vec<Vec<byoc_core::adapter::Adapter>> = match &library {
+        Some(l) => a.priors.iter().map(|&w| l.own_adapters.iter().map(|ad| with_prior(ad, w)).collect()).collect(),
+        None => Vec::new(),
+    };
+    let (real, real_with_companions, real_with_library, real_by_prior) = match &a.performance {
         Some(p) => {
             let mut sets: Vec<&[byoc_core::adapter::Adapter]> = vec![&adapters];
             if !companion_adapters.is_empty() {
@@ -457,12 +479,14 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
             if let Some(l) = &library {
                 sets.push(&l.own_adapters);
             }
+            sets.extend(swept.iter().map(|v| v.as_slice()));
             let mut results = performance_sections(common, p, &a.characters, topology, &sets)?.into_iter();
             let first = results.next();
             let second = if companion_adapters.is_empty() { None } else { results.next() };
-            (first, second, results.next())
+            let third = if library.is_some() { results.next() } else { None };
+            (first, second, third, results.collect())
         }
-        None => (None, None, None),
+        None => (None, None, None, Vec::new()),
     };
     let peer: Vec<Metrics> = data.iter().map(train::mediapipe_peer).collect();
     println!(
@@ -512,6 +536,9 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
         if cfg.mediapipe_prior > 0.0 {
             println!("the same adapters without the MediaPipe prior: {}", matrix_summary(&l.without_prior));
         }
+        for (w, m) in &l.by_prior {
+            println!("the same adapters with the MediaPipe prior at {w}: {}", matrix_summary(m));
+        }
     }
     if let Some(r) = &real {
         print_performance(r);
@@ -522,6 +549,10 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
     }
     if let Some(r) = &real_with_library {
         println!("the same take, read by the adapters trained with the face library (all but their own face):");
+        print_performance(r);
+    }
+    for (w, r) in a.priors.iter().zip(&real_by_prior) {
+        println!("the same adapters with the MediaPipe prior at {w}:");
         print_performance(r);
     }
     if a.json {
@@ -540,6 +571,11 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
                     "matrix": l.matrix.iter().map(|r| r.iter().map(|m| crate::adapt::metrics_json(m, &data[0].manifest.topology)).collect::<Vec<_>>()).collect::<Vec<_>>(),
                     "without_prior": l.without_prior.iter().map(|r| r.iter().map(|m| crate::adapt::metrics_json(m, &data[0].manifest.topology)).collect::<Vec<_>>()).collect::<Vec<_>>(),
                     "performance": real_with_library.as_ref().map(performance_json),
+                    "by_prior": l.by_prior.iter().enumerate().map(|(k, (w, m))| json!({
+                        "weight": w,
+                        "matrix": m.iter().map(|r| r.iter().map(|m| crate::adapt::metrics_json(m, &data[0].manifest.topology)).collect::<Vec<_>>()).collect::<Vec<_>>(),
+                        "performance": real_by_prior.get(k).map(performance_json),
+                    })).collect::<Vec<_>>(),
                 })),
                 "with_companions": with_companions.iter().map(|r| r.iter().map(|m| crate::adapt::metrics_json(m, &data[0].manifest.topology)).collect::<Vec<_>>()).collect::<Vec<_>>(),
             })

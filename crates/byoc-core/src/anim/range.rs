@@ -140,8 +140,8 @@ impl Range {
     }
 }
 
-/// The rest value above which a blendshape is left alone: a performer whose relaxed face
-/// reads that high was not relaxed.
+/// The rest is capped at this: a relaxed face that reads higher was not quite relaxed, and
+/// the blendshape keeps at least half its range (its default gain is then [`MAX_GAIN`]).
 pub const MAX_REST: f32 = 0.5;
 
 /// How the take read, per blendshape an expression names.
