@@ -160,7 +160,8 @@ experiments: models build $(LIBRARY)
 # more made from other portraits (biden.jpg and the three faces cut from the group photo,
 # the library's) and the VRoid's ARKit set, each adapter trained as `byoc adapt` trains it (TRANSFER_N
 # renders, default 10,000), then the captured take played on each and on its own head;
-# then the same with the face library (every cell leaves out the two faces it is about).
+# then the same with the face library (every cell leaves out the two faces it is about),
+# whose adapters are also scored with the MediaPipe prior at 0, 0.25 and 0.75.
 # Datasets are cached in out/transfer; the run's JSON goes to out/transfer/run.json and its
 # plot to docs/experiments/face_library.png (the README's).
 TRANSFER_N ?= 10000
@@ -172,7 +173,7 @@ transfer: models build $(LIBRARY)
 	@[ -f $(FACES)/biden_arkit52.glb ] || $(BIN) character make --photo $(BYOC_HOME)/samples/photos/biden.jpg --topology arkit52 --name biden_arkit52 --out $(FACES)/biden_arkit52.glb
 	$(BIN) transfer $(CHARS)/astronaut_arkit52.glb $(CHARS)/obama_arkit52.glb $(CHARS)/obama2_arkit52.glb \
 	  $(FACES)/biden_arkit52.glb $$(ls $(LIBRARY_CHARS)/*_arkit52.glb) $(VROID) --n $(TRANSFER_N) \
-	  --faces $(BYOC_HOME)/faces --performance $(BYOC_HOME)/samples/performance/facecap.glb \
+	  --faces $(BYOC_HOME)/faces --priors 0,0.25,0.75 --performance $(BYOC_HOME)/samples/performance/facecap.glb \
 	  --json > out/transfer/run.log || { cat out/transfer/run.log; exit 1; }
 	@grep -v '^{' out/transfer/run.log
 	@tail -n 1 out/transfer/run.log > out/transfer/run.json

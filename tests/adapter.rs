@@ -188,10 +188,12 @@ fn finetuning_reaches_a_preference_beyond_the_prior() {
         return;
     }
     use byoc_core::face::features::SHAPE_LEN;
-    let base = trained();
+    // a strong prior, so that the fixed mix is far from what the user asks
+    let a0 = 0.75;
+    let mut base = trained().clone();
+    base.meta.training.mediapipe_prior = a0;
+    let base = &base;
     let d = data();
-    let a0 = base.meta.training.mediapipe_prior;
-    assert!(a0 > 0.2, "the default prior weight {a0}");
     let jaw = base.meta.topology.iter().position(|n| n == "jawOpen").unwrap();
     let k = byoc_core::face::blendshapes::arkit_channel("jawOpen").unwrap();
     let frames: Vec<usize> = d.rows(Split::Test).iter().copied().filter(|&i| d.feature_row(i)[SHAPE_LEN + k] < 0.05).take(20).collect();

@@ -57,12 +57,14 @@ pub struct TrainConfig {
     pub score_gain_jitter: f32,
     /// Weight of MediaPipe's own scores in the outputs that carry their ARKit names (see
     /// `Adapter::mix_prior`); 0 for the adapter alone. Applied when predicting, not learnt.
-    /// Default 0.75: at run time the face is a real person's, whom MediaPipe reads as it
-    /// was trained to, while the adapter's gains are learnt from this character's renders.
-    /// On the cross-face matrix of the three sample faces (v2 landmarks, score inputs),
-    /// 0.5 / 0.75 gave other faces 1.03 / 0.99 of the better trivial predictor (worst
-    /// 1.14 / 1.02) and the own face 0.86 / 0.92; with offset inputs (the default since)
-    /// 0.75 gives other faces 0.94 (worst 0.98), own face 0.88 (`byoc transfer`).
+    /// Default 0.5: at run time the face is a real person's, whom MediaPipe reads as it
+    /// was trained to, while the adapter's gains are learnt from renders. Measured with
+    /// `make transfer` (eight ARKit faces, adapters trained with the face library, the
+    /// prior swept with `--priors`), weights 0 / 0.25 / 0.5 / 0.75: rendered faces, own
+    /// 0.62 / 0.68 / 0.78 / 0.90 and other 0.89 / 0.89 / 0.92 / 0.96 of the better trivial
+    /// predictor; the captured take on its own head 0.96 / 0.89 / 0.86 / 0.87 (mean r
+    /// 0.44 / 0.50 / 0.51 / 0.51), played on each character 0.78 / 0.82 / 0.90 / 1.01.
+    /// Below 0.5 the real head reads worse; above it everything does.
     #[serde(default)]
     pub mediapipe_prior: f32,
 }
@@ -84,7 +86,7 @@ impl Default for TrainConfig {
             patience: 15,
             seed: 1,
             score_gain_jitter: 0.7,
-            mediapipe_prior: 0.75,
+            mediapipe_prior: 0.5,
         }
     }
 }
