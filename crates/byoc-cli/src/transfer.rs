@@ -384,6 +384,10 @@ pub(crate) fn library_matrix(dir: &Path, train_data: &[Dataset], data: &[Dataset
 }
 
 pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
+    // checked before anything is rendered or trained
+    if let Some(w) = a.priors.iter().find(|w| !(0.0..=1.0).contains(*w)) {
+        return Err(crate::Error::invalid(format!("--priors takes weights in [0, 1], got {w}")));
+    }
     let mut spec = Spec::new(a.n, 1);
     spec.sampler = Sampler::parse(&a.sampler)?;
     let cfg: TrainConfig = a.model.config()?;
@@ -458,9 +462,6 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
             .into_iter()
             .unzip()
     };
-    if let Some(w) = a.priors.iter().find(|w| !(0.0..=1.0).contains(*w)) {
-        return Err(crate::Error::invalid(format!("--priors takes weights in [0, 1], got {w}")));
-    }
     let library = match &a.faces {
         Some(dir) => Some(library_matrix(dir, train_data, &data, &names, &cfg, &a.priors)?),
         None => None,

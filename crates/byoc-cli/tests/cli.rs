@@ -70,3 +70,17 @@ fn a_character_that_is_not_a_gltf_is_a_clear_error() {
     assert!(e.contains("face.glb"), "the error names the file: {e}");
     assert!(!library.exists(), "nothing is written");
 }
+
+/// A prior weight outside [0, 1] is refused before any character is read or any dataset
+/// rendered (the characters here do not even exist).
+#[test]
+fn prior_weights_outside_zero_to_one_are_refused_before_anything_runs() {
+    let dir = tmp("priors");
+    let work = dir.join("work");
+    let (a, b) = (dir.join("a.glb"), dir.join("b.glb"));
+    for bad in ["1.5", "-0.25", "nan"] {
+        let e = error_of(&byoc(&["transfer", a.to_str().unwrap(), b.to_str().unwrap(), "--faces", dir.to_str().unwrap(), "--priors", &format!("0,{bad}"), "--work", work.to_str().unwrap()]));
+        assert!(e.contains("--priors"), "{e}");
+        assert!(!work.exists(), "nothing written for {bad}");
+    }
+}
