@@ -321,9 +321,7 @@ fn prior_variants(adapter: &Adapter, weights: &[f32]) -> crate::Result<Vec<(Opti
     if weights.is_empty() {
         return Ok(vec![(None, adapter.clone())]);
     }
-    if let Some(w) = weights.iter().find(|w| !(0.0..=1.0).contains(*w)) {
-        return Err(crate::Error::invalid(format!("--mediapipe-prior takes weights in [0, 1], got {w}")));
-    }
+    crate::transfer::check_prior_weights(weights, "--mediapipe-prior")?;
     Ok(weights.iter().map(|&w| (Some(w), crate::transfer::with_prior(adapter, w))).collect())
 }
 

@@ -335,6 +335,14 @@ pub(crate) struct LibraryMatrix {
     pub(crate) by_prior: Vec<(f32, Vec<Vec<Metrics>>)>,
 }
 
+/// Refuses a prior weight outside [0, 1] (NaN included), naming the option it came from.
+pub(crate) fn check_prior_weights(weights: &[f32], option: &str) -> crate::Result<()> {
+    match weights.iter().find(|w| !(0.0..=1.0).contains(*w)) {
+        Some(w) => Err(crate::Error::invalid(format!("{option} takes weights in [0, 1], got {w}"))),
+        None => Ok(()),
+    }
+}
+
 /// The adapter with its MediaPipe prior at `weight` everywhere (fine-tuned per-blendshape
 /// weights dropped): the prior is mixed in when predicting, so nothing is retrained.
 pub(crate) fn with_prior(a: &byoc_core::adapter::Adapter, weight: f32) -> byoc_core::adapter::Adapter {
@@ -385,9 +393,7 @@ pub(crate) fn library_matrix(dir: &Path, train_data: &[Dataset], data: &[Dataset
 
 pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
     // checked before anything is rendered or trained
-    if let Some(w) = a.priors.iter().find(|w| !(0.0..=1.0).contains(*w)) {
-        return Err(crate::Error::invalid(format!("--priors takes weights in [0, 1], got {w}")));
-    }
+    check_prior_weights(&a.priors, "--priors")?;
     let mut spec = Spec::new(a.n, 1);
     spec.sampler = Sampler::parse(&a.sampler)?;
     let cfg: TrainConfig = a.model.config()?;
