@@ -52,6 +52,11 @@ pub struct ModelArgs {
     /// adapter alone, 1: MediaPipe alone)
     #[arg(long, default_value_t = train::TrainConfig::default().mediapipe_prior)]
     pub mediapipe_prior: f32,
+    /// Train through the prior: the loss is taken on the mixed output, so the network learns
+    /// what MediaPipe's score misses (with the face library and --mediapipe-prior 0.75 it
+    /// reads real faces better and renders of other faces worse: README)
+    #[arg(long)]
+    pub prior_in_loss: bool,
 }
 
 // The command line's spelling of each training choice; the defaults are the library's
@@ -125,6 +130,7 @@ impl ModelArgs {
             seed: self.train_seed,
             score_gain_jitter: self.score_gain_jitter,
             mediapipe_prior: self.mediapipe_prior,
+            prior_in_loss: self.prior_in_loss,
             ..Default::default()
         };
         // checked here, before a dataset is rendered for settings that cannot train
@@ -309,7 +315,8 @@ pub struct EvalArgs {
     character: Option<PathBuf>,
     /// Score the adapter as if its MediaPipe prior had each of these weights (a list:
     /// 0,0.5,0.75,1), replacing the weights fine-tuning set per blendshape: the trade-off
-    /// between reading the character's renders and reading real people
+    /// between reading the character's renders and reading real people (an adapter trained
+    /// with --prior-in-loss is meant to be read at the weight it was trained at)
     #[arg(long, value_delimiter = ',', value_name = "W,...", allow_negative_numbers = true)]
     mediapipe_prior: Vec<f32>,
     #[arg(long)]
@@ -322,6 +329,10 @@ fn prior_variants(adapter: &Adapter, weights: &[f32]) -> crate::Result<Vec<(Opti
         return Ok(vec![(None, adapter.clone())]);
     }
     crate::transfer::check_prior_weights(weights, "--mediapipe-prior")?;
+    let trained = &adapter.meta.training;
+    if trained.prior_in_loss && weights.iter().any(|&w| w != trained.mediapipe_prior) {
+        eprintln!("note: this adapter was trained through the prior at {} (--prior-in-loss): at any other weight its network is read as it was not trained", trained.mediapipe_prior);
+    }
     Ok(weights.iter().map(|&w| (Some(w), crate::transfer::with_prior(adapter, w))).collect())
 }
 

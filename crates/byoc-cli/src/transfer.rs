@@ -397,6 +397,9 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
     let mut spec = Spec::new(a.n, 1);
     spec.sampler = Sampler::parse(&a.sampler)?;
     let cfg: TrainConfig = a.model.config()?;
+    if cfg.prior_in_loss && !a.priors.is_empty() {
+        return Err(crate::Error::invalid("--priors scores one set of adapters at several weights of a prior mixed in when predicting; adapters trained with --prior-in-loss learnt one weight (run once per --mediapipe-prior instead)"));
+    }
     // the first character's blendshapes (as --topology picks them), by name for every one
     let first = character::load_with(&a.characters[0], a.topology.as_ref())?;
     let names_of_first = character::TopologyChoice::Names(first.topology());

@@ -67,6 +67,16 @@ pub struct TrainConfig {
     /// Below 0.5 the real head reads worse; above it everything does.
     #[serde(default)]
     pub mediapipe_prior: f32,
+    /// Train through the prior: the loss is taken on the mixed output, `(1 - w) * network +
+    /// w * score`, so that the network learns what MediaPipe's score misses rather than the
+    /// whole coefficient (the weight then means what it was trained at: other weights in
+    /// `byoc eval --mediapipe-prior` read the network as it was not trained). Off by
+    /// default; measured in the README ("Training through the prior"): with the face
+    /// library and weight 0.75 it reads the captured take on its own head better (0.82,
+    /// mean r 0.54, against 0.86 and 0.51 by default) and rendered faces worse (other
+    /// 0.96 against 0.92).
+    #[serde(default)]
+    pub prior_in_loss: bool,
 }
 
 impl Default for TrainConfig {
@@ -87,6 +97,7 @@ impl Default for TrainConfig {
             seed: 1,
             score_gain_jitter: 0.7,
             mediapipe_prior: 0.5,
+            prior_in_loss: false,
         }
     }
 }
@@ -176,10 +187,6 @@ impl Optimizer {
     }
 }
 
-/// One minibatch step: forward, MSE gradient (straight through the clamp, so a clamped
-/// output that is wrong still learns), backward, Adam. `mask` (per output) weights the
-/// loss; returns the batch loss.
-#[allow(clippy::too_many_arguments)]
 /// The gradients of a batch's loss with respect to each parameter of an [`Mlp`].
 struct Gradients {
     w1: Array2<f32>,
@@ -190,12 +197,18 @@ struct Gradients {
 
 /// A batch's loss (mean over its entries; entries where `mask` is 0 count as exact) and
 /// its gradients. The clamp to [0, 1] is passed straight through: a clamped output still
-/// learns toward its label.
-fn loss_and_gradients(m: &Mlp, x: ArrayView2<f32>, y: ArrayView2<f32>, mask: Option<ArrayView2<f32>>, loss_kind: Loss) -> (f64, Gradients) {
+/// learns toward its label. With `prior = (s per row and output, a per output)` the loss
+/// is that of the output after the MediaPipe prior, `(1 - a) * network + a * s`.
+fn loss_and_gradients(m: &Mlp, x: ArrayView2<f32>, y: ArrayView2<f32>, mask: Option<ArrayView2<f32>>, loss_kind: Loss, prior: Option<(ArrayView2<f32>, &[f32])>) -> (f64, Gradients) {
     let f = m.forward(x);
     let b = x.nrows() as f32;
     let n_out = y.ncols() as f32;
     let mut d = if m.clamp { f.out.mapv(|v| v.clamp(0.0, 1.0)) } else { f.out.clone() };
+    if let Some((s, a)) = prior {
+        for ((i, j), v) in d.indexed_iter_mut() {
+            *v = (1.0 - a[j]) * *v + a[j] * s[[i, j]];
+        }
+    }
     d -= &y;
     if let Some(mk) = mask {
         d *= &mk;
@@ -212,6 +225,14 @@ fn loss_and_gradients(m: &Mlp, x: ArrayView2<f32>, y: ArrayView2<f32>, mask: Opt
             l
         }
     };
+    if let Some((_, a)) = prior {
+        // the prior can make a label unreachable (the score alone exceeds it): no push
+        // on a clamped output further out of [0, 1], or it runs away
+        for ((i, j), v) in d.indexed_iter_mut() {
+            let raw = f.out[[i, j]];
+            *v = if m.clamp && ((raw < 0.0 && *v > 0.0) || (raw > 1.0 && *v < 0.0)) { 0.0 } else { *v * (1.0 - a[j]) };
+        }
+    }
     let w2 = f.hidden.t().dot(&d);
     let b2 = d.sum_axis(Axis(0));
     let mut dh = d.dot(&m.w2.t());
@@ -222,8 +243,16 @@ fn loss_and_gradients(m: &Mlp, x: ArrayView2<f32>, y: ArrayView2<f32>, mask: Opt
     (loss, Gradients { w1, b1, w2, b2 })
 }
 
+/// One minibatch step: forward, the loss's gradient (see [`loss_and_gradients`]),
+/// backward, Adam. `mask` (per output) weights the loss; returns the batch loss.
+#[allow(clippy::too_many_arguments)]
 fn sgd_step(m: &mut Mlp, opt: &mut Optimizer, x: ArrayView2<f32>, y: ArrayView2<f32>, mask: Option<ArrayView2<f32>>, loss_kind: Loss, lr: f32, wd: f32) -> f64 {
-    let (loss, g) = loss_and_gradients(m, x, y, mask, loss_kind);
+    sgd_step_mixed(m, opt, x, y, mask, loss_kind, lr, wd, None)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn sgd_step_mixed(m: &mut Mlp, opt: &mut Optimizer, x: ArrayView2<f32>, y: ArrayView2<f32>, mask: Option<ArrayView2<f32>>, loss_kind: Loss, lr: f32, wd: f32, prior: Option<(ArrayView2<f32>, &[f32])>) -> f64 {
+    let (loss, g) = loss_and_gradients(m, x, y, mask, loss_kind, prior);
     opt.t += 1;
     let t = opt.t;
     opt.w1.update(m.w1.as_slice_mut().expect("contiguous"), g.w1.as_slice().expect("contiguous"), lr, wd, t);
@@ -288,6 +317,32 @@ pub struct Trainer {
     rng: Rng,
     started: Instant,
     last: Progress,
+    /// With `prior_in_loss`: the prior's part of every training and validation output, per
+    /// row and output (MediaPipe's score where one has the output's name, else 0), and its
+    /// weight per output.
+    prior_train: Option<PriorPart>,
+}
+
+/// What the MediaPipe prior mixes into the outputs of a split: `(1 - weight) * network +
+/// weight * score`.
+struct PriorPart {
+    train: Array2<f32>,
+    val: Array2<f32>,
+    weight: Vec<f32>,
+}
+
+impl PriorPart {
+    fn new(topology: &[String], weight: f32, train: &Array2<f32>, val: &Array2<f32>) -> PriorPart {
+        let map = super::prior_map(topology);
+        let scores = |x: &Array2<f32>| Array2::from_shape_fn((x.nrows(), map.len()), |(i, j)| map[j].map_or(0.0, |k| x[[i, crate::face::features::SHAPE_LEN + k]].clamp(0.0, 1.0)));
+        PriorPart { train: scores(train), val: scores(val), weight: map.iter().map(|k| if k.is_some() { weight } else { 0.0 }).collect() }
+    }
+
+    fn mix(&self, pred: &mut Array2<f32>, scores: &Array2<f32>) {
+        for ((i, j), v) in pred.indexed_iter_mut() {
+            *v = (1.0 - self.weight[j]) * *v + self.weight[j] * scores[[i, j]];
+        }
+    }
 }
 
 impl Trainer {
@@ -312,6 +367,7 @@ impl Trainer {
         let normalizer = Normalizer::fit(tr.x.view(), config.normalization, config.inputs, config.pose_inputs, config.seed)?;
         let x_train = normalizer.apply(tr.x.view(), tr.pose.view());
         let x_val = normalizer.apply(va.x.view(), va.pose.view());
+        let prior_train = (config.prior_in_loss && config.mediapipe_prior > 0.0).then(|| PriorPart::new(&d.manifest.topology, config.mediapipe_prior, &tr.x, &va.x));
         let raw_train = if config.score_gain_jitter > 0.0 { (tr.x, tr.pose) } else { (Array2::zeros((0, 0)), Array2::zeros((0, 0))) };
         let (y_train, y_val) = (tr.y, va.y);
         let test = split_arrays(d, Split::Test);
@@ -350,6 +406,7 @@ impl Trainer {
             best_val: f64::INFINITY,
             since_best: 0,
             started,
+            prior_train,
         })
     }
 
@@ -384,11 +441,17 @@ impl Trainer {
             for chunk in order.chunks(self.config.batch) {
                 let xb = if self.config.score_gain_jitter > 0.0 { self.jittered(chunk) } else { self.x_train.select(Axis(0), chunk) };
                 let yb = self.y_train.select(Axis(0), chunk);
-                total += sgd_step(&mut self.mlp, &mut self.opt, xb.view(), yb.view(), None, self.config.loss, lr, self.config.weight_decay * lr / self.config.learning_rate);
+                let scores = self.prior_train.as_ref().map(|p| p.train.select(Axis(0), chunk));
+                let prior = self.prior_train.as_ref().zip(scores.as_ref()).map(|(p, s)| (s.view(), p.weight.as_slice()));
+                total += sgd_step_mixed(&mut self.mlp, &mut self.opt, xb.view(), yb.view(), None, self.config.loss, lr, self.config.weight_decay * lr / self.config.learning_rate, prior);
                 batches += 1;
             }
             self.epoch += 1;
-            let val = mae(&self.mlp.predict(self.x_val.view()), &self.y_val).0;
+            let mut pred = self.mlp.predict(self.x_val.view());
+            if let Some(p) = &self.prior_train {
+                p.mix(&mut pred, &p.val);
+            }
+            let val = mae(&pred, &self.y_val).0;
             if !self.mlp.is_finite() || !val.is_finite() {
                 // diverged: keep the best weights and stop
                 self.last.done = true;
@@ -435,7 +498,6 @@ impl Trainer {
         self.normalizer.apply(x.view(), pose.view())
     }
 
-    /// The adapter with the best validation epoch's weights, evaluated on the test split.
     /// The adapter with the best validation figure, scored on the dataset's test split.
     pub fn finish(self) -> Result<Adapter> {
         let seconds = self.started.elapsed().as_secs_f64();
@@ -790,10 +852,13 @@ mod tests {
         let x = Array2::from_shape_fn((5, 4), |_| rng.normal());
         let y = Array2::from_shape_fn((5, 3), |_| rng.f32());
         let mask = Array2::from_shape_fn((5, 3), |(i, j)| if (i + j) % 4 == 0 { 0.0 } else { 1.0 });
-        for loss in [Loss::Mse, Loss::L1] {
+        // and the loss taken after the MediaPipe prior's mix, one output without a score
+        let scores = Array2::from_shape_fn((5, 3), |_| rng.f32());
+        let weights = [0.5f32, 0.0, 0.75];
+        for (loss, prior) in [(Loss::Mse, None), (Loss::L1, None), (Loss::Mse, Some((scores.view(), &weights[..]))), (Loss::L1, Some((scores.view(), &weights[..])))] {
             let m = Mlp::new(4, 6, 3, Activation::LeakyRelu { slope: 0.1 }, false, 11);
-            let (_, g) = loss_and_gradients(&m, x.view(), y.view(), Some(mask.view()), loss);
-            let loss_of = |m: &Mlp| loss_and_gradients(m, x.view(), y.view(), Some(mask.view()), loss).0;
+            let (_, g) = loss_and_gradients(&m, x.view(), y.view(), Some(mask.view()), loss, prior);
+            let loss_of = |m: &Mlp| loss_and_gradients(m, x.view(), y.view(), Some(mask.view()), loss, prior).0;
             // small steps for L1: fewer of them cross a kink
             let eps = if loss == Loss::L1 { 1e-4f32 } else { 1e-3 };
             let mut checked = 0;
@@ -825,9 +890,35 @@ mod tests {
             // a masked entry has no say: changing its label changes neither loss nor gradient
             let mut y2 = y.clone();
             y2[[0, 0]] += 0.5;
-            let (l2, g2) = loss_and_gradients(&m, x.view(), y2.view(), Some(mask.view()), loss);
+            let (l2, g2) = loss_and_gradients(&m, x.view(), y2.view(), Some(mask.view()), loss, prior);
             assert_eq!((l2, g2.w2.clone()), (loss_of(&m), g.w2.clone()));
         }
+    }
+
+    /// Where MediaPipe reads a face's blendshapes half again too strongly, mixing its score
+    /// in only when predicting leaves the output too high by a quarter of the label; trained
+    /// through the prior, the network makes up for the score.
+    #[test]
+    fn training_through_the_prior_makes_up_for_the_score() {
+        use crate::face::features::SHAPE_LEN;
+        let mut d = synthetic::linear(600, 5, 4);
+        d.manifest.topology = ["jawOpen", "mouthSmileLeft", "browInnerUp", "s3", "s4"].map(String::from).to_vec();
+        let map = crate::adapter::prior_map(&d.manifest.topology);
+        for i in 0..d.manifest.n {
+            for (j, k) in map.iter().enumerate() {
+                if let Some(k) = k {
+                    d.features[i * FEATURE_LEN + SHAPE_LEN + k] = (1.5 * d.coefficients[i * 5 + j]).min(1.0);
+                }
+            }
+        }
+        let mixed = TrainConfig { mediapipe_prior: 0.5, ..small() };
+        let after = trained(&d, mixed.clone());
+        let through = trained(&d, TrainConfig { prior_in_loss: true, ..mixed });
+        let (a, t) = (evaluate(&after, &d).unwrap(), evaluate(&through, &d).unwrap());
+        let on_scored = |m: &Metrics| m.per_blendshape.iter().take(3).sum::<f64>() / 3.0;
+        assert!(on_scored(&t) < 0.75 * on_scored(&a), "the scored outputs: MAE {:.4} trained through the prior, {:.4} mixed when predicting", on_scored(&t), on_scored(&a));
+        assert!(t.test_mae < a.test_mae, "overall: {:.4} against {:.4}", t.test_mae, a.test_mae);
+        assert!(through.meta.training.prior_in_loss && !after.meta.training.prior_in_loss, "the adapter says how it was trained");
     }
 
     #[test]

@@ -1,0 +1,69 @@
+#!/bin/bash
+# Training through the MediaPipe prior (`--prior-in-loss`: the loss taken on (1 - w) *
+# network + w * MediaPipe's score) against the same run's baseline (the score mixed in only
+# when predicting).
+# 1. Seven ARKit faces at 2,000 renders each (`byoc faces`), adapters trained on their
+#    character alone, scored on the 42 cells of other faces and on the captured take.
+# 2. `make transfer`'s eight faces at 10,000 renders with the face library (datasets cached
+#    in out/transfer; run `make transfer` first), baseline and training through the prior.
+# README: "Training through the prior". Its parts took 5 minutes per seven-face variant and
+# 15-17 per library run on a quiet machine (datasets cached): about 70 minutes in all.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+export BYOC_HOME=$PWD/.cache/byoc
+BIN=target/release/byoc
+W=${W:-out/prior_loss_ab}
+FACES="astronaut obama obama2 group_man group_woman_left group_woman_right biden"
+CH=Samples~/Characters
+declare -A GLB=([astronaut]=$CH/astronaut_arkit52.glb [obama]=$CH/obama_arkit52.glb [obama2]=$CH/obama2_arkit52.glb [group_man]=.cache/faces/group_man_arkit52.glb [group_woman_left]=.cache/faces/group_woman_left_arkit52.glb [group_woman_right]=.cache/faces/group_woman_right_arkit52.glb [biden]=out/transfer/faces/biden_arkit52.glb)
+TAKE=$BYOC_HOME/samples/performance/facecap.glb
+
+# score OUT PRIOR [--prior-in-loss]
+score() {
+  mkdir -p "$1"
+  for a in $FACES; do
+    $BIN train --dataset "$W/faces/${a}_arkit52" --out "$1/$a.byoc" --mediapipe-prior "$2" ${3:-} > /dev/null
+    for d in $FACES; do
+      $BIN eval --adapter "$1/$a.byoc" --dataset "$W/faces/${d}_arkit52" --mediapipe-prior "$2" --json 2>/dev/null | tail -1 > "$1/d_${a}_$d.json"
+    done
+    $BIN eval --adapter "$1/$a.byoc" --performance "$TAKE" --character "${GLB[$a]}" --mediapipe-prior "$2" --json 2>/dev/null | tail -1 > "$1/p_$a.json"
+  done
+}
+[ -d $W/faces ] || $BIN faces --out $W/faces $(for f in $FACES; do echo -n "${GLB[$f]} "; done)
+score $W/base0.5 0.5
+score $W/through0.5 0.5 --prior-in-loss
+score $W/through0.75 0.75 --prior-in-loss
+
+library() { # NAME PRIOR [--prior-in-loss]
+  $BIN transfer ${GLB[astronaut]} ${GLB[obama]} ${GLB[obama2]} ${GLB[biden]} ${GLB[group_man]} \
+    ${GLB[group_woman_left]} ${GLB[group_woman_right]} $(ls ../shared/characters/vroid.glb 2>/dev/null) --n 10000 \
+    --faces $BYOC_HOME/faces --mediapipe-prior $2 ${3:-} --performance "$TAKE" --json 2>/dev/null | tail -1 > $W/$1.json
+}
+library transfer_base0.5 0.5
+library transfer_through0.5 0.5 --prior-in-loss
+library transfer_through0.75 0.75 --prior-in-loss
+
+.cache/venv/bin/python - "$W" <<'PY'
+import json, sys, statistics as st, glob, os
+w = sys.argv[1]
+def take(rows):
+    out = {}
+    for row in rows:
+        if row["reader"].endswith("adapter") and "2nd" not in row["frames"]:
+            out.setdefault("head" if "head" in row["frames"] else "character", []).append((row["metrics"]["ratio"], row["metrics"]["mean_r"]))
+    return "  ".join(f"take on {k} {st.mean(a for a, _ in v):.3f} r {st.mean(b for _, b in v):.3f} (min r {min(b for _, b in v):.2f})" for k, v in sorted(out.items()))
+for out in ["base0.5", "through0.5", "through0.75"]:
+    faces = sorted(os.path.basename(p)[2:-5] for p in glob.glob(f"{w}/{out}/p_*.json"))
+    cell = lambda a, d: json.load(open(f"{w}/{out}/d_{a}_{d}.json"))["mediapipe_prior"][0]["metrics"]
+    own = [cell(a, a)["ratio"] for a in faces]
+    oth = [cell(a, d)["ratio"] for a in faces for d in faces if a != d]
+    rows = [r for a in faces for r in json.load(open(f"{w}/{out}/p_{a}.json"))["mediapipe_prior"][0]["performance"]["rows"]]
+    print(f"alone {out:12} own {st.mean(own):.3f} other {st.mean(oth):.3f} (worst {max(oth):.2f})  {take(rows)}")
+for name in ["transfer_base0.5", "transfer_through0.5", "transfer_through0.75"]:
+    d = json.load(open(f"{w}/{name}.json"))["face_library"]
+    m = d["matrix"]; n = len(m)
+    own = [m[i][i]["ratio"] for i in range(n)]
+    oth = [m[i][j]["ratio"] for i in range(n) for j in range(n) if i != j]
+    kr = [m[i][j]["key_r"] for i in range(n) for j in range(n) if i != j]
+    print(f"{name:22} own {st.mean(own):.3f} other {st.mean(oth):.3f} (worst {max(oth):.2f}) key r {st.mean(kr):.3f}  {take(d['performance']['rows'])}")
+PY
