@@ -104,3 +104,19 @@ fn missing_corrupt_and_wrong_models_are_clear_errors() {
     let e = FaceTracker::open(None, TrackerOptions { max_faces: 0, ..opts() }).err().unwrap().to_string();
     assert!(e.contains("max_faces"), "{e}");
 }
+
+/// A sweep of prior weights needs a prior mixed in when predicting: adapters trained through
+/// the prior learnt one weight, so the two together are refused before anything is rendered.
+#[test]
+fn a_prior_sweep_of_adapters_trained_through_the_prior_is_refused() {
+    let work = common::tmp_dir("prior-sweep").join("work");
+    let out = byoc_cli()
+        .args(["transfer", "a.glb", "b.glb", "--faces", "faces", "--priors", "0,0.75", "--prior-in-loss", "--work"])
+        .arg(&work)
+        .output()
+        .unwrap();
+    assert!(!out.status.success(), "the sweep ran");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--priors") && err.contains("--prior-in-loss"), "unclear message: {err}");
+    assert!(!work.exists(), "nothing is written");
+}
