@@ -399,6 +399,12 @@ pub struct Adapter {
     pub prior_map: Vec<Option<usize>>,
 }
 
+/// What the prior mixes in for MediaPipe's score `k` on a frame with these features: the
+/// score relative to the rest pose, clamped to [0, 1] (when predicting and when training).
+pub(crate) fn prior_score(features: &[f32], k: usize) -> f32 {
+    features[crate::face::features::SHAPE_LEN + k].clamp(0.0, 1.0)
+}
+
 /// Per blendshape name, the MediaPipe score of the same ARKit name.
 pub fn prior_map(topology: &[String]) -> Vec<Option<usize>> {
     topology.iter().map(|n| crate::face::blendshapes::arkit_channel(n)).collect()
@@ -476,8 +482,7 @@ impl Adapter {
         for (j, (o, k)) in out.iter_mut().zip(&self.prior_map).enumerate() {
             let a = self.prior_weight(j);
             if let (Some(k), true) = (k, a > 0.0) {
-                let s = features[crate::face::features::SHAPE_LEN + k].clamp(0.0, 1.0);
-                *o = (1.0 - a) * *o + a * s;
+                *o = (1.0 - a) * *o + a * prior_score(features, *k);
             }
         }
     }
@@ -498,8 +503,7 @@ impl Adapter {
         for (j, (w, k)) in wanted.iter_mut().zip(&self.prior_map).enumerate() {
             let a = self.prior_weight(j);
             if let (Some(k), true) = (k, a > 0.0 && a < 1.0) {
-                let s = features[crate::face::features::SHAPE_LEN + k].clamp(0.0, 1.0);
-                *w = ((*w - a * s) / (1.0 - a)).clamp(0.0, 1.0);
+                *w = ((*w - a * prior_score(features, *k)) / (1.0 - a)).clamp(0.0, 1.0);
             }
         }
     }

@@ -246,12 +246,7 @@ fn loss_and_gradients(m: &Mlp, x: ArrayView2<f32>, y: ArrayView2<f32>, mask: Opt
 /// One minibatch step: forward, the loss's gradient (see [`loss_and_gradients`]),
 /// backward, Adam. `mask` (per output) weights the loss; returns the batch loss.
 #[allow(clippy::too_many_arguments)]
-fn sgd_step(m: &mut Mlp, opt: &mut Optimizer, x: ArrayView2<f32>, y: ArrayView2<f32>, mask: Option<ArrayView2<f32>>, loss_kind: Loss, lr: f32, wd: f32) -> f64 {
-    sgd_step_mixed(m, opt, x, y, mask, loss_kind, lr, wd, None)
-}
-
-#[allow(clippy::too_many_arguments)]
-fn sgd_step_mixed(m: &mut Mlp, opt: &mut Optimizer, x: ArrayView2<f32>, y: ArrayView2<f32>, mask: Option<ArrayView2<f32>>, loss_kind: Loss, lr: f32, wd: f32, prior: Option<(ArrayView2<f32>, &[f32])>) -> f64 {
+fn sgd_step(m: &mut Mlp, opt: &mut Optimizer, x: ArrayView2<f32>, y: ArrayView2<f32>, mask: Option<ArrayView2<f32>>, loss_kind: Loss, lr: f32, wd: f32, prior: Option<(ArrayView2<f32>, &[f32])>) -> f64 {
     let (loss, g) = loss_and_gradients(m, x, y, mask, loss_kind, prior);
     opt.t += 1;
     let t = opt.t;
@@ -334,7 +329,7 @@ struct PriorPart {
 impl PriorPart {
     fn new(topology: &[String], weight: f32, train: &Array2<f32>, val: &Array2<f32>) -> PriorPart {
         let map = super::prior_map(topology);
-        let scores = |x: &Array2<f32>| Array2::from_shape_fn((x.nrows(), map.len()), |(i, j)| map[j].map_or(0.0, |k| x[[i, crate::face::features::SHAPE_LEN + k]].clamp(0.0, 1.0)));
+        let scores = |x: &Array2<f32>| Array2::from_shape_fn((x.nrows(), map.len()), |(i, j)| map[j].map_or(0.0, |k| super::prior_score(x.row(i).as_slice().expect("contiguous"), k)));
         PriorPart { train: scores(train), val: scores(val), weight: map.iter().map(|k| if k.is_some() { weight } else { 0.0 }).collect() }
     }
 
@@ -443,7 +438,7 @@ impl Trainer {
                 let yb = self.y_train.select(Axis(0), chunk);
                 let scores = self.prior_train.as_ref().map(|p| p.train.select(Axis(0), chunk));
                 let prior = self.prior_train.as_ref().zip(scores.as_ref()).map(|(p, s)| (s.view(), p.weight.as_slice()));
-                total += sgd_step_mixed(&mut self.mlp, &mut self.opt, xb.view(), yb.view(), None, self.config.loss, lr, self.config.weight_decay * lr / self.config.learning_rate, prior);
+                total += sgd_step(&mut self.mlp, &mut self.opt, xb.view(), yb.view(), None, self.config.loss, lr, self.config.weight_decay * lr / self.config.learning_rate, prior);
                 batches += 1;
             }
             self.epoch += 1;
@@ -747,7 +742,7 @@ pub fn finetune(a: &mut Adapter, feedback: &[FeedbackSample], rehearsal: Option<
         let (mut total, mut batches) = (0.0, 0);
         for chunk in order.chunks(cfg.batch) {
             let (xb, yb, mb) = (x.select(Axis(0), chunk), y.select(Axis(0), chunk), m.select(Axis(0), chunk));
-            total += sgd_step(&mut mlp, &mut opt, xb.view(), yb.view(), Some(mb.view()), a.meta.training.loss, cfg.learning_rate, 0.0);
+            total += sgd_step(&mut mlp, &mut opt, xb.view(), yb.view(), Some(mb.view()), a.meta.training.loss, cfg.learning_rate, 0.0, None);
             batches += 1;
         }
         last = total / batches.max(1) as f64;
