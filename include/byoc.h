@@ -17,7 +17,7 @@
 #include <stdint.h>
 
 // Bumped whenever a signature, a struct layout or a meaning changes.
-#define BYOC_ABI_VERSION 7
+#define BYOC_ABI_VERSION 8
 
 // Values in one frame's expression features (feature layout 4: 1404 landmark offsets,
 // then MediaPipe's 52 blendshape scores).
@@ -209,6 +209,14 @@ typedef struct byoc_train_options {
   uint32_t patience;
   float learning_rate;
   uint64_t seed;
+  // Weight of MediaPipe's own scores in the outputs that carry their ARKit names, 0 to 1
+  // (0.5; 0: the adapter alone). See the README's "The prior's weight".
+  float mediapipe_prior;
+  // 1: train through the prior (the loss on the mixed output, so the network learns what
+  // MediaPipe's score misses); 0 (the default): mix it in only when predicting. With the
+  // face library and a prior of 0.75 it read a captured real take better and renders of
+  // other faces worse (the README's "Training through the prior").
+  uint32_t prior_in_loss;
 } byoc_train_options;
 
 typedef struct byoc_train_progress {

@@ -321,6 +321,14 @@ pub struct byoc_train_options {
     pub patience: u32,
     pub learning_rate: f32,
     pub seed: u64,
+    /// Weight of MediaPipe's own scores in the outputs that carry their ARKit names, 0 to 1
+    /// (0.5; 0: the adapter alone). See the README's "The prior's weight".
+    pub mediapipe_prior: f32,
+    /// 1: train through the prior (the loss on the mixed output, so the network learns what
+    /// MediaPipe's score misses); 0 (the default): mix it in only when predicting. With the
+    /// face library and a prior of 0.75 it read a captured real take better and renders of
+    /// other faces worse (the README's "Training through the prior").
+    pub prior_in_loss: u32,
 }
 
 #[repr(C)]
@@ -344,7 +352,7 @@ pub extern "C" fn byoc_train_options_default(out: *mut byoc_train_options) -> by
     guard(|| {
         let out = out_ptr(out, "out")?;
         let d = TrainConfig::default();
-        write_opt(out, byoc_train_options { hidden: d.hidden as u32, max_epochs: d.max_epochs as u32, patience: d.patience as u32, learning_rate: d.learning_rate, seed: d.seed });
+        write_opt(out, byoc_train_options { hidden: d.hidden as u32, max_epochs: d.max_epochs as u32, patience: d.patience as u32, learning_rate: d.learning_rate, seed: d.seed, mediapipe_prior: d.mediapipe_prior, prior_in_loss: d.prior_in_loss as u32 });
         Ok(())
     })
 }
@@ -361,6 +369,12 @@ pub extern "C" fn byoc_trainer_new(dataset: *const byoc_dataset, options: *const
             if !(o.learning_rate.is_finite() && o.learning_rate > 0.0) || o.hidden == 0 || o.max_epochs == 0 {
                 return Err(Failure::invalid("training options: hidden, max_epochs and learning_rate must be positive"));
             }
+            if !(o.mediapipe_prior.is_finite() && (0.0..=1.0).contains(&o.mediapipe_prior)) {
+                return Err(Failure::invalid(format!("training options: mediapipe_prior {} is not between 0 and 1", o.mediapipe_prior)));
+            }
+            if o.prior_in_loss > 1 {
+                return Err(Failure::invalid(format!("training options: prior_in_loss is a flag (0 or 1), not {}", o.prior_in_loss)));
+            }
             if o.hidden as usize > BYOC_MAX_HIDDEN {
                 return Err(Failure::invalid(format!("training options: a hidden layer of {} units (at most {BYOC_MAX_HIDDEN})", o.hidden)));
             }
@@ -369,6 +383,8 @@ pub extern "C" fn byoc_trainer_new(dataset: *const byoc_dataset, options: *const
             config.patience = o.patience.max(1) as usize;
             config.learning_rate = o.learning_rate;
             config.seed = o.seed;
+            config.mediapipe_prior = o.mediapipe_prior;
+            config.prior_in_loss = o.prior_in_loss == 1;
         }
         let (data, companions) = with(dataset, "dataset", |d| Ok((d.build()?, d.companions().to_vec())))?;
         let trainer = Trainer::with_companions(&data, &companions, config)?;

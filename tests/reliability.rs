@@ -154,6 +154,44 @@ fn the_abi_trainer_finished_at_once_gives_an_adapter_that_loads_again() {
 }
 
 #[test]
+fn the_abi_trainer_trains_at_the_prior_settings_it_is_given_and_refuses_bad_ones() {
+    let dir = saved_dataset("rel-prior", &synthetic(60, true));
+    let mut ds = null_mut();
+    ok(byoc_dataset_load(cstr(&dir).as_ptr(), null(), null(), &mut ds));
+    let mut o = unsafe { std::mem::zeroed::<byoc_train_options>() };
+    ok(byoc_train_options_default(&mut o));
+    let lib = TrainConfig::default();
+    assert_eq!((o.mediapipe_prior, o.prior_in_loss), (lib.mediapipe_prior, lib.prior_in_loss as u32), "the ABI's defaults are the library's");
+    o.hidden = 8;
+    o.max_epochs = 2;
+    for (prior, flag, named) in [(f32::NAN, 0, "mediapipe_prior"), (1.5, 0, "mediapipe_prior"), (-0.1, 0, "mediapipe_prior"), (0.5, 2, "prior_in_loss")] {
+        let mut t = null_mut();
+        assert_eq!(byoc_trainer_new(ds, &byoc_train_options { mediapipe_prior: prior, prior_in_loss: flag, ..o }, &mut t), BYOC_ERR_INVALID_ARGUMENT);
+        assert!(last_error().contains(named), "{}", last_error());
+        assert!(t.is_null());
+    }
+    o.mediapipe_prior = 0.75;
+    o.prior_in_loss = 1;
+    let mut t = null_mut();
+    ok(byoc_trainer_new(ds, &o, &mut t));
+    let mut p = byoc_train_progress::default();
+    while {
+        ok(byoc_trainer_step(t, 1, &mut p));
+        p.done == 0
+    } {}
+    let mut a = null_mut();
+    ok(byoc_trainer_finish(t, &mut a));
+    let path = dir.with_file_name("through.byoc");
+    ok(byoc_adapter_save(a, cstr(&path).as_ptr()));
+    let saved = file::from_bytes(&std::fs::read(&path).unwrap(), "through").unwrap();
+    assert_eq!(saved.meta.training.mediapipe_prior, 0.75);
+    assert!(saved.meta.training.prior_in_loss, "trained through the prior, as asked");
+    byoc_adapter_free(a);
+    byoc_trainer_free(t);
+    byoc_dataset_free(ds);
+}
+
+#[test]
 fn byoc_train_writes_an_adapter_that_loads_even_without_test_faces() {
     if !common::models() {
         return;

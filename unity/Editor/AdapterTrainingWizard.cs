@@ -11,7 +11,7 @@ namespace Byoc.EditorTools
     /// <summary>Trains an adapter for a character: renders it offscreen with a front camera (first
     /// the rest pose, then one random expression per sample as the library picks them), lets the
     /// base model read each render, trains the adapter stepwise (EditorApplication.update; the
-    /// progress bar can cancel), shows the test MAE against the mean-predictor baseline and saves
+    /// progress bar can cancel), shows the test figures against the better trivial predictor and saves
     /// the .byoc into the project. Also fine-tunes an adapter from the toolkit's feedback log.</summary>
     public sealed class AdapterTrainingWizard : EditorWindow
     {
@@ -25,6 +25,9 @@ namespace Byoc.EditorTools
         [SerializeField] int patience = 0;
         [SerializeField] float learningRate = 0f;
         [SerializeField] bool useFaceLibrary = true;
+        // below 0: not chosen yet (the library's default is loaded)
+        [SerializeField] float mediapipePrior = -1f;
+        [SerializeField] bool priorInLoss = false;
         [SerializeField] ByocAdapterAsset finetuneAdapter;
         [SerializeField] string feedbackLog = "";
         [SerializeField] int finetuneEpochs = 0;
@@ -70,6 +73,7 @@ namespace Byoc.EditorTools
                 if (patience <= 0) patience = (int)o.Patience;
                 if (learningRate <= 0f) learningRate = o.LearningRate;
                 if (hidden <= 0) hidden = (int)o.Hidden;
+                if (mediapipePrior < 0f) mediapipePrior = o.MediapipePrior;
             }
             catch (Exception e)
             {
@@ -96,6 +100,10 @@ namespace Byoc.EditorTools
                 learningRate = Mathf.Max(1e-6f, EditorGUILayout.FloatField("Learning rate", learningRate));
                 useFaceLibrary = EditorGUILayout.Toggle(new GUIContent("Face library",
                     "Also train on other faces' renders (the face library: in the package's Models~/faces, or made by `make library` or `byoc faces`), so the adapter has seen more than one face"), useFaceLibrary);
+                mediapipePrior = EditorGUILayout.Slider(new GUIContent("MediaPipe prior",
+                    "Weight of MediaPipe's own blendshape scores in the outputs with ARKit names (0: the adapter alone). They read real people as MediaPipe was trained to; the adapter's part is learnt from renders"), Mathf.Max(0f, mediapipePrior), 0f, 1f);
+                priorInLoss = EditorGUILayout.Toggle(new GUIContent("Train through the prior",
+                    "Train the adapter on the mixed output, so it learns what MediaPipe's scores miss. With the face library and a prior of 0.75 it read a captured real performance better and renders of other faces worse (the project README's \"Training through the prior\")"), priorInLoss);
                 if (character != null)
                 {
                     int shapes = 0;
@@ -215,6 +223,8 @@ namespace Byoc.EditorTools
             options.Patience = (uint)patience;
             options.LearningRate = learningRate;
             options.Seed = (ulong)seed;
+            options.MediapipePrior = Mathf.Clamp01(mediapipePrior);
+            options.PriorInLoss = priorInLoss ? 1u : 0u;
             _libraryFaces = 0;
             string library = useFaceLibrary ? ByocEditorUtil.FaceLibraryFolder() : null;
             if (library != null) _libraryFaces = _dataset.AddFaceLibrary(library);

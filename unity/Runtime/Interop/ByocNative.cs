@@ -136,6 +136,12 @@ namespace Byoc.Interop
         public uint Patience;
         public float LearningRate;
         public ulong Seed;
+        /// <summary>Weight of MediaPipe's own scores in the outputs that carry their ARKit
+        /// names, 0 to 1 (0.5; 0: the adapter alone).</summary>
+        public float MediapipePrior;
+        /// <summary>1: train through the prior (the loss on the mixed output); 0 (the
+        /// default): mix it in only when predicting.</summary>
+        public uint PriorInLoss;
     }
 
     /// <summary>byoc_train_progress</summary>
@@ -277,7 +283,7 @@ namespace Byoc.Interop
 #endif
 
         /// <summary>BYOC_ABI_VERSION of the header these declarations follow.</summary>
-        public const uint BYOC_ABI_VERSION = 7;
+        public const uint BYOC_ABI_VERSION = 8;
 
         public const uint BYOC_PIXEL_RGB8 = 0;
         public const uint BYOC_PIXEL_RGBA8 = 1;

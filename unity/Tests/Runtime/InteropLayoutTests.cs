@@ -20,7 +20,7 @@ namespace Byoc.Tests
             Assert.AreEqual(40, Marshal.SizeOf(typeof(ByocClipOptions)), "byoc_clip_options");
             Assert.AreEqual(32, Marshal.SizeOf(typeof(ByocBindingEntry)), "byoc_binding_entry");
             Assert.AreEqual(12, Marshal.SizeOf(typeof(ByocDiagramRow)), "byoc_diagram_row");
-            Assert.AreEqual(24, Marshal.SizeOf(typeof(ByocTrainOptions)), "byoc_train_options");
+            Assert.AreEqual(32, Marshal.SizeOf(typeof(ByocTrainOptions)), "byoc_train_options");
             Assert.AreEqual(p == 8 ? 40 : 28, Marshal.SizeOf(typeof(ByocFrame)), "byoc_frame");
             Assert.AreEqual(p, (int)Marshal.OffsetOf(typeof(ByocFrame), "DataLen"), "byoc_frame.data_len");
             Assert.AreEqual(20, (int)Marshal.OffsetOf(typeof(ByocFace), "RotationX"), "byoc_face.rotation");
