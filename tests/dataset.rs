@@ -434,6 +434,39 @@ fn adapt_with_companions_trains_on_them_and_tests_on_its_own_character() {
     assert!(!refused.exists());
 }
 
+/// `byoc transfer --faces` reads the library's adapters with the prior taken off too, but
+/// not adapters trained through the prior: their network alone learnt only what the prior
+/// misses, so that matrix is left out (JSON null) rather than printed as a figure.
+#[test]
+fn transfer_reads_adapters_without_their_prior_only_when_it_was_mixed_in_when_predicting() {
+    if !common::models() {
+        return;
+    }
+    let dir = common::tmp_dir("transfer-prior-off");
+    let lib = dir.join("faces");
+    let run = cli().args(["faces", "--n", "40", "--out"]).arg(&lib).arg(sample("obama2_arkit52")).output().unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let names = r#"["jawOpen","eyeBlinkLeft","eyeBlinkRight","mouthSmileLeft","mouthSmileRight"]"#;
+    let transfer = |through: bool| {
+        let mut c = cli();
+        c.args(["transfer", "--n", "40", "--max-epochs", "2", "--json", "--topology", names, "--faces"]).arg(&lib).arg("--work").arg(dir.join("work"));
+        if through {
+            c.arg("--prior-in-loss");
+        }
+        let run = c.arg(sample("astronaut_arkit52")).arg(sample("obama_arkit52")).output().unwrap();
+        assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+        let stdout = String::from_utf8_lossy(&run.stdout).into_owned();
+        let v: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).expect("the last line is the JSON summary");
+        (stdout, v["face_library"].clone())
+    };
+    let (_, mixed) = transfer(false);
+    assert_eq!(mixed["without_prior"].as_array().map(|m| m.len()), Some(2), "{mixed}");
+    let (stdout, through) = transfer(true);
+    assert_eq!(through["matrix"].as_array().map(|m| m.len()), Some(2), "{through}");
+    assert!(through["without_prior"].is_null(), "{through}");
+    assert!(stdout.contains("trained through the MediaPipe prior") && !stdout.contains("without the MediaPipe prior"), "{stdout}");
+}
+
 /// The face library: `byoc faces` renders a face once; `byoc adapt --faces` trains with
 /// it, never with the character's own face, and never with more renders than the
 /// character's own. A corrupt entry is refused, naming it, before anything is rendered.

@@ -16,7 +16,8 @@ panels = [("its character alone", run["matrix"])]
 lib = run.get("face_library")
 if lib:
     panels.append(("with the face library", lib["matrix"]))
-    panels.append(("with the face library, no MediaPipe prior", lib["without_prior"]))
+    if lib.get("without_prior"):  # null for adapters trained through the prior
+        panels.append(("with the face library, no MediaPipe prior", lib["without_prior"]))
 faces = run.get("characters") or [f"face {i}" for i in range(len(run["matrix"]))]
 faces = [f.replace("_arkit52", "") for f in faces]
 

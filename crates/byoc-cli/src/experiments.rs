@@ -242,10 +242,13 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
     for (i, f) in faces.iter().enumerate() {
         app.push_str(&format!("| {f} | {} |\n", library.matrix[i].iter().map(|m| cell(m)).collect::<Vec<_>>().join(" | ")));
     }
-    let ((off, r, own), (off_bare, r_bare, own_bare)) = (off_diagonal(&library.matrix), off_diagonal(&library.without_prior));
-    app.push_str(&format!(
-        "\nOff-diagonal mean: ratio {off:.2}, r {r:.2}; own face {own:.2}. The same adapters without the MediaPipe prior: ratio {off_bare:.2}, r {r_bare:.2}; own face {own_bare:.2}.\n"
-    ));
+    let (off, r, own) = off_diagonal(&library.matrix);
+    app.push_str(&format!("\nOff-diagonal mean: ratio {off:.2}, r {r:.2}; own face {own:.2}."));
+    if let Some(bare) = &library.without_prior {
+        let (off_bare, r_bare, own_bare) = off_diagonal(bare);
+        app.push_str(&format!(" The same adapters without the MediaPipe prior: ratio {off_bare:.2}, r {r_bare:.2}; own face {own_bare:.2}."));
+    }
+    app.push('\n');
     matrices.push(json!({"inputs": "the face library (default)", "faces": faces, "ratio": library.matrix.iter().map(|row| row.iter().map(|m| m.ratio).collect::<Vec<_>>()).collect::<Vec<_>>()}));
     {
         let ad = &library.own_adapters[0];

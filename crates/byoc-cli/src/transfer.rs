@@ -327,8 +327,9 @@ fn cell(m: &Metrics) -> String {
 pub(crate) struct LibraryMatrix {
     pub(crate) faces: Vec<String>,
     pub(crate) matrix: Vec<Vec<Metrics>>,
-    /// The same adapters with the MediaPipe prior off (it is mixed in when predicting).
-    pub(crate) without_prior: Vec<Vec<Metrics>>,
+    /// The same adapters with the MediaPipe prior off (it is mixed in when predicting);
+    /// None for adapters trained through it, whose network alone is only a residual.
+    pub(crate) without_prior: Option<Vec<Vec<Metrics>>>,
     /// Per character, its adapter as `byoc adapt` makes it (the library minus its own face).
     pub(crate) own_adapters: Vec<byoc_core::adapter::Adapter>,
     /// Per weight asked for, the matrix with the prior at that weight.
@@ -362,7 +363,8 @@ pub(crate) fn library_matrix(dir: &Path, train_data: &[Dataset], data: &[Dataset
         return Err(crate::Error::invalid(format!("the face library in {} has no face with these characters' blendshape names", dir.display())));
     }
     let n = data.len();
-    let (mut matrix, mut without_prior) = (vec![vec![Metrics::default(); n]; n], vec![vec![Metrics::default(); n]; n]);
+    let mut matrix = vec![vec![Metrics::default(); n]; n];
+    let mut without_prior = (!cfg.prior_in_loss).then(|| vec![vec![Metrics::default(); n]; n]);
     let mut own_adapters = Vec::new();
     let mut by_prior: Vec<(f32, Vec<Vec<Metrics>>)> = priors.iter().map(|&w| (w, vec![vec![Metrics::default(); n]; n])).collect();
     for (i, own) in train_data.iter().enumerate() {
@@ -380,7 +382,9 @@ pub(crate) fn library_matrix(dir: &Path, train_data: &[Dataset], data: &[Dataset
             }
             let adapter = &trained.iter().find(|(k, _)| *k == left_out).expect("trained above").1;
             matrix[i][j] = train::evaluate(adapter, &data[j])?;
-            without_prior[i][j] = train::evaluate(&with_prior(adapter, 0.0), &data[j])?;
+            if let Some(m) = without_prior.as_mut() {
+                m[i][j] = train::evaluate(&with_prior(adapter, 0.0), &data[j])?;
+            }
             for (w, m) in by_prior.iter_mut() {
                 m[i][j] = train::evaluate(&with_prior(adapter, *w), &data[j])?;
             }
@@ -543,8 +547,10 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
             println!("{:<wr$}{}", names[i], row.iter().map(|s| format!("{:>wc$}", cell(s))).collect::<String>());
         }
         println!("with the face library: {}", matrix_summary(&l.matrix));
-        if cfg.mediapipe_prior > 0.0 {
-            println!("the same adapters without the MediaPipe prior: {}", matrix_summary(&l.without_prior));
+        match &l.without_prior {
+            Some(m) if cfg.mediapipe_prior > 0.0 => println!("the same adapters without the MediaPipe prior: {}", matrix_summary(m)),
+            None => println!("(trained through the MediaPipe prior: their network alone is not read)"),
+            _ => {}
         }
         for (w, m) in &l.by_prior {
             println!("the same adapters with the MediaPipe prior at {w}: {}", matrix_summary(m));
@@ -579,7 +585,7 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
                 "face_library": library.as_ref().map(|l| json!({
                     "faces": l.faces,
                     "matrix": l.matrix.iter().map(|r| r.iter().map(|m| crate::adapt::metrics_json(m, &data[0].manifest.topology)).collect::<Vec<_>>()).collect::<Vec<_>>(),
-                    "without_prior": l.without_prior.iter().map(|r| r.iter().map(|m| crate::adapt::metrics_json(m, &data[0].manifest.topology)).collect::<Vec<_>>()).collect::<Vec<_>>(),
+                    "without_prior": l.without_prior.as_ref().map(|m| m.iter().map(|r| r.iter().map(|m| crate::adapt::metrics_json(m, &data[0].manifest.topology)).collect::<Vec<_>>()).collect::<Vec<_>>()),
                     "performance": real_with_library.as_ref().map(performance_json),
                     "by_prior": l.by_prior.iter().enumerate().map(|(k, (w, m))| json!({
                         "weight": w,
