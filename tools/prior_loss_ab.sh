@@ -8,15 +8,12 @@
 #    in out/transfer; run `make transfer` first), baseline and training through the prior.
 # README: "Training through the prior". Its parts took 5 minutes per seven-face variant and
 # 15-17 per library run on a quiet machine (datasets cached): about 70 minutes in all.
+# Measured before training used mirror images and stopped drawing unused jitter gains, so a
+# run today gives figures a little different (add --no-mirror to come closer).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-export BYOC_HOME=$PWD/.cache/byoc
-BIN=target/release/byoc
+. tools/ab_faces.sh
 W=${W:-out/prior_loss_ab}
-FACES="astronaut obama obama2 group_man group_woman_left group_woman_right biden"
-CH=Samples~/Characters
-declare -A GLB=([astronaut]=$CH/astronaut_arkit52.glb [obama]=$CH/obama_arkit52.glb [obama2]=$CH/obama2_arkit52.glb [group_man]=.cache/faces/group_man_arkit52.glb [group_woman_left]=.cache/faces/group_woman_left_arkit52.glb [group_woman_right]=.cache/faces/group_woman_right_arkit52.glb [biden]=out/transfer/faces/biden_arkit52.glb)
-TAKE=$BYOC_HOME/samples/performance/facecap.glb
 
 # score OUT PRIOR [--prior-in-loss]
 score() {

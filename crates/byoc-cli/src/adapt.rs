@@ -57,6 +57,10 @@ pub struct ModelArgs {
     /// reads real faces better and renders of other faces worse: README)
     #[arg(long)]
     pub prior_in_loss: bool,
+    /// Do not train on the left-right mirror images of the renders (by default each render
+    /// is also shown as the mirrored character making the mirrored expression)
+    #[arg(long)]
+    pub no_mirror: bool,
 }
 
 // The command line's spelling of each training choice; the defaults are the library's
@@ -131,6 +135,7 @@ impl ModelArgs {
             score_gain_jitter: self.score_gain_jitter,
             mediapipe_prior: self.mediapipe_prior,
             prior_in_loss: self.prior_in_loss,
+            mirror: !self.no_mirror,
             ..Default::default()
         };
         // checked here, before a dataset is rendered for settings that cannot train

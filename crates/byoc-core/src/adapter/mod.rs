@@ -5,6 +5,7 @@
 
 pub mod file;
 pub mod metrics;
+pub mod mirror;
 pub mod train;
 
 use ndarray::{Array1, Array2, ArrayView2, Axis};

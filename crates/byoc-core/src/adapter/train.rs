@@ -52,7 +52,8 @@ pub struct TrainConfig {
     /// Identity augmentation in score space: every training sample's blendshape scores are
     /// multiplied, channel by channel, by a fresh random gain in [e^-g, e^g] (the two
     /// sides of a pair share one), so the adapter cannot lean on how strongly MediaPipe
-    /// happens to read this one character's shapes. 0 turns it off.
+    /// happens to read this one character's shapes. 0 turns it off. Only where the scores are
+    /// inputs (`Inputs::Scores`, `All`): with the default offsets there is nothing to scale.
     #[serde(default)]
     pub score_gain_jitter: f32,
     /// Weight of MediaPipe's own scores in the outputs that carry their ARKit names (see
@@ -77,6 +78,12 @@ pub struct TrainConfig {
     /// 0.96 against 0.92).
     #[serde(default)]
     pub prior_in_loss: bool,
+    /// Show each training sample, at random half of the time, as its left-right mirror
+    /// image (`adapter::mirror`): the mirrored character making the mirrored expression.
+    /// On by default; measured in the README ("Mirror images"). Files that predate the
+    /// field were trained without.
+    #[serde(default)]
+    pub mirror: bool,
 }
 
 impl Default for TrainConfig {
@@ -98,6 +105,7 @@ impl Default for TrainConfig {
             score_gain_jitter: 0.7,
             mediapipe_prior: 0.5,
             prior_in_loss: false,
+            mirror: true,
         }
     }
 }
@@ -258,6 +266,7 @@ fn sgd_step(m: &mut Mlp, opt: &mut Optimizer, x: ArrayView2<f32>, y: ArrayView2<
 }
 
 /// Rows of one split as matrices.
+#[derive(Clone)]
 pub struct SplitArrays {
     pub x: Array2<f32>,
     pub pose: Array2<f32>,
@@ -296,10 +305,8 @@ pub struct Trainer {
     mlp: Mlp,
     best: Mlp,
     opt: Optimizer,
-    x_train: Array2<f32>,
-    /// The training split before normalisation, kept for augmentation (empty without it).
-    raw_train: (Array2<f32>, Array2<f32>),
-    y_train: Array2<f32>,
+    /// The training split as rendered and, with `mirror`, as its mirror image.
+    train: Vec<TrainView>,
     x_val: Array2<f32>,
     y_val: Array2<f32>,
     /// The test split and the training labels' mean: what `finish` scores the adapter on
@@ -312,25 +319,64 @@ pub struct Trainer {
     rng: Rng,
     started: Instant,
     last: Progress,
-    /// With `prior_in_loss`: the prior's part of every training and validation output, per
-    /// row and output (MediaPipe's score where one has the output's name, else 0), and its
-    /// weight per output.
-    prior_train: Option<PriorPart>,
+    /// With `prior_in_loss`: the prior's weight per output and its part of every validation
+    /// output (the training views hold theirs).
+    prior: Option<PriorPart>,
+}
+
+/// One view of the training split, as the network sees it: normalised inputs, labels, the
+/// prior's part of each output (with `prior_in_loss`) and, for gain jitter, the features
+/// and poses before normalisation.
+struct TrainView {
+    x: Array2<f32>,
+    y: Array2<f32>,
+    prior: Option<Array2<f32>>,
+    raw: Option<(Array2<f32>, Array2<f32>)>,
+}
+
+/// The mirror image of the training split as a view, made a block of rows at a time so
+/// that no mirrored copy of the whole split is held (but with `keep_raw`, for gain jitter).
+fn mirrored_view(m: &super::mirror::Mirror, s: &SplitArrays, normalizer: &Normalizer, prior: Option<&PriorPart>, keep_raw: bool) -> TrainView {
+    const ROWS: usize = 1024;
+    let n = s.x.nrows();
+    let parts: Vec<TrainView> = (0..n)
+        .step_by(ROWS)
+        .map(|start| {
+            let rows = ndarray::s![start..(start + ROWS).min(n), ..];
+            let part = m.split(&SplitArrays { x: s.x.slice(rows).to_owned(), pose: s.pose.slice(rows).to_owned(), y: s.y.slice(rows).to_owned() });
+            TrainView { x: normalizer.apply(part.x.view(), part.pose.view()), prior: prior.map(|p| p.scores(&part.x)), raw: keep_raw.then_some((part.x, part.pose)), y: part.y }
+        })
+        .collect();
+    let join = |pick: &dyn Fn(&TrainView) -> ArrayView2<f32>| ndarray::concatenate(Axis(0), &parts.iter().map(pick).collect::<Vec<_>>()).expect("blocks of one width");
+    TrainView {
+        x: join(&|t| t.x.view()),
+        y: join(&|t| t.y.view()),
+        prior: prior.map(|_| join(&|t| t.prior.as_ref().expect("with the prior").view())),
+        raw: keep_raw.then(|| (join(&|t| t.raw.as_ref().expect("kept").0.view()), join(&|t| t.raw.as_ref().expect("kept").1.view()))),
+    }
 }
 
 /// What the MediaPipe prior mixes into the outputs of a split: `(1 - weight) * network +
-/// weight * score`.
+/// weight * score`, per row and output (MediaPipe's score where one has the output's
+/// name, else 0).
 struct PriorPart {
-    train: Array2<f32>,
     val: Array2<f32>,
     weight: Vec<f32>,
+    /// Per output, the score it mixes in (see `prior_map`).
+    map: Vec<Option<usize>>,
 }
 
 impl PriorPart {
-    fn new(topology: &[String], weight: f32, train: &Array2<f32>, val: &Array2<f32>) -> PriorPart {
+    fn new(topology: &[String], weight: f32, val: &Array2<f32>) -> PriorPart {
         let map = super::prior_map(topology);
-        let scores = |x: &Array2<f32>| Array2::from_shape_fn((x.nrows(), map.len()), |(i, j)| map[j].map_or(0.0, |k| super::prior_score(x.row(i).as_slice().expect("contiguous"), k)));
-        PriorPart { train: scores(train), val: scores(val), weight: map.iter().map(|k| if k.is_some() { weight } else { 0.0 }).collect() }
+        let mut p = PriorPart { val: Array2::zeros((0, 0)), weight: map.iter().map(|k| if k.is_some() { weight } else { 0.0 }).collect(), map };
+        p.val = p.scores(val);
+        p
+    }
+
+    /// The prior's part of each row of these (raw) features.
+    fn scores(&self, x: &Array2<f32>) -> Array2<f32> {
+        Array2::from_shape_fn((x.nrows(), self.map.len()), |(i, j)| self.map[j].map_or(0.0, |k| super::prior_score(x.row(i).as_slice().expect("contiguous"), k)))
     }
 
     fn mix(&self, pred: &mut Array2<f32>, scores: &Array2<f32>) {
@@ -359,14 +405,39 @@ impl Trainer {
             return Err(Error::invalid(format!("the dataset's coefficients hold {v}: they must be finite")));
         }
         let started = Instant::now();
-        let normalizer = Normalizer::fit(tr.x.view(), config.normalization, config.inputs, config.pose_inputs, config.seed)?;
-        let x_train = normalizer.apply(tr.x.view(), tr.pose.view());
+        let mut tr = tr;
+        let mirror = config.mirror.then(|| super::mirror::Mirror::new(&d.manifest.topology));
+        let normalizer = match &mirror {
+            None => Normalizer::fit(tr.x.view(), config.normalization, config.inputs, config.pose_inputs, config.seed)?,
+            Some(m) => {
+                // fitted on the split as training shows it, each row as rendered or mirrored
+                // (a PCA fitted on the renders alone keeps only the directions their sides
+                // move in); mirrored in place and back, which is exact, so no copy is made
+                let mut pick = Rng::new(config.seed ^ 0x3177);
+                let flipped: Vec<usize> = (0..tr.x.nrows()).filter(|_| pick.f32() < 0.5).collect();
+                let flip = |x: &mut Array2<f32>| flipped.iter().for_each(|&i| m.features(x.row_mut(i).as_slice_mut().expect("contiguous")));
+                flip(&mut tr.x);
+                let fitted = Normalizer::fit(tr.x.view(), config.normalization, config.inputs, config.pose_inputs, config.seed);
+                flip(&mut tr.x);
+                fitted?
+            }
+        };
         let x_val = normalizer.apply(va.x.view(), va.pose.view());
-        let prior_train = (config.prior_in_loss && config.mediapipe_prior > 0.0).then(|| PriorPart::new(&d.manifest.topology, config.mediapipe_prior, &tr.x, &va.x));
-        let raw_train = if config.score_gain_jitter > 0.0 { (tr.x, tr.pose) } else { (Array2::zeros((0, 0)), Array2::zeros((0, 0))) };
-        let (y_train, y_val) = (tr.y, va.y);
+        let prior = (config.prior_in_loss && config.mediapipe_prior > 0.0).then(|| PriorPart::new(&d.manifest.topology, config.mediapipe_prior, &va.x));
+        // the gains scale MediaPipe's scores: with the offsets alone as inputs there is
+        // nothing for them to change, and normalising every batch again would double the time
+        let jitter = config.score_gain_jitter > 0.0 && config.inputs != Inputs::Offsets;
+        let train_mean = tr.y.mean_axis(Axis(0)).unwrap_or_else(|| Array1::zeros(d.n_outputs()));
+        let mirrored = mirror.as_ref().map(|m| mirrored_view(m, &tr, &normalizer, prior.as_ref(), jitter));
+        let rendered = TrainView {
+            x: normalizer.apply(tr.x.view(), tr.pose.view()),
+            prior: prior.as_ref().map(|p| p.scores(&tr.x)),
+            raw: jitter.then_some((tr.x, tr.pose)),
+            y: tr.y,
+        };
+        let train: Vec<TrainView> = std::iter::once(rendered).chain(mirrored).collect();
+        let y_val = va.y;
         let test = split_arrays(d, Split::Test);
-        let train_mean = y_train.mean_axis(Axis(0)).unwrap_or_else(|| Array1::zeros(d.n_outputs()));
         let mlp = Mlp::new(normalizer.output_len(), config.hidden, d.n_outputs(), config.activation, config.clamp, config.seed);
         let meta = AdapterMeta {
             character: d.manifest.character.clone(),
@@ -390,9 +461,7 @@ impl Trainer {
             normalizer,
             mlp,
             opt,
-            x_train,
-            raw_train,
-            y_train,
+            train,
             x_val,
             y_val,
             test,
@@ -401,7 +470,7 @@ impl Trainer {
             best_val: f64::INFINITY,
             since_best: 0,
             started,
-            prior_train,
+            prior,
         })
     }
 
@@ -425,7 +494,7 @@ impl Trainer {
             if self.last.done {
                 break;
             }
-            let n = self.x_train.nrows();
+            let n = self.train[0].x.nrows();
             let mut order: Vec<usize> = (0..n).collect();
             self.rng.shuffle(&mut order);
             // cosine decay to 5% of the initial rate over max_epochs
@@ -434,16 +503,14 @@ impl Trainer {
             let mut total = 0.0;
             let mut batches = 0;
             for chunk in order.chunks(self.config.batch) {
-                let xb = if self.config.score_gain_jitter > 0.0 { self.jittered(chunk) } else { self.x_train.select(Axis(0), chunk) };
-                let yb = self.y_train.select(Axis(0), chunk);
-                let scores = self.prior_train.as_ref().map(|p| p.train.select(Axis(0), chunk));
-                let prior = self.prior_train.as_ref().zip(scores.as_ref()).map(|(p, s)| (s.view(), p.weight.as_slice()));
+                let (xb, yb, scores) = self.batch(chunk);
+                let prior = self.prior.as_ref().zip(scores.as_ref()).map(|(p, s)| (s.view(), p.weight.as_slice()));
                 total += sgd_step(&mut self.mlp, &mut self.opt, xb.view(), yb.view(), None, self.config.loss, lr, self.config.weight_decay * lr / self.config.learning_rate, prior);
                 batches += 1;
             }
             self.epoch += 1;
             let mut pred = self.mlp.predict(self.x_val.view());
-            if let Some(p) = &self.prior_train {
+            if let Some(p) = &self.prior {
                 p.mix(&mut pred, &p.val);
             }
             let val = mae(&pred, &self.y_val).0;
@@ -471,13 +538,29 @@ impl Trainer {
         self.last.clone()
     }
 
-    /// A minibatch with each sample's scores scaled by random per-channel gains, normalised.
-    fn jittered(&mut self, rows: &[usize]) -> Array2<f32> {
+    /// A minibatch: inputs, labels and the prior's part. With mirror images each row comes
+    /// from either view at random; with gain jitter each row's scores are scaled by random
+    /// per-channel gains (the two sides of a pair share one) before it is normalised.
+    fn batch(&mut self, rows: &[usize]) -> (Array2<f32>, Array2<f32>, Option<Array2<f32>>) {
         use crate::face::features::SHAPE_LEN;
-        let mirror = crate::face::blendshapes::mirror_channels();
+        let two = self.train.len() > 1;
+        let views: Vec<usize> = rows.iter().map(|_| usize::from(two && self.rng.f32() < 0.5)).collect();
+        let gather = |part: &dyn Fn(&TrainView) -> &Array2<f32>| -> Array2<f32> {
+            let mut out = Array2::zeros((rows.len(), part(&self.train[0]).ncols()));
+            for (i, (&r, &v)) in rows.iter().zip(&views).enumerate() {
+                out.row_mut(i).assign(&part(&self.train[v]).row(r));
+            }
+            out
+        };
+        let y = gather(&|t| &t.y);
+        let prior = self.prior.is_some().then(|| gather(&|t| t.prior.as_ref().expect("with the prior")));
+        if self.train[0].raw.is_none() {
+            return (gather(&|t| &t.x), y, prior);
+        }
+        let mut x = gather(&|t| &t.raw.as_ref().expect("with jitter").0);
+        let pose = gather(&|t| &t.raw.as_ref().expect("with jitter").1);
         let g = self.config.score_gain_jitter;
-        let mut x = self.raw_train.0.select(Axis(0), rows);
-        let pose = self.raw_train.1.select(Axis(0), rows);
+        let mirror = crate::face::blendshapes::mirror_channels();
         let mut gains = vec![1.0f32; crate::face::blendshapes::NUM_SCORES];
         for mut row in x.rows_mut() {
             for k in 0..gains.len() {
@@ -490,7 +573,7 @@ impl Trainer {
                 row[SHAPE_LEN + k] *= gain;
             }
         }
-        self.normalizer.apply(x.view(), pose.view())
+        (self.normalizer.apply(x.view(), pose.view()), y, prior)
     }
 
     /// The adapter with the best validation figure, scored on the dataset's test split.
@@ -500,7 +583,7 @@ impl Trainer {
         // never hand out an adapter that cannot predict: finite weights, and finite
         // network outputs on the samples it was trained on (the prior mixes in scores the
         // dataset's check already found finite)
-        let finite = self.best.is_finite() && self.best.predict(self.x_train.view()).iter().all(|v| v.is_finite());
+        let finite = self.best.is_finite() && self.best.predict(self.train[0].x.view()).iter().all(|v| v.is_finite());
         let mut a = Adapter { meta: self.meta, normalizer: self.normalizer, mlp: self.best, prior_map };
         if !finite {
             return Err(Error::invalid("training gave an adapter whose predictions are not finite numbers (refused: check the dataset for extreme values)"));
@@ -829,8 +912,9 @@ mod tests {
     use super::*;
     use crate::synth::dataset::synthetic;
 
+    /// Small and plain: the synthetic datasets' features are no faces, so no mirror images.
     fn small() -> TrainConfig {
-        TrainConfig { hidden: 32, normalization: NormalizationKind::Pca { components: 16, whiten: false }, max_epochs: 60, batch: 64, mediapipe_prior: 0.0, score_gain_jitter: 0.0, ..TrainConfig::default() }
+        TrainConfig { hidden: 32, normalization: NormalizationKind::Pca { components: 16, whiten: false }, max_epochs: 60, batch: 64, mediapipe_prior: 0.0, score_gain_jitter: 0.0, mirror: false, ..TrainConfig::default() }
     }
 
     fn trained(d: &Dataset, cfg: TrainConfig) -> Adapter {
@@ -916,6 +1000,45 @@ mod tests {
         assert!(through.meta.training.prior_in_loss && !after.meta.training.prior_in_loss, "the adapter says how it was trained");
     }
 
+    /// Renders that only ever wink the left eye: trained with mirror images, the adapter
+    /// reads a right wink as one; without them it does not.
+    #[test]
+    fn mirror_images_teach_the_side_the_renders_never_showed() {
+        let reference = crate::face::reference::ReferenceFace::builtin();
+        let by = |key: &dyn Fn(usize) -> f32| (0..468).max_by(|&a, &b| key(a).total_cmp(&key(b))).unwrap();
+        let left_eye = by(&|i| reference.points[i][0]);
+        let right_eye = reference.mirror[left_eye];
+        let chin = by(&|i| if reference.mirror[i] == i { -reference.points[i][1] } else { f32::MIN });
+        let mut d = synthetic::linear(800, 3, 7);
+        d.manifest.topology = ["jawOpen", "eyeBlinkLeft", "eyeBlinkRight"].map(String::from).to_vec();
+        let mut rng = crate::util::rng::Rng::new(8);
+        for i in 0..d.manifest.n {
+            let x = &mut d.features[i * FEATURE_LEN..(i + 1) * FEATURE_LEN];
+            x.iter_mut().for_each(|v| *v = rng.normal() * 0.002);
+            let jaw = if rng.f32() < 0.5 { rng.f32() } else { 0.0 };
+            let wink = if rng.f32() < 0.5 { rng.f32() } else { 0.0 };
+            x[3 * chin + 1] -= 0.1 * jaw;
+            x[3 * left_eye + 1] -= 0.05 * wink;
+            d.coefficients[i * 3..i * 3 + 3].copy_from_slice(&[jaw, wink, 0.0]);
+        }
+        let mut right_wink = vec![0.0f32; FEATURE_LEN];
+        right_wink[3 * right_eye + 1] = -0.05 * 0.8;
+        let read = |mirror: bool| trained(&d, TrainConfig { mirror, ..small() }).predict(&right_wink, [0.0; 3]).unwrap();
+        let (plain, mirrored) = (read(false), read(true));
+        assert!(plain[2] < 0.1, "without mirror images no right wink was ever seen: {plain:?}");
+        assert!(mirrored[2] > 0.5 && mirrored[1] < 0.15, "with them the right wink is read as one, on its side: {mirrored:?}");
+    }
+
+    /// Gain jitter scales the score inputs: with the offsets alone it changes nothing (and
+    /// costs nothing), with the scores as inputs it does.
+    #[test]
+    fn gain_jitter_acts_only_where_the_scores_are_inputs() {
+        let d = synthetic::linear(300, 4, 5);
+        let weights = |inputs: Inputs, g: f32| trained(&d, TrainConfig { inputs, score_gain_jitter: g, max_epochs: 5, ..small() }).mlp.w1;
+        assert_eq!(weights(Inputs::Offsets, 0.0), weights(Inputs::Offsets, 0.7));
+        assert_ne!(weights(Inputs::Scores, 0.0), weights(Inputs::Scores, 0.7));
+    }
+
     #[test]
     fn a_linear_dataset_is_learnt_far_better_than_predicting_zero() {
         let d = synthetic::linear(600, 5, 1);
@@ -971,7 +1094,7 @@ mod tests {
         let own = synthetic::linear(200, 3, 1);
         let other = synthetic::linear(300, 3, 2);
         let mut t = Trainer::with_companions(&own, &[other.clone()], small()).unwrap();
-        assert_eq!(t.x_train.nrows(), 160 + 240, "both faces' training rows");
+        assert_eq!(t.train[0].x.nrows(), 160 + 240, "both faces' training rows");
         while !t.step(5).done {}
         let a = t.finish().unwrap();
         let m = &a.meta.metrics;

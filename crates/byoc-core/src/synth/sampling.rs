@@ -371,6 +371,26 @@ pub fn suggest(names: &[String]) -> Rules {
     r
 }
 
+/// Per name, the name its mirror image makes (itself when it has none): names that differ
+/// in one word, `left`/`right` or `l`/`r`, pair up whether the word is a side
+/// (`eyeBlinkLeft`) or a direction (`mouthLeft`, `jawLeft`): a mirror swaps both. A name
+/// that could pair with more than one stays unpaired.
+pub fn mirror_partners(names: &[String]) -> Vec<usize> {
+    let w: Vec<Vec<String>> = names.iter().map(|n| words(n)).collect();
+    let flips = |a: &str, b: &str| SIDES.iter().any(|&(l, r)| (a, b) == (l, r) || (a, b) == (r, l));
+    let candidates = |i: usize| -> Vec<usize> {
+        (0..names.len())
+            .filter(|&j| j != i && w[i].len() == w[j].len())
+            .filter(|&j| {
+                let diff: Vec<usize> = (0..w[i].len()).filter(|&k| w[i][k] != w[j][k]).collect();
+                diff.len() == 1 && flips(&w[i][diff[0]], &w[j][diff[0]])
+            })
+            .collect()
+    };
+    let all: Vec<Vec<usize>> = (0..names.len()).map(candidates).collect();
+    (0..names.len()).map(|i| match all[i].as_slice() { [j] if all[*j] == [i] => *j, _ => i }).collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -437,6 +457,27 @@ mod tests {
         // every ARKit name is an expression
         let arkit: Vec<String> = crate::face::blendshapes::NAMES[1..].iter().map(|s| s.to_string()).collect();
         assert!(suggest(&arkit).left_out.is_empty(), "{:?}", suggest(&arkit).left_out);
+    }
+
+    #[test]
+    fn mirror_partners_swap_sides_and_directions_and_leave_the_rest() {
+        let n = names(&["eyeBlinkLeft", "eyeBlinkRight", "mouthLeft", "mouthRight", "jawOpen", "Fcl_EYE_Close_L", "Fcl_EYE_Close_R", "brow.raise.L", "brow_raise_L", "brow.raise.R", "eyeLookInLeft", "eyeLookInRight", "cheekPuff"]);
+        let p = mirror_partners(&n);
+        let at = |a: &str| n.iter().position(|x| x == a).unwrap();
+        assert_eq!(p[at("eyeBlinkLeft")], at("eyeBlinkRight"));
+        assert_eq!(p[at("mouthRight")], at("mouthLeft"));
+        assert_eq!(p[at("Fcl_EYE_Close_L")], at("Fcl_EYE_Close_R"));
+        assert_eq!(p[at("eyeLookInRight")], at("eyeLookInLeft"));
+        assert_eq!(p[at("jawOpen")], at("jawOpen"));
+        assert_eq!(p[at("cheekPuff")], at("cheekPuff"));
+        // brow.raise.R could be either of two left names: it stays itself, and so do they
+        assert_eq!(p[at("brow.raise.R")], at("brow.raise.R"));
+        assert_eq!(p[at("brow.raise.L")], at("brow.raise.L"));
+        assert!((0..n.len()).all(|i| p[p[i]] == i), "an involution");
+        let arkit: Vec<String> = crate::face::blendshapes::NAMES.iter().map(|s| s.to_string()).collect();
+        let q = mirror_partners(&arkit);
+        assert_eq!(q.iter().enumerate().filter(|(i, j)| i != *j).count(), 40, "MediaPipe's 52: 20 pairs, 12 names of the midline");
+        assert_eq!(&q[..], &crate::face::blendshapes::mirror_channels()[..], "the same pairs as MediaPipe's scores");
     }
 
     #[test]
