@@ -33,33 +33,4 @@ alone $W/alone_mirror
 library transfer_plain --no-mirror
 library transfer_mirror
 
-.cache/venv/bin/python - "$W" <<'PY'
-import json, sys, statistics as st, glob, os
-w = sys.argv[1]
-def take(rows):
-    out, beat = {}, 0
-    fl = {r["frames"]: r["metrics"] for r in rows if r["reader"] == "MediaPipe FaceLandmarker"}
-    for row in rows:
-        if row["reader"].endswith("adapter") and "2nd" not in row["frames"]:
-            m = row["metrics"]
-            where = "head" if "head" in row["frames"] else "character"
-            out.setdefault(where, []).append((m["ratio"], m["mean_r"]))
-            f = fl[row["frames"]]
-            beat += where == "head" and m["ratio"] < f["ratio"] and m["mean_r"] > f["mean_r"]
-    return "  ".join(f"take on {k} {st.mean(a for a, _ in v):.3f} r {st.mean(b for _, b in v):.3f}" for k, v in sorted(out.items())) + f"  beat FaceLandmarker on the head {beat}"
-for out in ["alone_plain", "alone_mirror"]:
-    faces = sorted(os.path.basename(p)[2:-5] for p in glob.glob(f"{w}/{out}/p_*.json"))
-    cell = lambda a, d: json.load(open(f"{w}/{out}/d_{a}_{d}.json"))["mediapipe_prior"][0]["metrics"]
-    own = [cell(a, a)["ratio"] for a in faces]
-    oth = [cell(a, d)["ratio"] for a in faces for d in faces if a != d]
-    kr = [cell(a, d)["key_r"] for a in faces for d in faces if a != d]
-    rows = [r for a in faces for r in json.load(open(f"{w}/{out}/p_{a}.json"))["mediapipe_prior"][0]["performance"]["rows"]]
-    print(f"{out:16} own {st.mean(own):.3f} other {st.mean(oth):.3f} (worst {max(oth):.2f}) key r {st.mean(kr):.3f}  {take(rows)}")
-for name in ["transfer_plain", "transfer_mirror"]:
-    d = json.load(open(f"{w}/{name}.json"))["face_library"]
-    m = d["matrix"]; n = len(m)
-    own = [m[i][i]["ratio"] for i in range(n)]
-    oth = [m[i][j]["ratio"] for i in range(n) for j in range(n) if i != j]
-    kr = [m[i][j]["key_r"] for i in range(n) for j in range(n) if i != j]
-    print(f"{name:16} own {st.mean(own):.3f} other {st.mean(oth):.3f} (worst {max(oth):.2f}) key r {st.mean(kr):.3f}  {take(d['performance']['rows'])}")
-PY
+.cache/venv/bin/python tools/ab_summary.py "$W" alone_plain alone_mirror transfer_plain transfer_mirror

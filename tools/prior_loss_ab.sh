@@ -40,27 +40,4 @@ library transfer_base0.5 0.5
 library transfer_through0.5 0.5 --prior-in-loss
 library transfer_through0.75 0.75 --prior-in-loss
 
-.cache/venv/bin/python - "$W" <<'PY'
-import json, sys, statistics as st, glob, os
-w = sys.argv[1]
-def take(rows):
-    out = {}
-    for row in rows:
-        if row["reader"].endswith("adapter") and "2nd" not in row["frames"]:
-            out.setdefault("head" if "head" in row["frames"] else "character", []).append((row["metrics"]["ratio"], row["metrics"]["mean_r"]))
-    return "  ".join(f"take on {k} {st.mean(a for a, _ in v):.3f} r {st.mean(b for _, b in v):.3f} (min r {min(b for _, b in v):.2f})" for k, v in sorted(out.items()))
-for out in ["base0.5", "through0.5", "through0.75"]:
-    faces = sorted(os.path.basename(p)[2:-5] for p in glob.glob(f"{w}/{out}/p_*.json"))
-    cell = lambda a, d: json.load(open(f"{w}/{out}/d_{a}_{d}.json"))["mediapipe_prior"][0]["metrics"]
-    own = [cell(a, a)["ratio"] for a in faces]
-    oth = [cell(a, d)["ratio"] for a in faces for d in faces if a != d]
-    rows = [r for a in faces for r in json.load(open(f"{w}/{out}/p_{a}.json"))["mediapipe_prior"][0]["performance"]["rows"]]
-    print(f"alone {out:12} own {st.mean(own):.3f} other {st.mean(oth):.3f} (worst {max(oth):.2f})  {take(rows)}")
-for name in ["transfer_base0.5", "transfer_through0.5", "transfer_through0.75"]:
-    d = json.load(open(f"{w}/{name}.json"))["face_library"]
-    m = d["matrix"]; n = len(m)
-    own = [m[i][i]["ratio"] for i in range(n)]
-    oth = [m[i][j]["ratio"] for i in range(n) for j in range(n) if i != j]
-    kr = [m[i][j]["key_r"] for i in range(n) for j in range(n) if i != j]
-    print(f"{name:22} own {st.mean(own):.3f} other {st.mean(oth):.3f} (worst {max(oth):.2f}) key r {st.mean(kr):.3f}  {take(d['performance']['rows'])}")
-PY
+.cache/venv/bin/python tools/ab_summary.py "$W" base0.5 through0.5 through0.75 transfer_base0.5 transfer_through0.5 transfer_through0.75
