@@ -437,6 +437,7 @@ fn synthetic_dataset(dir: &Path, names: &[String], n: usize, huge: bool) {
             renders_per_s: n as f64,
             reader_version: byoc_core::synth::dataset::READER_VERSION,
             source: None,
+            mirror: None,
         },
         features,
         coefficients,

@@ -31,7 +31,7 @@ fn base_options(spec: &Spec) -> RenderOptions {
 
 /// A dataset of one sample character with the rules `byoc rules suggest` proposes, checked
 /// from the labels to the files.
-fn check_character(stem: &str) {
+fn check_character(stem: &str) -> Dataset {
     const N: usize = 150;
     let c = character::load(&sample(stem), None).unwrap();
     let names = c.topology();
@@ -44,6 +44,13 @@ fn check_character(stem: &str) {
     assert!(m.presence_rate >= 0.98, "{stem}: the landmark model read only {:.1}% of the renders", m.presence_rate * 100.0);
     assert_eq!((m.n, m.topology.clone(), m.feature_len, m.character.as_str()), (N, names.clone(), FEATURE_LEN, stem));
     assert_eq!((d.features.len(), d.coefficients.len(), d.pose.len(), d.found.len()), (N * FEATURE_LEN, N * names.len(), N * 3, N));
+    // mirror partners, measured on the mesh: every pair the names make stands
+    let partners = m.mirror.clone().unwrap_or_else(|| panic!("{stem}: no mirror partners measured"));
+    for (j, &p) in sampling::mirror_partners(&names).iter().enumerate() {
+        if p != j {
+            assert_eq!(partners[j], Some(p), "{stem}: {} lost its named partner {}", names[j], names[p]);
+        }
+    }
 
     // labels: exactly what the spec reproduces, sample by sample, within [0, 1]
     let rules = spec.rules.compile(&names).unwrap();
@@ -115,6 +122,20 @@ fn check_character(stem: &str) {
     std::fs::write(&mp, serde_json::to_vec(&mj).unwrap()).unwrap();
     let err = Dataset::load(&other).unwrap_err().to_string();
     assert!(err.contains(&format!("v{}", byoc_core::face::features::FEATURE_VERSION + 1)) && err.contains("manifest.json"), "{err}");
+
+    // mirror partners that are not one per blendshape, each one of them, are refused
+    for bad_partners in [serde_json::json!([0]), serde_json::json!(vec![names.len(); names.len()])] {
+        let bad = dir.join("bad_mirror");
+        common::copy_dir(&ds, &bad);
+        let mp = bad.join("manifest.json");
+        let mut mj: serde_json::Value = serde_json::from_slice(&std::fs::read(&mp).unwrap()).unwrap();
+        mj["mirror"] = bad_partners;
+        std::fs::write(&mp, serde_json::to_vec(&mj).unwrap()).unwrap();
+        let err = Dataset::load(&bad).unwrap_err().to_string();
+        assert!(err.contains("mirror partners") && err.contains("manifest.json"), "{err}");
+        std::fs::remove_dir_all(&bad).unwrap();
+    }
+    d
 }
 
 #[test]
@@ -146,7 +167,19 @@ fn dataset_astronaut_vroid113() {
     if !common::models() {
         return;
     }
-    check_character("astronaut_vroid113");
+    let d = check_character("astronaut_vroid113");
+    // its local segments are one-sided with no side in their names (Fcl_MTH_UpperLip_Up_0
+    // to _8, left to right across the lip): paired by where they act, outermost with
+    // outermost; by name each would be its own mirror image
+    let names = &d.manifest.topology;
+    let partners = d.manifest.mirror.clone().unwrap();
+    let at = |n: &str| names.iter().position(|x| x.ends_with(n)).unwrap_or_else(|| panic!("no {n} in {names:?}"));
+    for (a, b) in [("Fcl_MTH_UpperLip_Up_0", "Fcl_MTH_UpperLip_Up_8"), ("Fcl_MTH_UpperLip_Up_3", "Fcl_MTH_UpperLip_Up_5"), ("Fcl_BRW_Segment_Up_4", "Fcl_BRW_Segment_Up_5"), ("Fcl_EYE_UpperLid_Up_0", "Fcl_EYE_UpperLid_Up_5")] {
+        assert_eq!((partners[at(a)], partners[at(b)]), (Some(at(b)), Some(at(a))), "{a} and {b} are each other's mirror image");
+    }
+    let paired = (0..names.len()).filter(|&j| partners[j].is_some_and(|k| k != j)).count();
+    let by_name = sampling::mirror_partners(names).iter().enumerate().filter(|(j, p)| *p != j).count();
+    assert!(paired >= by_name + 30, "{paired} shapes paired, {by_name} by name");
 }
 
 #[test]

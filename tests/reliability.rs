@@ -83,6 +83,7 @@ fn synthetic(n: usize, found_in_test: bool) -> Dataset {
         renders_per_s: 0.0,
         reader_version: byoc_core::synth::dataset::READER_VERSION,
         source: None,
+        mirror: None,
     };
     Dataset { manifest, features, coefficients, pose: vec![0.0; n * 3], found }
 }

@@ -273,6 +273,7 @@ pub fn adapt(common: &crate::Common, a: AdaptArgs) -> crate::Result<()> {
         d.manifest.detection_rate * 100.0,
         d.manifest.detector_checked.unwrap_or(d.manifest.n)
     );
+    println!("  {}", d.manifest.sides().summary(&d.manifest.topology));
     for p in &parts {
         println!("  companion        {}: {} samples, read {:.2}% (presence)", p.manifest.character, p.manifest.n, p.manifest.presence_rate * 100.0);
     }

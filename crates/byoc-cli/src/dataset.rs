@@ -122,10 +122,11 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
     );
     println!("  total            {:.1} s ({:.0} samples/s, render + base model)", m.seconds, m.renders_per_s);
     println!("  renderer alone   {:.0} renders/s at {}x{} on {cores} threads ({:.0} on one)", render_all, spec.size, spec.size, render_one);
+    println!("  {}{}", m.sides().summary(&m.topology), if m.mirror.is_none() { " (by name: the landmarks could not be pinned to the mesh)" } else { "" });
     if a.json {
         println!(
             "{}",
-            json!({"n": m.n, "detection_rate": m.detection_rate, "detector_checked": m.detector_checked.unwrap_or(m.n), "presence_rate": m.presence_rate, "seconds": m.seconds, "samples_per_s": m.renders_per_s, "renders_per_s": render_all, "renders_per_s_one_thread": render_one, "threads": cores, "size": spec.size, "blendshapes": m.topology.len()})
+            json!({"n": m.n, "detection_rate": m.detection_rate, "detector_checked": m.detector_checked.unwrap_or(m.n), "presence_rate": m.presence_rate, "seconds": m.seconds, "samples_per_s": m.renders_per_s, "renders_per_s": render_all, "renders_per_s_one_thread": render_one, "threads": cores, "size": spec.size, "blendshapes": m.topology.len(), "mirror": m.mirror})
         );
     }
     Ok(())

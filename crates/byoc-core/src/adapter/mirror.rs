@@ -2,8 +2,12 @@
 //! mirrored character making the mirrored expression, so each sample gives a second one for
 //! nothing: in the head frame every landmark offset moves to its mirror partner with x
 //! negated, MediaPipe's Left and Right scores swap, yaw and roll change sign, and the
-//! labels of left/right pairs (by name, `synth::sampling::mirror_partners`) swap. It shows
-//! the adapter twice the faces and both sides of every one-sided expression.
+//! labels of left/right pairs swap. The pairs are the dataset's, checked on the character's
+//! geometry (`synth::sides`), or by name for datasets made before. The mirror image of a
+//! one-sided shape without a partner is a motion this character cannot make, and whether
+//! the mirrored sample shows that shape is not known: training leaves its output out on
+//! mirrored samples ([`Mirror::mask`]) rather than teach either answer.
+//! It shows the adapter twice the faces and both sides of every one-sided expression.
 
 use crate::face::blendshapes::{mirror_channels, NUM_SCORES};
 use crate::face::features::{FEATURE_LEN, SHAPE_LEN};
@@ -15,25 +19,43 @@ pub struct Mirror {
     /// mesh, the same for any reference face read against it.
     points: Vec<usize>,
     scores: &'static [usize; NUM_SCORES],
-    /// Per output, the output its mirror image drives.
-    outputs: Vec<usize>,
+    /// Per output, the output its mirror image drives (None: none does).
+    outputs: Vec<Option<usize>>,
 }
 
 impl Mirror {
-    pub fn new(topology: &[String]) -> Mirror {
-        Mirror { points: ReferenceFace::builtin().mirror.clone(), scores: mirror_channels(), outputs: crate::synth::sampling::mirror_partners(topology) }
+    /// With the partners a dataset recorded (`Manifest::mirror`), else by name.
+    pub fn new(topology: &[String], partners: Option<&[Option<usize>]>) -> Mirror {
+        let outputs = match partners {
+            Some(p) => p.to_vec(),
+            None => crate::synth::sides::Sides::by_name(topology).partners,
+        };
+        Mirror { points: ReferenceFace::builtin().mirror.clone(), scores: mirror_channels(), outputs }
+    }
+
+    /// Per output, 1 where a mirrored sample's label is known and 0 where it is not (no
+    /// blendshape's mirror image is this one); None when every label is known.
+    pub fn mask(&self) -> Option<Vec<f32>> {
+        let mut known = vec![0.0f32; self.outputs.len()];
+        for p in self.outputs.iter().flatten() {
+            known[*p] = 1.0;
+        }
+        known.contains(&0.0).then_some(known)
     }
 
     /// Mirrors one sample in place: its features (layout 4), head pose (yaw, pitch,
-    /// roll) and labels.
+    /// roll) and labels (0 where not known: see [`Mirror::mask`]).
     pub fn apply(&self, features: &mut [f32], pose: &mut [f32], labels: &mut [f32]) {
         debug_assert!(pose.len() == 3 && labels.len() == self.outputs.len());
         self.features(features);
         pose[0] = -pose[0];
         pose[2] = -pose[2];
         let before: Vec<f32> = labels.to_vec();
-        for (j, y) in labels.iter_mut().enumerate() {
-            *y = before[self.outputs[j]];
+        labels.fill(0.0);
+        for (j, p) in self.outputs.iter().enumerate() {
+            if let Some(p) = p {
+                labels[*p] = before[j];
+            }
         }
     }
 
@@ -70,7 +92,7 @@ mod tests {
     #[test]
     fn a_left_wink_mirrors_to_a_right_wink_and_twice_to_itself() {
         let topology: Vec<String> = ["jawOpen", "eyeBlinkLeft", "eyeBlinkRight", "mouthLeft", "mouthRight"].iter().map(|s| s.to_string()).collect();
-        let m = Mirror::new(&topology);
+        let m = Mirror::new(&topology, None);
         let r = ReferenceFace::builtin();
         // the subject's left eye is at +x in the head frame: pick its outermost point
         let left = (0..NUM_LANDMARKS).max_by(|&a, &b| r.points[a][0].total_cmp(&r.points[b][0])).unwrap();

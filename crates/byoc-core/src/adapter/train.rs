@@ -332,6 +332,17 @@ struct TrainView {
     y: Array2<f32>,
     prior: Option<Array2<f32>>,
     raw: Option<(Array2<f32>, Array2<f32>)>,
+    /// Per output, 0 where this view's labels are not known (`Mirror::mask`).
+    known: Option<Array1<f32>>,
+}
+
+/// A minibatch (see `Trainer::batch`).
+struct Batch {
+    x: Array2<f32>,
+    y: Array2<f32>,
+    prior: Option<Array2<f32>>,
+    /// 0 where a label is not known (`Mirror::mask`), when any is not.
+    known: Option<Array2<f32>>,
 }
 
 /// The mirror image of the training split as a view, made a block of rows at a time so
@@ -344,7 +355,7 @@ fn mirrored_view(m: &super::mirror::Mirror, s: &SplitArrays, normalizer: &Normal
         .map(|start| {
             let rows = ndarray::s![start..(start + ROWS).min(n), ..];
             let part = m.split(&SplitArrays { x: s.x.slice(rows).to_owned(), pose: s.pose.slice(rows).to_owned(), y: s.y.slice(rows).to_owned() });
-            TrainView { x: normalizer.apply(part.x.view(), part.pose.view()), prior: prior.map(|p| p.scores(&part.x)), raw: keep_raw.then_some((part.x, part.pose)), y: part.y }
+            TrainView { x: normalizer.apply(part.x.view(), part.pose.view()), prior: prior.map(|p| p.scores(&part.x)), raw: keep_raw.then_some((part.x, part.pose)), y: part.y, known: None }
         })
         .collect();
     let join = |pick: &dyn Fn(&TrainView) -> ArrayView2<f32>| ndarray::concatenate(Axis(0), &parts.iter().map(pick).collect::<Vec<_>>()).expect("blocks of one width");
@@ -353,6 +364,7 @@ fn mirrored_view(m: &super::mirror::Mirror, s: &SplitArrays, normalizer: &Normal
         y: join(&|t| t.y.view()),
         prior: prior.map(|_| join(&|t| t.prior.as_ref().expect("with the prior").view())),
         raw: keep_raw.then(|| (join(&|t| t.raw.as_ref().expect("kept").0.view()), join(&|t| t.raw.as_ref().expect("kept").1.view()))),
+        known: m.mask().map(Array1::from),
     }
 }
 
@@ -406,7 +418,7 @@ impl Trainer {
         }
         let started = Instant::now();
         let mut tr = tr;
-        let mirror = config.mirror.then(|| super::mirror::Mirror::new(&d.manifest.topology));
+        let mirror = config.mirror.then(|| super::mirror::Mirror::new(&d.manifest.topology, d.manifest.mirror.as_deref()));
         let normalizer = match &mirror {
             None => Normalizer::fit(tr.x.view(), config.normalization, config.inputs, config.pose_inputs, config.seed)?,
             Some(m) => {
@@ -434,6 +446,7 @@ impl Trainer {
             prior: prior.as_ref().map(|p| p.scores(&tr.x)),
             raw: jitter.then_some((tr.x, tr.pose)),
             y: tr.y,
+            known: None,
         };
         let train: Vec<TrainView> = std::iter::once(rendered).chain(mirrored).collect();
         let y_val = va.y;
@@ -503,9 +516,9 @@ impl Trainer {
             let mut total = 0.0;
             let mut batches = 0;
             for chunk in order.chunks(self.config.batch) {
-                let (xb, yb, scores) = self.batch(chunk);
-                let prior = self.prior.as_ref().zip(scores.as_ref()).map(|(p, s)| (s.view(), p.weight.as_slice()));
-                total += sgd_step(&mut self.mlp, &mut self.opt, xb.view(), yb.view(), None, self.config.loss, lr, self.config.weight_decay * lr / self.config.learning_rate, prior);
+                let b = self.batch(chunk);
+                let prior = self.prior.as_ref().zip(b.prior.as_ref()).map(|(p, s)| (s.view(), p.weight.as_slice()));
+                total += sgd_step(&mut self.mlp, &mut self.opt, b.x.view(), b.y.view(), b.known.as_ref().map(|k| k.view()), self.config.loss, lr, self.config.weight_decay * lr / self.config.learning_rate, prior);
                 batches += 1;
             }
             self.epoch += 1;
@@ -538,10 +551,11 @@ impl Trainer {
         self.last.clone()
     }
 
-    /// A minibatch: inputs, labels and the prior's part. With mirror images each row comes
-    /// from either view at random; with gain jitter each row's scores are scaled by random
-    /// per-channel gains (the two sides of a pair share one) before it is normalised.
-    fn batch(&mut self, rows: &[usize]) -> (Array2<f32>, Array2<f32>, Option<Array2<f32>>) {
+    /// A minibatch: inputs, labels, the prior's part and which labels are known. With
+    /// mirror images each row comes from either view at random; with gain jitter each
+    /// row's scores are scaled by random per-channel gains (the two sides of a pair share
+    /// one) before it is normalised.
+    fn batch(&mut self, rows: &[usize]) -> Batch {
         use crate::face::features::SHAPE_LEN;
         let two = self.train.len() > 1;
         let views: Vec<usize> = rows.iter().map(|_| usize::from(two && self.rng.f32() < 0.5)).collect();
@@ -554,8 +568,17 @@ impl Trainer {
         };
         let y = gather(&|t| &t.y);
         let prior = self.prior.is_some().then(|| gather(&|t| t.prior.as_ref().expect("with the prior")));
+        let known = self.train.iter().any(|t| t.known.is_some()).then(|| {
+            let mut k = Array2::ones(y.raw_dim());
+            for (mut row, &v) in k.rows_mut().into_iter().zip(&views) {
+                if let Some(m) = &self.train[v].known {
+                    row.assign(m);
+                }
+            }
+            k
+        });
         if self.train[0].raw.is_none() {
-            return (gather(&|t| &t.x), y, prior);
+            return Batch { x: gather(&|t| &t.x), y, prior, known };
         }
         let mut x = gather(&|t| &t.raw.as_ref().expect("with jitter").0);
         let pose = gather(&|t| &t.raw.as_ref().expect("with jitter").1);
@@ -573,7 +596,7 @@ impl Trainer {
                 row[SHAPE_LEN + k] *= gain;
             }
         }
-        (self.normalizer.apply(x.view(), pose.view()), y, prior)
+        Batch { x: self.normalizer.apply(x.view(), pose.view()), y, prior, known }
     }
 
     /// The adapter with the best validation figure, scored on the dataset's test split.
@@ -1000,33 +1023,63 @@ mod tests {
         assert!(through.meta.training.prior_in_loss && !after.meta.training.prior_in_loss, "the adapter says how it was trained");
     }
 
-    /// Renders that only ever wink the left eye: trained with mirror images, the adapter
-    /// reads a right wink as one; without them it does not.
-    #[test]
-    fn mirror_images_teach_the_side_the_renders_never_showed() {
+    /// Synthetic renders of a face that opens its jaw and moves only its left eye (the
+    /// outputs `topology` names: jawOpen, the left eye's shape, then any others at 0), and
+    /// an input of that eye motion at weight 0.8 on each side: (dataset, left, right).
+    fn left_eye_only(topology: &[&str]) -> (Dataset, Vec<f32>, Vec<f32>) {
         let reference = crate::face::reference::ReferenceFace::builtin();
         let by = |key: &dyn Fn(usize) -> f32| (0..468).max_by(|&a, &b| key(a).total_cmp(&key(b))).unwrap();
         let left_eye = by(&|i| reference.points[i][0]);
         let right_eye = reference.mirror[left_eye];
         let chin = by(&|i| if reference.mirror[i] == i { -reference.points[i][1] } else { f32::MIN });
-        let mut d = synthetic::linear(800, 3, 7);
-        d.manifest.topology = ["jawOpen", "eyeBlinkLeft", "eyeBlinkRight"].map(String::from).to_vec();
+        let k = topology.len();
+        let mut d = synthetic::linear(800, k, 7);
+        d.manifest.topology = topology.iter().map(|s| s.to_string()).collect();
         let mut rng = crate::util::rng::Rng::new(8);
         for i in 0..d.manifest.n {
             let x = &mut d.features[i * FEATURE_LEN..(i + 1) * FEATURE_LEN];
             x.iter_mut().for_each(|v| *v = rng.normal() * 0.002);
             let jaw = if rng.f32() < 0.5 { rng.f32() } else { 0.0 };
-            let wink = if rng.f32() < 0.5 { rng.f32() } else { 0.0 };
+            let eye = if rng.f32() < 0.5 { rng.f32() } else { 0.0 };
             x[3 * chin + 1] -= 0.1 * jaw;
-            x[3 * left_eye + 1] -= 0.05 * wink;
-            d.coefficients[i * 3..i * 3 + 3].copy_from_slice(&[jaw, wink, 0.0]);
+            x[3 * left_eye + 1] -= 0.05 * eye;
+            let y = &mut d.coefficients[i * k..(i + 1) * k];
+            y.fill(0.0);
+            y[0] = jaw;
+            y[1] = eye;
         }
-        let mut right_wink = vec![0.0f32; FEATURE_LEN];
-        right_wink[3 * right_eye + 1] = -0.05 * 0.8;
+        let at = |landmark: usize| {
+            let mut x = vec![0.0f32; FEATURE_LEN];
+            x[3 * landmark + 1] = -0.05 * 0.8;
+            x
+        };
+        (d, at(left_eye), at(right_eye))
+    }
+
+    /// Renders that only ever wink the left eye: trained with mirror images, the adapter
+    /// reads a right wink as one; without them it does not.
+    #[test]
+    fn mirror_images_teach_the_side_the_renders_never_showed() {
+        let (d, _, right_wink) = left_eye_only(&["jawOpen", "eyeBlinkLeft", "eyeBlinkRight"]);
         let read = |mirror: bool| trained(&d, TrainConfig { mirror, ..small() }).predict(&right_wink, [0.0; 3]).unwrap();
         let (plain, mirrored) = (read(false), read(true));
         assert!(plain[2] < 0.1, "without mirror images no right wink was ever seen: {plain:?}");
         assert!(mirrored[2] > 0.5 && mirrored[1] < 0.15, "with them the right wink is read as one, on its side: {mirrored:?}");
+    }
+
+    /// A one-sided shape named without a side ("smirk", a left wink here): by name it is
+    /// its own mirror image, so mirror images teach the other side's motion as it; with
+    /// the partners the dataset measured on the geometry (none for it), they do not.
+    #[test]
+    fn a_one_sided_shape_without_a_partner_is_not_taught_on_the_other_side() {
+        let (mut d, own_side, other_side) = left_eye_only(&["jawOpen", "smirk"]);
+        let by_name = trained(&d, TrainConfig { mirror: true, ..small() });
+        d.manifest.mirror = Some(vec![Some(0), None]);
+        let measured = trained(&d, TrainConfig { mirror: true, ..small() });
+        let read = |a: &Adapter, x: &[f32]| a.predict(x, [0.0; 3]).unwrap()[1];
+        assert!(read(&by_name, &other_side) > 0.5, "by name the other side's motion is taught as the smirk: {}", read(&by_name, &other_side));
+        assert!(read(&measured, &other_side) < 0.2, "with no partner it is not: {}", read(&measured, &other_side));
+        assert!(read(&measured, &own_side) > 0.6, "and the smirk itself is still read: {}", read(&measured, &own_side));
     }
 
     /// Gain jitter scales the score inputs: with the offsets alone it changes nothing (and

@@ -76,6 +76,12 @@ impl LandmarkAnchors {
         Some(anchors)
     }
 
+    /// Where the pinned vertices are on the character posed as `posed` (model space, one
+    /// per mesh landmark); None when `posed` is not of the character they were pinned on.
+    pub fn points(&self, posed: &[Posed]) -> Option<Vec<glam::Vec3>> {
+        self.vertices.iter().map(|&(pi, vi)| posed.get(pi).and_then(|p| p.positions.get(vi)).copied()).collect()
+    }
+
     /// The landmark model's region for the character posed as `posed` (`Character::pose`,
     /// the same character) and rendered with `o`, from where its pinned vertices land.
     pub fn roi(&self, posed: &[Posed], camera: &Camera, o: &RenderOptions) -> Option<Roi> {

@@ -157,9 +157,22 @@ pub struct Manifest {
     /// recorded one (`byoc faces` does, to see that a face was edited since).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub source: Option<String>,
+    /// Per blendshape, the blendshape its mirror image drives (null: none does), checked
+    /// on the character's geometry (`synth::sides`). Absent in datasets made before, and
+    /// where the landmarks could not be pinned to the mesh: by name.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mirror: Option<Vec<Option<usize>>>,
 }
 
 impl Manifest {
+    /// The mirror partners training uses: as recorded, else by name.
+    pub fn sides(&self) -> crate::synth::sides::Sides {
+        match &self.mirror {
+            Some(p) => crate::synth::sides::Sides { partners: p.clone() },
+            None => crate::synth::sides::Sides::by_name(&self.topology),
+        }
+    }
+
     /// Whether [`generate`] with `spec` on a character of `topology` would make this
     /// dataset again: same reader, features, spec and topology (a cache's test).
     pub fn made_like(&self, spec: &Spec, topology: &[String]) -> bool {
@@ -255,6 +268,13 @@ impl Dataset {
         let [a, b, c] = manifest.spec.split;
         if a.checked_add(b).and_then(|ab| ab.checked_add(c)) != Some(n) {
             return Err(Error::format(mpath.display().to_string(), format!("split {:?} does not add up to the {n} samples", manifest.spec.split)));
+        }
+        // the mirror partners index the labels: one per blendshape, each one of them
+        if let Some(m) = &manifest.mirror {
+            let k = manifest.topology.len();
+            if m.len() != k || m.iter().flatten().any(|&p| p >= k) {
+                return Err(Error::format(mpath.display().to_string(), format!("mirror partners {m:?} are not one per blendshape ({k}), each one of them")));
+            }
         }
         let read_f32 = |name: &str, len: usize| -> Result<Vec<f32>> {
             let p = dir.join(name);
@@ -617,6 +637,7 @@ impl DatasetBuilder {
                 // the host's renders are read as video tracking settles on them
                 reader_version: READ_TWICE,
                 source: None,
+                mirror: None,
             },
             features: self.features.clone(),
             coefficients: self.coefficients.clone(),
@@ -738,6 +759,7 @@ pub fn generate_with(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, m
     let rest_face = rest.face;
     let neutral = Neutral::calibrated((&rest_face).into())?;
     let anchors = fit.and_then(|_| LandmarkAnchors::pin(c, &camera, &base, &rest_face.landmarks));
+    let sides = anchors.as_ref().map(|a| crate::synth::sides::Sides::measure(c, a)).transpose()?;
     // one warp per group of samples, each read at rest for its own neutral; a warp whose
     // rest the base model cannot read is left out (its group shows the character as it is)
     let identities = if spec.identity_warp > 0.0 { read_identities(c, trackers, spec, &camera, &base, known(&base).as_ref(), &neutral)? } else { Vec::new() };
@@ -833,6 +855,7 @@ pub fn generate_with(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, m
             renders_per_s: n as f64 / seconds,
             reader_version: READER_VERSION,
             source: None,
+            mirror: sides.map(|s| s.partners),
         },
         features,
         coefficients,
@@ -916,6 +939,7 @@ pub(crate) mod synthetic {
             renders_per_s: 0.0,
             reader_version: READER_VERSION,
             source: None,
+            mirror: None,
         }
     }
 }

@@ -108,6 +108,8 @@ pub fn remap(d: &Dataset, topology: &[String]) -> Option<Dataset> {
     let mut out = d.clone();
     out.coefficients = (0..d.manifest.n).flat_map(|i| columns.iter().map(move |&c| d.coefficients[i * k + c])).collect();
     out.manifest.topology = topology.to_vec();
+    // partners are column indices: into the new order (a partner the topology lacks, none)
+    out.manifest.mirror = d.manifest.mirror.as_ref().map(|m| columns.iter().map(|&c| m.get(c).copied().flatten().and_then(|p| columns.iter().position(|&q| q == p))).collect());
     Some(out)
 }
 

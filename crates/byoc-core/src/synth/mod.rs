@@ -12,3 +12,4 @@ pub mod library;
 pub mod performance;
 pub mod render;
 pub mod sampling;
+pub mod sides;
