@@ -17,7 +17,7 @@
 #include <stdint.h>
 
 // Bumped whenever a signature, a struct layout or a meaning changes.
-#define BYOC_ABI_VERSION 8
+#define BYOC_ABI_VERSION 9
 
 // Values in one frame's expression features (feature layout 4: 1404 landmark offsets,
 // then MediaPipe's 52 blendshape scores).
@@ -217,6 +217,11 @@ typedef struct byoc_train_options {
   // face library and a prior of 0.75 it read a captured real take better and renders of
   // other faces worse (the README's "Training through the prior").
   uint32_t prior_in_loss;
+  // 1 (the default): also train on the left-right mirror image of every render, its
+  // left/right blendshapes swapped (by name for the host's renders, as measured on the
+  // mesh for a dataset `byoc dataset` made; the README's "Mirror images"); 0: not, for a
+  // character whose names pair shapes that are not each other's mirror image.
+  uint32_t mirror;
 } byoc_train_options;
 
 typedef struct byoc_train_progress {

@@ -329,6 +329,11 @@ pub struct byoc_train_options {
     /// face library and a prior of 0.75 it read a captured real take better and renders of
     /// other faces worse (the README's "Training through the prior").
     pub prior_in_loss: u32,
+    /// 1 (the default): also train on the left-right mirror image of every render, its
+    /// left/right blendshapes swapped (by name for the host's renders, as measured on the
+    /// mesh for a dataset `byoc dataset` made; the README's "Mirror images"); 0: not, for a
+    /// character whose names pair shapes that are not each other's mirror image.
+    pub mirror: u32,
 }
 
 #[repr(C)]
@@ -352,7 +357,7 @@ pub extern "C" fn byoc_train_options_default(out: *mut byoc_train_options) -> by
     guard(|| {
         let out = out_ptr(out, "out")?;
         let d = TrainConfig::default();
-        write_opt(out, byoc_train_options { hidden: d.hidden as u32, max_epochs: d.max_epochs as u32, patience: d.patience as u32, learning_rate: d.learning_rate, seed: d.seed, mediapipe_prior: d.mediapipe_prior, prior_in_loss: d.prior_in_loss as u32 });
+        write_opt(out, byoc_train_options { hidden: d.hidden as u32, max_epochs: d.max_epochs as u32, patience: d.patience as u32, learning_rate: d.learning_rate, seed: d.seed, mediapipe_prior: d.mediapipe_prior, prior_in_loss: d.prior_in_loss as u32, mirror: d.mirror as u32 });
         Ok(())
     })
 }
@@ -375,6 +380,9 @@ pub extern "C" fn byoc_trainer_new(dataset: *const byoc_dataset, options: *const
             if o.prior_in_loss > 1 {
                 return Err(Failure::invalid(format!("training options: prior_in_loss is a flag (0 or 1), not {}", o.prior_in_loss)));
             }
+            if o.mirror > 1 {
+                return Err(Failure::invalid(format!("training options: mirror is a flag (0 or 1), not {}", o.mirror)));
+            }
             if o.hidden as usize > BYOC_MAX_HIDDEN {
                 return Err(Failure::invalid(format!("training options: a hidden layer of {} units (at most {BYOC_MAX_HIDDEN})", o.hidden)));
             }
@@ -385,6 +393,7 @@ pub extern "C" fn byoc_trainer_new(dataset: *const byoc_dataset, options: *const
             config.seed = o.seed;
             config.mediapipe_prior = o.mediapipe_prior;
             config.prior_in_loss = o.prior_in_loss == 1;
+            config.mirror = o.mirror == 1;
         }
         let (data, companions) = with(dataset, "dataset", |d| Ok((d.build()?, d.companions().to_vec())))?;
         let trainer = Trainer::with_companions(&data, &companions, config)?;

@@ -1985,11 +1985,12 @@ impl<'a> World<'a> {
                 let lr = self.r.pick(&[1e-3f32, 1e-2, 2e-3, 0.0, -1.0, f32::NAN, f32::INFINITY, f32::MAX, 1e-30]);
                 let mediapipe_prior = self.r.pick(&[0.5f32, 0.0, 0.75, 1.0, -0.1, 1.5, f32::NAN]);
                 let prior_in_loss = self.r.pick(&[0u32, 1, 2, u32::MAX]);
-                let opts = byoc_train_options { hidden, max_epochs, patience, learning_rate: lr, seed: self.r.u64(), mediapipe_prior, prior_in_loss };
+                let mirror = self.r.pick(&[1u32, 0, 2, u32::MAX]);
+                let opts = byoc_train_options { hidden, max_epochs, patience, learning_rate: lr, seed: self.r.u64(), mediapipe_prior, prior_in_loss, mirror };
                 // NULL options: the defaults (hidden 256) on a tiny dataset
                 let null_opts = self.r.chance(0.05);
                 let mut out: *mut byoc_trainer = SENT_PTR as *mut _;
-                self.desc = format!("byoc_trainer_new({d:#x} {role:?}, hidden {hidden}, epochs {max_epochs}, patience {patience}, lr {lr}, prior {mediapipe_prior} in loss {prior_in_loss}{})", if null_opts { " (NULL options)" } else { "" });
+                self.desc = format!("byoc_trainer_new({d:#x} {role:?}, hidden {hidden}, epochs {max_epochs}, patience {patience}, lr {lr}, prior {mediapipe_prior} in loss {prior_in_loss}, mirror {mirror}{})", if null_opts { " (NULL options)" } else { "" });
                 let s = call!(self, byoc_trainer_new(d as *const _, if null_opts { null() } else { &opts }, &mut out));
                 let ok = self.status(s, &[role], None);
                 if hidden as usize > BYOC_MAX_HIDDEN && !null_opts && s != BYOC_ERR_INVALID_ARGUMENT && !role.misused() {

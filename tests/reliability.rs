@@ -155,24 +155,25 @@ fn the_abi_trainer_finished_at_once_gives_an_adapter_that_loads_again() {
 }
 
 #[test]
-fn the_abi_trainer_trains_at_the_prior_settings_it_is_given_and_refuses_bad_ones() {
+fn the_abi_trainer_trains_at_the_prior_and_mirror_settings_it_is_given_and_refuses_bad_ones() {
     let dir = saved_dataset("rel-prior", &synthetic(60, true));
     let mut ds = null_mut();
     ok(byoc_dataset_load(cstr(&dir).as_ptr(), null(), null(), &mut ds));
     let mut o = unsafe { std::mem::zeroed::<byoc_train_options>() };
     ok(byoc_train_options_default(&mut o));
     let lib = TrainConfig::default();
-    assert_eq!((o.mediapipe_prior, o.prior_in_loss), (lib.mediapipe_prior, lib.prior_in_loss as u32), "the ABI's defaults are the library's");
+    assert_eq!((o.mediapipe_prior, o.prior_in_loss, o.mirror), (lib.mediapipe_prior, lib.prior_in_loss as u32, lib.mirror as u32), "the ABI's defaults are the library's");
     o.hidden = 8;
     o.max_epochs = 2;
-    for (prior, flag, named) in [(f32::NAN, 0, "mediapipe_prior"), (1.5, 0, "mediapipe_prior"), (-0.1, 0, "mediapipe_prior"), (0.5, 2, "prior_in_loss")] {
+    for (prior, flag, mirror, named) in [(f32::NAN, 0, 1, "mediapipe_prior"), (1.5, 0, 1, "mediapipe_prior"), (-0.1, 0, 1, "mediapipe_prior"), (0.5, 2, 1, "prior_in_loss"), (0.5, 0, 2, "mirror")] {
         let mut t = null_mut();
-        assert_eq!(byoc_trainer_new(ds, &byoc_train_options { mediapipe_prior: prior, prior_in_loss: flag, ..o }, &mut t), BYOC_ERR_INVALID_ARGUMENT);
+        assert_eq!(byoc_trainer_new(ds, &byoc_train_options { mediapipe_prior: prior, prior_in_loss: flag, mirror, ..o }, &mut t), BYOC_ERR_INVALID_ARGUMENT);
         assert!(last_error().contains(named), "{}", last_error());
         assert!(t.is_null());
     }
     o.mediapipe_prior = 0.75;
     o.prior_in_loss = 1;
+    o.mirror = 0;
     let mut t = null_mut();
     ok(byoc_trainer_new(ds, &o, &mut t));
     let mut p = byoc_train_progress::default();
@@ -187,6 +188,7 @@ fn the_abi_trainer_trains_at_the_prior_settings_it_is_given_and_refuses_bad_ones
     let saved = file::from_bytes(&std::fs::read(&path).unwrap(), "through").unwrap();
     assert_eq!(saved.meta.training.mediapipe_prior, 0.75);
     assert!(saved.meta.training.prior_in_loss, "trained through the prior, as asked");
+    assert!(!saved.meta.training.mirror, "and without mirror images, as asked");
     byoc_adapter_free(a);
     byoc_trainer_free(t);
     byoc_dataset_free(ds);

@@ -324,7 +324,7 @@ namespace Byoc.Tests
             CheckLayout(typeof(ByocAdapterMetrics), "TestMae", 8, 8, "BaselineMae", 8, 8, "ZeroMae", 8, 8, "Ratio", 8, 8,
                 "ActiveMae", 8, 8, "FalseActivation", 8, 8, "MeanR", 8, 8, "KeyR", 8, 8, "ValMae", 8, 8, "Epochs", 4, 4, "TestSamples", 4, 4, "Finetunes", 4, 4);
             CheckLayout(typeof(ByocFrame), "Data", ptr, ptr, "DataLen", ptr, ptr, "Width", 4, 4, "Height", 4, 4, "Stride", 4, 4, "Format", 4, 4, "BottomUp", 4, 4);
-            CheckLayout(typeof(ByocTrainOptions), "Hidden", 4, 4, "MaxEpochs", 4, 4, "Patience", 4, 4, "LearningRate", 4, 4, "Seed", 8, 8, "MediapipePrior", 4, 4, "PriorInLoss", 4, 4);
+            CheckLayout(typeof(ByocTrainOptions), "Hidden", 4, 4, "MaxEpochs", 4, 4, "Patience", 4, 4, "LearningRate", 4, 4, "Seed", 8, 8, "MediapipePrior", 4, 4, "PriorInLoss", 4, 4, "Mirror", 4, 4);
             CheckLayout(typeof(ByocTrainProgress), "Epoch", 4, 4, "MaxEpochs", 4, 4, "TrainLoss", 8, 8, "ValMae", 8, 8, "BestValMae", 8, 8, "Done", 4, 4);
             CheckLayout(typeof(ByocFinetuneReport), "FeedbackSamples", 4, 4, "RehearsalSamples", 4, 4, "Epochs", 4, 4, "FinalLoss", 8, 8, "TornTail", 4, 4);
             CheckLayout(typeof(ByocBindingEntry), "MeshIndex", 4, 4, "SourceIndex", 4, 4, "Kind", 4, 4, "Similarity", 4, 4, "Multiplier", 4, 4, "Offset", 4, 4, "Min", 4, 4, "Max", 4, 4);
@@ -364,6 +364,7 @@ namespace Byoc.Tests
             Assert.Equal(256u, o.Hidden, "train default hidden");
             Assert.Equal(0.5f, o.MediapipePrior, "train default prior");
             Assert.Equal(0u, o.PriorInLoss, "train default: the prior mixed in when predicting");
+            Assert.Equal(1u, o.Mirror, "train default: mirror images");
         }
 
         [Test]
@@ -932,6 +933,9 @@ namespace Byoc.Tests
                 bad = o;
                 bad.PriorInLoss = 2;
                 Assert.Status(ByocStatus.InvalidArgument, () => Trainer.Create(d, bad), "a flag that is not 0 or 1");
+                bad = o;
+                bad.Mirror = 3;
+                Assert.Status(ByocStatus.InvalidArgument, () => Trainer.Create(d, bad), "a mirror flag that is not 0 or 1");
                 o.MediapipePrior = 0.75f;
                 o.PriorInLoss = 1;
                 using (var t = Trainer.Create(d, o))

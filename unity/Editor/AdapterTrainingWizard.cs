@@ -28,6 +28,7 @@ namespace Byoc.EditorTools
         // below 0: not chosen yet (the library's default is loaded)
         [SerializeField] float mediapipePrior = -1f;
         [SerializeField] bool priorInLoss = false;
+        [SerializeField] bool mirrorImages = true;
         [SerializeField] ByocAdapterAsset finetuneAdapter;
         [SerializeField] string feedbackLog = "";
         [SerializeField] int finetuneEpochs = 0;
@@ -104,6 +105,8 @@ namespace Byoc.EditorTools
                     "Weight of MediaPipe's own blendshape scores in the outputs with ARKit names (0: the adapter alone). They read real people as MediaPipe was trained to; the adapter's part is learnt from renders"), Mathf.Max(0f, mediapipePrior), 0f, 1f);
                 priorInLoss = EditorGUILayout.Toggle(new GUIContent("Train through the prior",
                     "Train the adapter on the mixed output, so it learns what MediaPipe's scores miss. With the face library and a prior of 0.75 it read a captured real performance better and renders of other faces worse (the project README's \"Training through the prior\")"), priorInLoss);
+                mirrorImages = EditorGUILayout.Toggle(new GUIContent("Mirror images",
+                    "Also train on the left-right mirror image of every render, its Left/Right (_L/_R) blendshapes swapped by name, so the adapter has seen both sides of every one-sided expression. Turn it off for a character whose names pair shapes that are not each other's mirror image, or that has one-sided shapes without a side in their names"), mirrorImages);
                 if (character != null)
                 {
                     int shapes = 0;
@@ -225,6 +228,7 @@ namespace Byoc.EditorTools
             options.Seed = (ulong)seed;
             options.MediapipePrior = Mathf.Clamp01(mediapipePrior);
             options.PriorInLoss = priorInLoss ? 1u : 0u;
+            options.Mirror = mirrorImages ? 1u : 0u;
             _libraryFaces = 0;
             string library = useFaceLibrary ? ByocEditorUtil.FaceLibraryFolder() : null;
             if (library != null) _libraryFaces = _dataset.AddFaceLibrary(library);

@@ -142,6 +142,9 @@ namespace Byoc.Interop
         /// <summary>1: train through the prior (the loss on the mixed output); 0 (the
         /// default): mix it in only when predicting.</summary>
         public uint PriorInLoss;
+        /// <summary>1 (the default): also train on the mirror image of every render, its
+        /// left/right blendshapes swapped by name; 0: not.</summary>
+        public uint Mirror;
     }
 
     /// <summary>byoc_train_progress</summary>
@@ -283,7 +286,7 @@ namespace Byoc.Interop
 #endif
 
         /// <summary>BYOC_ABI_VERSION of the header these declarations follow.</summary>
-        public const uint BYOC_ABI_VERSION = 8;
+        public const uint BYOC_ABI_VERSION = 9;
 
         public const uint BYOC_PIXEL_RGB8 = 0;
         public const uint BYOC_PIXEL_RGBA8 = 1;
