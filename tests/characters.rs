@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use byoc_core::synth::character::{self, gltf_io, Character, TopologyFile};
-use byoc_core::synth::render::{Camera, RenderOptions, Renderer, Rgba};
+use byoc_core::synth::render::{Camera, Look, RenderOptions, Renderer, Rgba};
 use serde_json::{json, Value};
 
 fn samples() -> Vec<PathBuf> {
@@ -790,4 +790,37 @@ fn an_empty_or_inverted_scissor_is_an_error() {
     }
     let o = RenderOptions { scissor: Some([250, 250, 9999, 9999]), ..Default::default() };
     assert_eq!(r.render(&c, &coefs, &camera, &o).unwrap().width, 256);
+}
+
+/// A camera's look (tone curve, noise, blur) changes the picture the same way every time,
+/// and the same way in a scissored region as in the whole picture (where a blur reads only
+/// the region, one pixel in from its edge); a neutral look is no change.
+#[test]
+fn a_cameras_look_is_repeatable_and_the_same_in_any_region() {
+    let c = character::load(&common::sample_character("astronaut_arkit52"), None).unwrap();
+    let camera = Camera::front_of_face(&c, 1.35);
+    let coefs = vec![0.0; c.blendshapes.len()];
+    let mut r = Renderer::new();
+    let mut draw = |look: Option<Look>, scissor: Option<[u32; 4]>| r.render(&c, &coefs, &camera, &RenderOptions { look, scissor, ..Default::default() }).unwrap().data;
+    let plain = draw(None, None);
+    let neutral = Look { gamma: 1.0, contrast: 1.0, brightness: 0.0, noise: 0.0, blur: false, seed: 3 };
+    assert!(draw(Some(neutral), None) == plain, "a neutral look changes nothing");
+    let brighter = Look { gamma: 0.8, contrast: 1.2, brightness: 0.05, noise: 4.0, blur: false, seed: 3 };
+    let once = draw(Some(brighter), None);
+    assert!(draw(Some(brighter), None) == once, "the same look, the same picture");
+    assert!(draw(Some(Look { seed: 4, ..brighter }), None) != once, "another seed, other noise");
+    let mean = |d: &[u8]| d.chunks(4).map(|p| p[..3].iter().map(|&v| v as f64).sum::<f64>()).sum::<f64>() / (d.len() / 4 * 3) as f64;
+    assert!(mean(&once) > mean(&plain) + 5.0, "brighter: {} against {}", mean(&once), mean(&plain));
+    let [x0, y0, x1, y1] = [60usize, 50, 190, 200];
+    let region = Some([x0 as u32, y0 as u32, x1 as u32, y1 as u32]);
+    for look in [brighter, Look { blur: true, ..brighter }] {
+        let (whole, part) = (draw(Some(look), None), draw(Some(look), region));
+        let edge = usize::from(look.blur);
+        for y in y0 + edge..y1 - edge {
+            for x in x0 + edge..x1 - edge {
+                let i = (y * 256 + x) * 4;
+                assert_eq!(part[i..i + 4], whole[i..i + 4], "pixel ({x}, {y}), blur {}", look.blur);
+            }
+        }
+    }
 }

@@ -41,6 +41,11 @@ pub struct DataArgs {
     /// relative change (0: off)
     #[arg(long, default_value_t = Spec::new(1, 1).identity_warp)]
     pub identity_warp: f32,
+    /// How far the camera's rendition of each render varies: tone curve, noise, blur (0:
+    /// off, the default; 1: gamma e^±0.4, contrast ±35%, brightness ±12%, noise up to 6
+    /// steps, half blurred; README, "The camera's look")
+    #[arg(long, default_value_t = Spec::new(1, 1).augment.look)]
+    pub look: f32,
 }
 
 impl DataArgs {
@@ -68,6 +73,9 @@ impl DataArgs {
         spec.augment.pitch *= self.augment_scale;
         spec.augment.roll *= self.augment_scale;
         spec.identity_warp = self.identity_warp;
+        if !self.no_augment {
+            spec.augment.look = self.look;
+        }
         Ok(spec)
     }
 

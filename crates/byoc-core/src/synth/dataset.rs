@@ -20,7 +20,7 @@ use crate::error::{Error, Result};
 use crate::face::features::{Neutral, FEATURE_LEN, FEATURE_VERSION, MAX_FEATURE_MAGNITUDE};
 use crate::face::frame::Frame;
 use crate::face::reference::ReferenceFace;
-use crate::synth::render::{Camera, RenderOptions, Renderer, Rgba, RoiFit};
+use crate::synth::render::{Camera, Look, RenderOptions, Renderer, Rgba, RoiFit};
 use crate::util::rng::Rng;
 use crate::synth::sampling::{CompiledRules, Rules, Sampler};
 use crate::face::tracker::FaceTracker;
@@ -58,17 +58,25 @@ pub struct Augment {
     pub ambient: f32,
     /// Background brightness varies in [0, background].
     pub background: f32,
+    /// How far the camera's rendition varies (`render::Look`; 0, the default: every render
+    /// as drawn; 1: gamma within e^±0.4, contrast ±35%, brightness ±12%, noise of up to 6
+    /// steps, a blur on half the renders). Off by default: measured in the README ("The
+    /// camera's look"), it helped adapters trained alone read other faces' renders and did
+    /// not help with the face library or on the captured real take. Manifests written
+    /// before it: 0.
+    #[serde(default)]
+    pub look: f32,
 }
 
 impl Default for Augment {
     fn default() -> Self {
-        Augment { yaw: 12.0, pitch: 8.0, roll: 8.0, light: 0.4, ambient: 0.08, background: 120.0 }
+        Augment { yaw: 12.0, pitch: 8.0, roll: 8.0, light: 0.4, ambient: 0.08, background: 120.0, look: 0.0 }
     }
 }
 
 impl Augment {
     pub fn none() -> Augment {
-        Augment { yaw: 0.0, pitch: 0.0, roll: 0.0, light: 0.0, ambient: 0.0, background: 0.0 }
+        Augment { yaw: 0.0, pitch: 0.0, roll: 0.0, light: 0.0, ambient: 0.0, background: 0.0, look: 0.0 }
     }
 
     pub fn options(&self, base: &RenderOptions, rng: &mut Rng) -> RenderOptions {
@@ -81,6 +89,18 @@ impl Augment {
         let tint = [rng.range(0.6, 1.0), rng.range(0.6, 1.0), rng.range(0.6, 1.0)];
         if self.background > 0.0 {
             o.background = [(b * tint[0]) as u8, (b * tint[1]) as u8, (b * tint[2]) as u8];
+        }
+        // drawn last, so that the draws above are the same with or without it
+        let a = self.look;
+        if a > 0.0 {
+            o.look = Some(Look {
+                gamma: rng.range(-0.4 * a, 0.4 * a).exp(),
+                contrast: 1.0 + rng.range(-0.35 * a, 0.35 * a),
+                brightness: rng.range(-0.12 * a, 0.12 * a),
+                noise: rng.range(0.0, 6.0 * a),
+                blur: rng.f32() < 0.5,
+                seed: rng.next_u64(),
+            });
         }
         o
     }
@@ -121,6 +141,9 @@ impl Spec {
         }
         if self.size < 64 || self.size > 2048 {
             return Err(Error::invalid("render size must be 64..=2048"));
+        }
+        if !(0.0..=2.0).contains(&self.augment.look) {
+            return Err(Error::invalid(format!("look variation {} must be within 0..=2", self.augment.look)));
         }
         if !(0.0..=0.5).contains(&self.identity_warp) {
             return Err(Error::invalid(format!("identity warp {} must be within 0..=0.5", self.identity_warp)));
@@ -947,6 +970,27 @@ pub(crate) mod synthetic {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The camera's look is drawn after everything else a sample varies, so datasets made
+    /// without it keep their draws; its draws stay in the ranges `Augment::look` gives; a
+    /// strength outside 0..=2 is refused.
+    #[test]
+    fn the_look_leaves_the_other_draws_alone_and_stays_in_its_ranges() {
+        let base = RenderOptions::default();
+        let (with, without) = (Augment { look: 1.0, ..Augment::default() }, Augment::default());
+        for i in 0..200 {
+            let (a, b) = (with.options(&base, &mut Rng::for_item(9, i)), without.options(&base, &mut Rng::for_item(9, i)));
+            assert_eq!((a.head_rotation, a.light_dir, a.ambient, a.background), (b.head_rotation, b.light_dir, b.ambient, b.background));
+            assert!(b.look.is_none());
+            let l = a.look.expect("a look of strength 1 varies");
+            assert!((0.4f32.exp().recip()..=0.4f32.exp()).contains(&l.gamma) && (0.65..=1.35).contains(&l.contrast), "{l:?}");
+            assert!((-0.12..=0.12).contains(&l.brightness) && (0.0..=6.0).contains(&l.noise), "{l:?}");
+        }
+        for bad in [2.5, -0.1, f32::NAN] {
+            let spec = Spec { augment: Augment { look: bad, ..Augment::default() }, ..Spec::new(10, 1) };
+            assert!(spec.validate().unwrap_err().to_string().contains("look"), "{bad}");
+        }
+    }
 
     /// Saving over a dataset replaces all of it (another size included) and leaves nothing
     /// beside the folder.

@@ -105,9 +105,78 @@ pub struct RenderOptions {
     /// Rotation of the head about the camera target (yaw/pitch/roll jitter).
     pub head_rotation: Quat,
     /// Draw only pixels x0..x1, y0..y1 (`[x0, y0, x1, y1]`, ends exclusive); the rest stays
-    /// background. Pixels inside come out exactly as in the whole picture, so a reader that
-    /// only looks there (the landmark model's region) can skip the rest. None: all of them.
+    /// background. Pixels inside come out exactly as in the whole picture (but for a look's
+    /// blur, which reads only the region, on its outermost pixels), so a reader that only
+    /// looks there (the landmark model's region) can skip the rest. None: all of them.
     pub scissor: Option<[u32; 4]>,
+    /// How the picture comes out of a camera (`Look`), applied after drawing; None: as drawn.
+    pub look: Option<Look>,
+}
+
+/// A camera's rendition of the drawn picture: a blur (a slightly soft lens or focus), a
+/// tone curve (exposure, contrast, gamma) and sensor noise. Training renders vary it so
+/// that an adapter does not learn how the base model reads one exact picture quality.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Look {
+    /// Out = (in^gamma - 0.5) * contrast + 0.5 + brightness, on values in 0..1.
+    pub gamma: f32,
+    pub contrast: f32,
+    pub brightness: f32,
+    /// Standard deviation of the noise added to each value, in 0..255 steps.
+    pub noise: f32,
+    /// A 3x3 binomial blur before the tone curve.
+    pub blur: bool,
+    /// The noise's seed: the same look gives the same picture.
+    pub seed: u64,
+}
+
+impl Look {
+    /// Applies the look to the pixels of `img` within `x0..x1, y0..y1`.
+    fn apply(&self, img: &mut Rgba, (x0, x1, y0, y1): (usize, usize, usize, usize)) {
+        let w = img.width as usize;
+        if self.blur && x1 > x0 && y1 > y0 {
+            // separable [1 2 1] / 4, edges clamped to the region
+            let (rw, rh) = (x1 - x0, y1 - y0);
+            let mut tmp = vec![0u16; rw * rh * 3];
+            for y in 0..rh {
+                for x in 0..rw {
+                    let at = |xx: usize| &img.data[((y0 + y) * w + x0 + xx) * 4..][..3];
+                    let (l, c, r) = (at(x.saturating_sub(1)), at(x), at((x + 1).min(rw - 1)));
+                    for ch in 0..3 {
+                        tmp[(y * rw + x) * 3 + ch] = l[ch] as u16 + 2 * c[ch] as u16 + r[ch] as u16;
+                    }
+                }
+            }
+            for y in 0..rh {
+                let (u, d) = (y.saturating_sub(1), (y + 1).min(rh - 1));
+                for x in 0..rw {
+                    for ch in 0..3 {
+                        let v = tmp[(u * rw + x) * 3 + ch] as u32 + 2 * tmp[(y * rw + x) * 3 + ch] as u32 + tmp[(d * rw + x) * 3 + ch] as u32;
+                        img.data[((y0 + y) * w + x0 + x) * 4 + ch] = ((v + 8) / 16) as u8;
+                    }
+                }
+            }
+        }
+        let curve: Vec<f32> = (0..256).map(|v| ((v as f32 / 255.0).powf(self.gamma) - 0.5) * self.contrast * 255.0 + 127.5 + self.brightness * 255.0).collect();
+        // noise from a hash of the seed and the pixel, so that a pixel's noise does not
+        // depend on which region was drawn; the sum of two uniforms, scaled to the
+        // standard deviation asked for
+        let spread = self.noise * 6f32.sqrt();
+        let two_uniforms = |k: u64| {
+            let h = crate::util::rng::Rng::for_item(self.seed, k).next_u64();
+            let unit = |bits: u64| (bits & 0xff_ffff) as f32 / (1u64 << 24) as f32;
+            unit(h >> 40) + unit(h)
+        };
+        for y in y0..y1 {
+            for x in x0..x1 {
+                for ch in 0..3 {
+                    let i = (y * w + x) * 4 + ch;
+                    let n = if self.noise > 0.0 { (two_uniforms(i as u64) - 1.0) * spread } else { 0.0 };
+                    img.data[i] = (curve[img.data[i] as usize] + n).round().clamp(0.0, 255.0) as u8;
+                }
+            }
+        }
+    }
 }
 
 impl Default for RenderOptions {
@@ -121,6 +190,7 @@ impl Default for RenderOptions {
             diffuse: 0.35,
             head_rotation: Quat::IDENTITY,
             scissor: None,
+            look: None,
         }
     }
 }
@@ -335,6 +405,9 @@ impl Renderer {
         blended.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.primitive.cmp(&b.1.primitive)).then(a.1.triangle.cmp(&b.1.triangle)));
         for (_, k) in &blended {
             self.triangle(&mut out, c, &prepared, k, &shading, true);
+        }
+        if let Some(look) = &o.look {
+            look.apply(&mut out, self.clip);
         }
         Ok(out)
     }
