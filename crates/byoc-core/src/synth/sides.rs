@@ -80,7 +80,7 @@ impl Sides {
             balance: f32,
             /// where it acts: the reference landmarks weighted by the distance each moves
             place: Vec3,
-            /// its mean motion, reflected when `mirrored`
+            /// which way it moves on the whole: its mean motion, in the frame of `across`
             direction: Vec3,
         }
         let measures: Vec<Measure> = motions
