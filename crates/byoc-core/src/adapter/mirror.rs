@@ -24,13 +24,9 @@ pub struct Mirror {
 }
 
 impl Mirror {
-    /// With the partners a dataset recorded (`Manifest::mirror`), else by name.
-    pub fn new(topology: &[String], partners: Option<&[Option<usize>]>) -> Mirror {
-        let outputs = match partners {
-            Some(p) => p.to_vec(),
-            None => crate::synth::sides::Sides::by_name(topology).partners,
-        };
-        Mirror { points: ReferenceFace::builtin().mirror.clone(), scores: mirror_channels(), outputs }
+    /// With a dataset's partners (`Manifest::sides`: as recorded, else by name).
+    pub fn new(sides: crate::synth::sides::Sides) -> Mirror {
+        Mirror { points: ReferenceFace::builtin().mirror.clone(), scores: mirror_channels(), outputs: sides.partners }
     }
 
     /// Per output, 1 where a mirrored sample's label is known and 0 where it is not (no
@@ -92,7 +88,7 @@ mod tests {
     #[test]
     fn a_left_wink_mirrors_to_a_right_wink_and_twice_to_itself() {
         let topology: Vec<String> = ["jawOpen", "eyeBlinkLeft", "eyeBlinkRight", "mouthLeft", "mouthRight"].iter().map(|s| s.to_string()).collect();
-        let m = Mirror::new(&topology, None);
+        let m = Mirror::new(crate::synth::sides::Sides::by_name(&topology));
         let r = ReferenceFace::builtin();
         // the subject's left eye is at +x in the head frame: pick its outermost point
         let left = (0..NUM_LANDMARKS).max_by(|&a, &b| r.points[a][0].total_cmp(&r.points[b][0])).unwrap();

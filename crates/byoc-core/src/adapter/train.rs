@@ -418,7 +418,7 @@ impl Trainer {
         }
         let started = Instant::now();
         let mut tr = tr;
-        let mirror = config.mirror.then(|| super::mirror::Mirror::new(&d.manifest.topology, d.manifest.mirror.as_deref()));
+        let mirror = config.mirror.then(|| super::mirror::Mirror::new(d.manifest.sides()));
         let normalizer = match &mirror {
             None => Normalizer::fit(tr.x.view(), config.normalization, config.inputs, config.pose_inputs, config.seed)?,
             Some(m) => {
