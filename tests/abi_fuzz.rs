@@ -438,11 +438,13 @@ fn synthetic_dataset(dir: &Path, names: &[String], n: usize, huge: bool) {
             reader_version: byoc_core::synth::dataset::READER_VERSION,
             source: None,
             mirror: None,
+            motions: false,
         },
         features,
         coefficients,
         pose,
         found: (0..n).map(|i| i % 7 != 3).collect(),
+        motions: None,
     };
     d.save(dir).expect("synthetic dataset");
 }

@@ -44,6 +44,12 @@ fn check_character(stem: &str) -> Dataset {
     assert!(m.presence_rate >= 0.98, "{stem}: the landmark model read only {:.1}% of the renders", m.presence_rate * 100.0);
     assert_eq!((m.n, m.topology.clone(), m.feature_len, m.character.as_str()), (N, names.clone(), FEATURE_LEN, stem));
     assert_eq!((d.features.len(), d.coefficients.len(), d.pose.len(), d.found.len()), (N * FEATURE_LEN, N * names.len(), N * 3, N));
+    // what each blendshape does, measured on the mesh: a jaw that opens moves the chin down
+    let motions = d.motions.as_ref().unwrap_or_else(|| panic!("{stem}: no motions measured"));
+    assert!(m.motions && motions.shapes.len() == names.len(), "{stem}");
+    if let Some(jaw) = names.iter().position(|n| n == "jawOpen") {
+        assert!(motions.shapes[jaw][152].y < -0.05, "{stem}: jawOpen moves the chin by {}", motions.shapes[jaw][152]);
+    }
     // mirror partners, measured on the mesh: every pair the names make stands
     let partners = m.mirror.clone().unwrap_or_else(|| panic!("{stem}: no mirror partners measured"));
     for (j, &p) in sampling::mirror_partners(&names).iter().enumerate() {
@@ -446,6 +452,7 @@ fn adapt_with_companions_trains_on_them_and_tests_on_its_own_character() {
     assert_eq!(v["companions"][0]["character"], "obama_arkit52");
     assert_eq!(v["companions"][0]["samples"], 60);
     assert_eq!(v["metrics"]["test_samples"], 10, "scored on the character's own 10 test renders: {v}");
+
     let adapter = byoc_core::adapter::file::load(&out).unwrap();
     assert_eq!(adapter.meta.topology.len(), 5);
     assert!(adapter.meta.character.contains("astronaut_arkit52") && adapter.meta.character.contains("obama_arkit52"), "{}", adapter.meta.character);
@@ -543,6 +550,34 @@ fn adapt_trains_with_the_face_library_but_not_with_its_own_face() {
     assert!(used[0]["samples"].as_u64().unwrap() <= 100, "no more renders than the character's own: {v}");
     assert!(stdout.contains("skipped astronaut_arkit52"), "{stdout}");
     assert_eq!(v["metrics"]["test_samples"], 10, "scored on the character's own 10 test renders: {v}");
+
+    // a character of other names (VRoid-style segments): both faces are read under its
+    // blendshapes by what they do to the face, not skipped
+    let own = dir.join("vroid113_data");
+    let other = dir.join("vroid113.byoc");
+    let run = cli().args(["adapt", "--n", "100", "--max-epochs", "3", "--json", "--character"]).arg(sample("astronaut_vroid113")).arg("--faces").arg(&lib).arg("--out").arg(&other).arg("--dataset-out").arg(&own).output().unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    let v: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    assert_eq!(v["face_library"].as_array().unwrap().len(), 2, "{v}");
+    assert_eq!(v["face_library_retargeted"], 2, "{v}");
+    // the same reading on its own, and an adapter scored on a face of other names by it
+    let read = dir.join("obama_as_vroid113");
+    let run = cli().args(["retarget", "--json", "--dataset"]).arg(lib.join("obama_arkit52")).arg("--to").arg(&own).arg("--out").arg(&read).output().unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let r: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    let jaw = r["blendshapes"].as_array().unwrap().iter().find(|b| b["blendshape"] == "jawOpen").unwrap();
+    assert!(jaw["shown"].as_f64().unwrap() > 0.5, "the astronaut's own jaw shapes make most of another face's jawOpen: {jaw}");
+    let d = byoc_core::synth::dataset::Dataset::load(&read).unwrap();
+    assert_eq!(d.manifest.topology.len(), 113);
+    let run = cli().args(["eval", "--json", "--adapter"]).arg(&other).arg("--dataset").arg(lib.join("obama_arkit52")).arg("--character-dataset").arg(&own).output().unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let e: serde_json::Value = serde_json::from_str(String::from_utf8_lossy(&run.stdout).lines().last().unwrap()).unwrap();
+    let (moved, rest) = (e["motion"]["read"].as_f64().unwrap(), e["motion"]["rest"].as_f64().unwrap());
+    assert!(moved.is_finite() && rest > 0.0 && e["motion"]["retargeted"].as_f64().unwrap() < rest, "{e}");
+    // without the character's dataset, a face of other names is refused
+    let run = cli().args(["eval", "--adapter"]).arg(&other).arg("--dataset").arg(lib.join("obama_arkit52")).output().unwrap();
+    assert!(!run.status.success() && String::from_utf8_lossy(&run.stderr).contains("topology"), "{}", String::from_utf8_lossy(&run.stderr));
 
     std::fs::write(lib.join("obama_arkit52/coefficients.f32"), b"cut short").unwrap();
     let refused = dir.join("refused.byoc");

@@ -84,8 +84,9 @@ fn synthetic(n: usize, found_in_test: bool) -> Dataset {
         reader_version: byoc_core::synth::dataset::READER_VERSION,
         source: None,
         mirror: None,
+        motions: false,
     };
-    Dataset { manifest, features, coefficients, pose: vec![0.0; n * 3], found }
+    Dataset { manifest, features, coefficients, pose: vec![0.0; n * 3], found, motions: None }
 }
 
 fn quick() -> TrainConfig {

@@ -162,7 +162,8 @@ pub struct AdaptArgs {
     #[arg(long, default_value_t = 2000)]
     companion_n: usize,
     /// The face library to train with (see `byoc faces`; default: <home>/faces when it
-    /// exists). Faces whose names do not cover the character's blendshapes are skipped,
+    /// exists). Faces whose names do not cover the character's blendshapes are read under
+    /// them by what each blendshape does to the face (measured on both meshes),
     /// and the library never adds more renders than the character's own
     #[arg(long, conflicts_with = "no_faces")]
     faces: Option<PathBuf>,
@@ -227,7 +228,7 @@ pub fn adapt(common: &crate::Common, a: AdaptArgs) -> crate::Result<()> {
     // loaded first, so that a companion that is not right fails before anything is rendered
     let companions: Vec<character::Character> = a.companions.iter().map(|p| character::load_with(p, Some(&character::TopologyChoice::Names(c.topology())))).collect::<byoc_core::Result<_>>()?;
     // the library is read before anything is rendered too: a corrupt entry fails first
-    let library = match (&a.faces, a.no_faces) {
+    let mut library = match (&a.faces, a.no_faces) {
         (_, true) => None,
         (Some(dir), false) => Some(library::load_for(dir, &c.topology(), &[c.name.clone()], spec.n)?),
         (None, false) => {
@@ -248,6 +249,8 @@ pub fn adapt(common: &crate::Common, a: AdaptArgs) -> crate::Result<()> {
     if let Some(dir) = &a.dataset_out {
         d.save(dir)?;
     }
+    // faces without the character's names, read under its blendshapes by what they do
+    let retargeted = library.as_mut().map_or(0, |l| l.add_retargeted(&d, spec.n));
     // the companions, read as the character's names, each drawn from its own seed
     let mut parts = Vec::new();
     for (k, companion) in companions.iter().enumerate() {
@@ -281,6 +284,9 @@ pub fn adapt(common: &crate::Common, a: AdaptArgs) -> crate::Result<()> {
         let names: Vec<&str> = l.sets.iter().map(|d| d.manifest.character.as_str()).collect();
         let renders: usize = l.sets.iter().map(|d| d.manifest.n).sum();
         println!("  face library     {} faces, {renders} renders ({})", names.len(), if names.is_empty() { "none usable".to_string() } else { names.join(", ") });
+        if retargeted > 0 {
+            println!("                   {retargeted} of them read under {}'s blendshapes by what they do to the face, not by name", c.name);
+        }
         for s in &l.skipped {
             println!("                   skipped {s}");
         }
@@ -296,6 +302,7 @@ pub fn adapt(common: &crate::Common, a: AdaptArgs) -> crate::Result<()> {
                 "detection_rate": d.manifest.detection_rate, "presence_rate": d.manifest.presence_rate, "epochs": m.epochs,
                 "companions": parts.iter().map(|p| json!({"character": p.manifest.character, "samples": p.manifest.n, "presence_rate": p.manifest.presence_rate})).collect::<Vec<_>>(),
                 "face_library": library.iter().flat_map(|l| &l.sets).map(|p| json!({"character": p.manifest.character, "samples": p.manifest.n})).collect::<Vec<_>>(),
+                "face_library_retargeted": retargeted,
                 "seconds": {"load": t_load, "dataset": t_data, "train": t_train, "total": total}
             })
         );
@@ -310,6 +317,12 @@ pub struct EvalArgs {
     /// A dataset (`byoc dataset`, `byoc adapt --dataset-out`) to test on
     #[arg(long, required_unless_present = "performance")]
     dataset: Option<PathBuf>,
+    /// A dataset of the adapter's character: --dataset may then be another face's, of any
+    /// blendshape names, whose labels are read under the character's by what each does to
+    /// the face; also says how far the character's landmarks are from that face's motion.
+    /// With --performance, the take is read that way too, on its own head
+    #[arg(long)]
+    character_dataset: Option<PathBuf>,
     /// A real person's captured take (a glTF head whose ARKit morph weights are animated,
     /// e.g. provisioned `samples/performance/facecap.glb`), played on its own head and read
     /// by the adapter, scored against the captured weights beside MediaPipe FaceLandmarker
@@ -357,14 +370,38 @@ pub fn eval(common: &crate::Common, a: EvalArgs) -> crate::Result<()> {
     }).collect();
     if let Some(dir) = &a.dataset {
         let d = Dataset::load(dir)?;
+        let own = a.character_dataset.as_ref().map(|p| Dataset::load(p)).transpose()?;
         for ((w, ad), part) in variants.iter().zip(&mut parts) {
-            let m = train::evaluate(ad, &d)?;
+            let (m, motion) = match &own {
+                Some(own) => train::evaluate_across(ad, &d, own).map(|(m, e)| (m, Some(e)))?,
+                None => (train::evaluate(ad, &d)?, None),
+            };
             println!("{} on {}{}:", a.adapter.display(), dir.display(), label(*w));
             print_metrics(&m, &ad.meta.topology);
             part.insert("metrics".into(), metrics_json(&m, &ad.meta.topology));
+            if let Some(e) = motion {
+                println!("  face motion      {:.4} of the eye-corner distance from the face's = {:.2} of staying at rest ({:.4}); the retargeted labels {:.4} = {:.2}", e.read, e.ratio(), e.rest, e.retargeted, e.retargeted / e.rest);
+                part.insert("motion".into(), json!({"read": e.read, "rest": e.rest, "retargeted": e.retargeted, "ratio": e.ratio()}));
+            }
         }
     }
-    if let Some(take) = &a.performance {
+    // a character of other names: the take is read under its blendshapes by what they do
+    let any_names = match (&a.performance, &a.character_dataset) {
+        (Some(_), Some(own)) => Some(Dataset::load(own)?),
+        _ => None,
+    };
+    if let (Some(take), Some(own)) = (&a.performance, &any_names) {
+        for ((w, ad), part) in variants.iter().zip(&mut parts) {
+            let (frames, rows) = crate::transfer::take_on_any_character(common, take, ad, own)?;
+            println!("{}{}, the take ({frames} frames) on its own head, read under {}'s blendshapes:", a.adapter.display(), label(*w), own.manifest.character);
+            for r in &rows {
+                println!("  {:<56} found {}/{frames}: {:.2} of predicting 0, mean r {}; face motion {:.2} of staying at rest (the take read under the character's blendshapes: {:.2})", r.reader, r.found, r.metrics.ratio, r.metrics.mean_r.map_or("-".to_string(), |x| format!("{x:.2}")), r.motion.ratio(), r.motion.retargeted / r.motion.rest);
+            }
+            part.insert("performance_any_names".into(), json!(rows.iter().map(|r| json!({"reader": r.reader, "found": r.found, "frames": frames, "metrics": metrics_json(&r.metrics, &ad.meta.topology), "motion": {"read": r.motion.read, "rest": r.motion.rest, "retargeted": r.motion.retargeted, "ratio": r.motion.ratio()}})).collect::<Vec<_>>()));
+        }
+    }
+    let arkit_names = adapter.meta.topology.iter().any(|n| byoc_core::face::blendshapes::arkit_channel(n).is_some());
+    if let Some(take) = a.performance.as_ref().filter(|_| any_names.is_none() || arkit_names) {
         let characters: Vec<PathBuf> = a.character.iter().cloned().collect();
         let names = character::TopologyChoice::Names(adapter.meta.topology.clone());
         let sets: Vec<&[Adapter]> = variants.iter().map(|(_, ad)| std::slice::from_ref(ad)).collect();

@@ -172,3 +172,59 @@ pub fn rules(cmd: RulesCommand) -> crate::Result<()> {
     }
     Ok(())
 }
+
+/// `byoc retarget`: one face's dataset read under another character's blendshapes.
+#[derive(clap::Args)]
+pub struct RetargetArgs {
+    /// The face's dataset (its labels are read by what each blendshape does to the face)
+    #[arg(long)]
+    pub dataset: PathBuf,
+    /// A dataset of the character whose blendshapes to read it under
+    #[arg(long)]
+    pub to: PathBuf,
+    /// Where to write the dataset with the new labels
+    #[arg(long)]
+    pub out: PathBuf,
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn retarget(a: RetargetArgs) -> crate::Result<()> {
+    use byoc_core::synth::{library, retarget::Retarget};
+    let (d, own) = (dataset::Dataset::load(&a.dataset)?, dataset::Dataset::load(&a.to)?);
+    let unmeasured = |p: &PathBuf| crate::Error::invalid(format!("{} records no blendshape motions (made before they were measured, or by a host): make it again with `byoc dataset`", p.display()));
+    let (from, to) = (d.motions.as_ref().ok_or_else(|| unmeasured(&a.dataset))?, own.motions.as_ref().ok_or_else(|| unmeasured(&a.to))?);
+    let map = Retarget::between(from, to);
+    let out = library::retarget(&d, &own).expect("both record their motions");
+    out.save(&a.out)?;
+    // what each of the face's blendshapes becomes: its largest weights at full strength
+    let names = &own.manifest.topology;
+    // (the face's blendshape, the share of its motion shown, what it becomes)
+    type Row = (String, f32, Vec<(String, f32)>);
+    let rows: Vec<Row> = d
+        .manifest
+        .topology
+        .iter()
+        .enumerate()
+        .map(|(f, name)| {
+            let mut y = vec![0.0; d.n_outputs()];
+            y[f] = 1.0;
+            let w = map.map(&y);
+            let mut top: Vec<(String, f32)> = w.iter().enumerate().filter(|(_, &x)| x >= 0.05).map(|(i, &x)| (names[i].clone(), x)).collect();
+            top.sort_by(|a, b| b.1.total_cmp(&a.1));
+            top.truncate(3);
+            (name.clone(), map.shown()[f], top)
+        })
+        .collect();
+    if a.json {
+        let rows: Vec<_> = rows.iter().map(|(n, s, t)| json!({"blendshape": n, "shown": s, "becomes": t.iter().map(|(n, w)| json!({"blendshape": n, "weight": w})).collect::<Vec<_>>()})).collect();
+        println!("{}", json!({"dataset": a.out.display().to_string(), "from": d.manifest.character, "to": own.manifest.character, "unused": map.usable().iter().filter(|&&u| !u).count(), "blendshapes": rows}));
+        return Ok(());
+    }
+    println!("{} read under {}'s {} blendshapes ({} move no landmark and are never used): {}", d.manifest.character, own.manifest.character, names.len(), map.usable().iter().filter(|&&u| !u).count(), a.out.display());
+    for (n, s, t) in rows {
+        let becomes: Vec<String> = t.iter().map(|(n, w)| format!("{n} {w:.2}")).collect();
+        println!("  {n:<22} shown {:>3.0}%  -> {}", s * 100.0, if becomes.is_empty() { "nothing".to_string() } else { becomes.join(", ") });
+    }
+    Ok(())
+}

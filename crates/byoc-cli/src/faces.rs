@@ -44,7 +44,7 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
         let entry = dir.join(&c.name);
         let source = library::source_fingerprint(path)?;
         // an entry is current when this build would make it again from this very file
-        let current = dataset::Dataset::load(&entry).map(|d| d.manifest.made_like(&spec, &c.topology()) && d.manifest.source.as_ref() == Some(&source)).unwrap_or(false);
+        let current = dataset::Dataset::load(&entry).map(|d| d.manifest.made_like(&spec, &c.topology()) && d.manifest.source.as_ref() == Some(&source) && d.manifest.motions).unwrap_or(false);
         if current && !a.force {
             println!("faces: {} is up to date in {}", c.name, entry.display());
             continue;

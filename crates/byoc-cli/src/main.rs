@@ -51,6 +51,8 @@ enum Command {
     Render(character::RenderArgs),
     /// Generate an adapter's training data: render, track, store features and labels
     Dataset(dataset::Args),
+    /// Read one face's dataset under another character's blendshapes, by what each does to the face
+    Retarget(dataset::RetargetArgs),
     /// Sampling rules
     #[command(subcommand)]
     Rules(dataset::RulesCommand),
@@ -141,6 +143,7 @@ fn main() -> ExitCode {
         Command::Train(a) => adapt::train_cmd(a),
         Command::Predict(a) => adapt::predict(&common, a),
         Command::Rules(c) => dataset::rules(c),
+        Command::Retarget(a) => dataset::retarget(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

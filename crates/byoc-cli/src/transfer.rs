@@ -599,3 +599,65 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
     }
     Ok(())
 }
+
+/// A reader of the take in the character's blendshapes, scored two ways that need no
+/// shared names: against the take's weights read under the character's blendshapes by
+/// what they do, and by how far the character's landmarks are from the head's motion.
+pub struct TakeReading {
+    pub reader: String,
+    pub found: usize,
+    pub metrics: Metrics,
+    pub motion: byoc_core::synth::retarget::MotionError,
+}
+
+/// The take played on its own head and read by `adapter` (a character of any names, `own`
+/// a dataset of it that records its motions), beside MediaPipe FaceLandmarker on the same
+/// frames with its scores read under the character's blendshapes the same way (how a user
+/// of FaceLandmarker would drive that character).
+pub fn take_on_any_character(common: &crate::Common, path: &Path, adapter: &byoc_core::adapter::Adapter, own: &Dataset) -> crate::Result<(usize, Vec<TakeReading>)> {
+    use byoc_core::synth::performance::coefficients_on;
+    use byoc_core::synth::retarget::{MotionError, Retarget};
+    let perf = Performance::load(path)?;
+    let head = character::load(path, None)?;
+    let to = own.motions.as_ref().ok_or_else(|| crate::Error::invalid(format!("{} records no blendshape motions: make it again with `byoc dataset`", own.manifest.character)))?;
+    if own.manifest.topology != adapter.meta.topology {
+        return Err(crate::Error::invalid(format!("{} is not a dataset of the adapter's character ({})", own.manifest.character, adapter.meta.character)));
+    }
+    let home = byoc_core::onnx::runtime::find_home(common.home.as_deref())?;
+    let mut tracker = byoc_core::face::tracker::FaceTracker::open(Some(&home), common.tracker_options(byoc_core::face::tracker::Mode::Video, 1))?;
+    let dir = std::env::temp_dir().join(format!("byoc-take-any-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).map_err(|e| crate::Error::io(&dir, e))?;
+    eprintln!("eval: playing the take ({} frames) on its own head ...", perf.len());
+    let pb = play(&head, &perf, &mut tracker, 256, Some(&dir));
+    let peer = pb.as_ref().ok().map(|_| facelandmarker_scores(&home, &dir, perf.len()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let pb = pb?;
+    let from = pb.motions.as_ref().ok_or_else(|| crate::Error::invalid("the take's head: its landmarks could not be pinned to its mesh"))?;
+    let map = Retarget::between(from, to);
+    let on_head = |w: &[f32]| -> Vec<f32> {
+        let mut arr = [0.0f32; byoc_core::face::blendshapes::NUM_SCORES];
+        arr.copy_from_slice(w);
+        coefficients_on(&head, &arr)
+    };
+    let truth: Vec<Vec<f32>> = perf.weights.iter().map(|w| on_head(w)).collect();
+    let labels: Vec<Vec<f32>> = truth.iter().map(|y| map.map(y)).collect();
+    let k = adapter.outputs();
+    let score = |rows: &[Vec<f32>]| -> Metrics {
+        let y = ndarray::Array2::from_shape_fn((labels.len(), k), |(i, j)| labels[i][j]);
+        let p = ndarray::Array2::from_shape_fn((rows.len(), k), |(i, j)| rows[i][j]);
+        let mean = y.mean_axis(ndarray::Axis(0)).unwrap_or_else(|| ndarray::Array1::zeros(k));
+        Metrics::from_scores(&byoc_core::adapter::metrics::score(p.view(), y.view(), mean.view(), &adapter.meta.topology))
+    };
+    let mut out = Vec::new();
+    let read: Vec<Vec<f32>> = pb.features.iter().map(|f| f.as_ref().map(|(x, pose)| adapter.predict(x, *pose)).transpose().map(|p| p.unwrap_or_else(|| vec![0.0; k]))).collect::<byoc_core::Result<_>>()?;
+    out.push(TakeReading { reader: format!("{} adapter", adapter.meta.character), found: pb.features.iter().flatten().count(), metrics: score(&read), motion: MotionError::measure(&read, &truth, from, to) });
+    match peer {
+        Some(Ok(scores)) => {
+            let rows: Vec<Vec<f32>> = scores.iter().map(|s| s.as_ref().map_or_else(|| vec![0.0; k], |s| map.map(&on_head(s)))).collect();
+            out.push(TakeReading { reader: "MediaPipe FaceLandmarker, its scores read the same way".into(), found: scores.iter().flatten().count(), metrics: score(&rows), motion: MotionError::measure(&rows, &truth, from, to) });
+        }
+        Some(Err(e)) => eprintln!("eval: MediaPipe FaceLandmarker not run on the take ({e})"),
+        None => {}
+    }
+    Ok((perf.len(), out))
+}

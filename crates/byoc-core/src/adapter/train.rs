@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{Activation, Adapter, AdapterMeta, Inputs, Metrics, Mlp, NormalizationKind, Normalizer, BASE_MODEL};
 use crate::synth::dataset::{Dataset, Split};
+use crate::synth::retarget::MotionError;
 use crate::error::{Error, Result};
 use crate::face::features::{FEATURE_LEN, MAX_FEATURE_MAGNITUDE};
 use crate::util::rng::Rng;
@@ -630,6 +631,26 @@ pub fn evaluate(a: &Adapter, d: &Dataset) -> Result<Metrics> {
     let y_train = split_arrays(d, Split::Train).y;
     let mean = y_train.mean_axis(Axis(0)).unwrap_or_else(|| Array1::zeros(d.n_outputs()));
     Ok(score_split(a, &split_arrays(d, Split::Test), &mean))
+}
+
+/// An adapter tested on another face's renders, whatever that face's blendshapes are
+/// named: `face`'s labels are read under the adapter's character's blendshapes by what they
+/// do to the face (`synth::retarget`, with the motions `own`, a dataset of that character,
+/// records), scored like [`evaluate`]; and how far the character's landmarks are from the
+/// face's motion under the weights read ([`MotionError`]), which needs no labels of the
+/// character at all. Both datasets must record their motions (`byoc dataset` does).
+pub fn evaluate_across(a: &Adapter, face: &Dataset, own: &Dataset) -> Result<(Metrics, MotionError)> {
+    let unmeasured = |d: &Dataset| Error::invalid(format!("the dataset of {} records no blendshape motions: make it again with `byoc dataset`", d.manifest.character));
+    let (from, to) = (face.motions.as_ref().ok_or_else(|| unmeasured(face))?, own.motions.as_ref().ok_or_else(|| unmeasured(own))?);
+    if own.manifest.topology != a.meta.topology {
+        return Err(Error::invalid(format!("{} is not a dataset of the adapter's character ({})", own.manifest.character, a.meta.character)));
+    }
+    let read = crate::synth::library::retarget(face, own).expect("both record their motions");
+    let metrics = evaluate(a, &read)?;
+    let test = split_arrays(face, Split::Test);
+    let pred = a.predict_batch(test.x.view(), test.pose.view());
+    let rows = |m: &Array2<f32>| m.rows().into_iter().map(|r| r.to_vec()).collect::<Vec<_>>();
+    Ok((metrics, MotionError::measure(&rows(&pred), &rows(&test.y), from, to)))
 }
 
 /// The figures of an adapter on one split, beside the trivial predictors (0, and `mean`).

@@ -185,6 +185,11 @@ pub struct Manifest {
     /// where the landmarks could not be pinned to the mesh: by name.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mirror: Option<Vec<Option<usize>>>,
+    /// Whether `motions.f32` holds what each blendshape does to the face
+    /// (`synth::motions`, measured on the character's geometry): what lets another
+    /// character's renders be read under this one's blendshapes (`synth::retarget`).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub motions: bool,
 }
 
 impl Manifest {
@@ -211,6 +216,8 @@ pub struct Dataset {
     pub coefficients: Vec<f32>,
     pub pose: Vec<f32>,
     pub found: Vec<bool>,
+    /// Each blendshape's landmark motions, when measured (see [`Manifest::motions`]).
+    pub motions: Option<crate::synth::motions::Motions>,
 }
 
 /// The rows of one split.
@@ -266,13 +273,18 @@ impl Dataset {
         write_atomic(&staged.path("coefficients.f32"), &f32s(&self.coefficients))?;
         write_atomic(&staged.path("pose.f32"), &f32s(&self.pose))?;
         write_atomic(&staged.path("found.u8"), &self.found.iter().map(|&b| b as u8).collect::<Vec<_>>())?;
+        if let Some(m) = &self.motions {
+            write_atomic(&staged.path("motions.f32"), &f32s(&m.to_values()))?;
+        }
         let manifest = dir.join("manifest.json");
         match std::fs::remove_file(&manifest) {
             Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(Error::io(&manifest, e)),
             _ => {}
         }
         staged.commit()?;
-        let json = serde_json::to_vec_pretty(&self.manifest).expect("manifest serialises");
+        // the manifest says whether the motions are there: an older file beside it is not read
+        let recorded = Manifest { motions: self.motions.is_some(), ..self.manifest.clone() };
+        let json = serde_json::to_vec_pretty(&recorded).expect("manifest serialises");
         write_atomic(&manifest, &json)
     }
 
@@ -319,7 +331,15 @@ impl Dataset {
         if found_b.len() != n {
             return Err(Error::format(fp.display().to_string(), "wrong length (truncated?)"));
         }
-        Ok(Dataset { manifest, features, coefficients, pose, found: found_b.into_iter().map(|b| b != 0).collect() })
+        let motions = match manifest.motions {
+            true => {
+                let k = manifest.topology.len();
+                let v = read_f32("motions.f32", k * crate::face::landmarker::NUM_LANDMARKS * 3)?;
+                Some(crate::synth::motions::Motions::from_values(&v, k).ok_or_else(|| Error::format(dir.join("motions.f32").display().to_string(), "not one motion per blendshape and landmark"))?)
+            }
+            false => None,
+        };
+        Ok(Dataset { manifest, features, coefficients, pose, found: found_b.into_iter().map(|b| b != 0).collect(), motions })
     }
 }
 
@@ -333,7 +353,7 @@ pub fn pooled(parts: &[&Dataset]) -> Result<Dataset> {
     }
     let mut m = first.manifest.clone();
     m.character = parts.iter().map(|d| d.manifest.character.as_str()).collect::<Vec<_>>().join("+");
-    let mut out = Dataset { manifest: m, features: Vec::new(), coefficients: Vec::new(), pose: Vec::new(), found: Vec::new() };
+    let mut out = Dataset { manifest: m, features: Vec::new(), coefficients: Vec::new(), pose: Vec::new(), found: Vec::new(), motions: first.motions.clone() };
     let mut split = [0usize; 3];
     for (k, s) in [Split::Train, Split::Val, Split::Test].into_iter().enumerate() {
         for d in parts {
@@ -661,11 +681,13 @@ impl DatasetBuilder {
                 reader_version: READ_TWICE,
                 source: None,
                 mirror: None,
+                motions: false,
             },
             features: self.features.clone(),
             coefficients: self.coefficients.clone(),
             pose: self.pose.clone(),
             found: self.found.clone(),
+            motions: None,
         })
     }
 }
@@ -782,7 +804,8 @@ pub fn generate_with(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, m
     let rest_face = rest.face;
     let neutral = Neutral::calibrated((&rest_face).into())?;
     let anchors = fit.and_then(|_| LandmarkAnchors::pin(c, &camera, &base, &rest_face.landmarks));
-    let sides = anchors.as_ref().map(|a| crate::synth::sides::Sides::measure(c, a)).transpose()?;
+    let motions = anchors.as_ref().map(|a| crate::synth::motions::Motions::measure(c, a)).transpose()?;
+    let sides = motions.as_ref().map(|m| crate::synth::sides::Sides::from_motions(&names, m));
     // one warp per group of samples, each read at rest for its own neutral; a warp whose
     // rest the base model cannot read is left out (its group shows the character as it is)
     let identities = if spec.identity_warp > 0.0 { read_identities(c, trackers, spec, &camera, &base, known(&base).as_ref(), &neutral)? } else { Vec::new() };
@@ -879,11 +902,13 @@ pub fn generate_with(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, m
             reader_version: READER_VERSION,
             source: None,
             mirror: sides.map(|s| s.partners),
+            motions: motions.is_some(),
         },
         features,
         coefficients,
         pose,
         found,
+        motions,
     })
 }
 
@@ -932,7 +957,7 @@ pub(crate) mod synthetic {
         let mut rng = Rng::new(seed);
         let embed: Vec<f32> = (0..FACTORS * FEATURE_LEN).map(|_| rng.normal() * 0.05).collect();
         let mix: Vec<f32> = (0..FACTORS * outputs).map(|_| rng.normal() * 0.4).collect();
-        let mut d = Dataset { manifest: manifest(n, outputs), features: Vec::with_capacity(n * FEATURE_LEN), coefficients: Vec::new(), pose: vec![0.0; n * 3], found: vec![true; n] };
+        let mut d = Dataset { manifest: manifest(n, outputs), features: Vec::with_capacity(n * FEATURE_LEN), coefficients: Vec::new(), pose: vec![0.0; n * 3], found: vec![true; n], motions: None };
         for _ in 0..n {
             let z: Vec<f32> = (0..FACTORS).map(|_| rng.normal()).collect();
             for j in 0..FEATURE_LEN {
@@ -963,6 +988,7 @@ pub(crate) mod synthetic {
             reader_version: READER_VERSION,
             source: None,
             mirror: None,
+            motions: false,
         }
     }
 }

@@ -17,6 +17,8 @@ use crate::anim::binding::normalize;
 use crate::error::{Error, Result};
 use crate::util::hash::fnv1a;
 use crate::synth::dataset::{Dataset, Spec, Split};
+use crate::synth::motions::Motions;
+use crate::synth::retarget::Retarget;
 
 /// Renders of each library face, unless told otherwise.
 pub const ENTRY_SAMPLES: usize = 2000;
@@ -45,8 +47,28 @@ pub struct Companions {
     /// One dataset per face, columns in the character's topology.
     pub sets: Vec<Dataset>,
     /// Faces left out, and why (another character's face of the same name, or names the
-    /// face does not have).
+    /// face does not have and no motions to read it by).
     pub skipped: Vec<String>,
+    /// Faces that lack the character's names but record what their blendshapes do to the
+    /// face: [`retarget`] reads them under the character's blendshapes once its own
+    /// dataset (and so its motions) is made.
+    pub unmatched: Vec<Dataset>,
+}
+
+impl Companions {
+    /// Adds the faces of [`Companions::unmatched`], read under `own`'s blendshapes by what
+    /// they do to the face (when `own` records its motions), to the faces to train with,
+    /// all within `budget` renders. Returns how many were added.
+    pub fn add_retargeted(&mut self, own: &Dataset, budget: usize) -> usize {
+        let mapped: Vec<Dataset> = self.unmatched.iter().filter_map(|d| retarget(d, own)).collect();
+        let added = mapped.len();
+        if added > 0 {
+            let mut all = std::mem::take(&mut self.sets);
+            all.extend(mapped);
+            self.sets = select(&all, &[], budget);
+        }
+        added
+    }
 }
 
 /// The entries of the library in `dir` (subfolders holding a `manifest.json`), by name.
@@ -69,7 +91,7 @@ pub fn entries(dir: &Path) -> Result<Vec<PathBuf>> {
 /// library never outweighs a small dataset of the character's own. A corrupt entry, or
 /// one made with other features, is an error that names it.
 pub fn load_for(dir: &Path, topology: &[String], exclude: &[String], budget: usize) -> Result<Companions> {
-    let (mut sets, mut skipped) = (Vec::new(), Vec::new());
+    let (mut sets, mut skipped, mut unmatched) = (Vec::new(), Vec::new(), Vec::new());
     for p in entries(dir)? {
         let what = || format!("face library entry {}", p.display());
         let d = Dataset::load(&p).map_err(|e| Error::format(what(), format!("{e} (rebuild the library: `byoc faces`)")))?;
@@ -82,10 +104,11 @@ pub fn load_for(dir: &Path, topology: &[String], exclude: &[String], budget: usi
         }
         match remap(&d, topology) {
             Some(r) => sets.push(r),
-            None => skipped.push(format!("{} (not every blendshape name of the character)", d.manifest.character)),
+            None if d.motions.is_some() => unmatched.push(d),
+            None => skipped.push(format!("{} (not every blendshape name of the character, and no motions to read it by: rebuild the library with `byoc faces`)", d.manifest.character)),
         }
     }
-    Ok(Companions { sets: select(&sets, &[], budget), skipped })
+    Ok(Companions { sets: select(&sets, &[], budget), skipped, unmatched })
 }
 
 /// Of faces already loaded, those not named in `exclude`, sharing `budget` renders (see
@@ -110,6 +133,22 @@ pub fn remap(d: &Dataset, topology: &[String]) -> Option<Dataset> {
     out.manifest.topology = topology.to_vec();
     // partners are column indices: into the new order (a partner the topology lacks, none)
     out.manifest.mirror = d.manifest.mirror.as_ref().map(|m| columns.iter().map(|&c| m.get(c).copied().flatten().and_then(|p| columns.iter().position(|&q| q == p))).collect());
+    out.motions = d.motions.as_ref().map(|m| Motions { shapes: columns.iter().map(|&c| m.shapes[c].clone()).collect() });
+    Some(out)
+}
+
+/// `d` read under the blendshapes of `own` (another character's dataset) by what each
+/// does to the face (`synth::retarget`): each label row becomes the weights of `own`'s
+/// blendshapes that move its landmarks most like `d`'s face moved. None when either does
+/// not record its motions.
+pub fn retarget(d: &Dataset, own: &Dataset) -> Option<Dataset> {
+    let (from, to) = (d.motions.as_ref()?, own.motions.as_ref()?);
+    let map = Retarget::between(from, to);
+    let mut out = d.clone();
+    out.coefficients = (0..d.manifest.n).flat_map(|i| map.map(d.label_row(i))).collect();
+    out.manifest.topology = own.manifest.topology.clone();
+    out.manifest.mirror = own.manifest.mirror.clone();
+    out.motions = Some(to.clone());
     Some(out)
 }
 
@@ -120,7 +159,7 @@ pub fn head(d: &Dataset, n: usize) -> Dataset {
     }
     let total = d.manifest.n.max(1);
     let k = d.n_outputs();
-    let mut out = Dataset { manifest: d.manifest.clone(), features: Vec::new(), coefficients: Vec::new(), pose: Vec::new(), found: Vec::new() };
+    let mut out = Dataset { manifest: d.manifest.clone(), features: Vec::new(), coefficients: Vec::new(), pose: Vec::new(), found: Vec::new(), motions: d.motions.clone() };
     let mut split = [0usize; 3];
     for (s, which) in [Split::Train, Split::Val, Split::Test].into_iter().enumerate() {
         let r = d.range(which);
@@ -218,6 +257,49 @@ mod tests {
         assert!(matches!(e, Error::Format { .. }), "a corrupt file, not a bad argument: {e:?}");
         let e = e.to_string();
         assert!(e.contains("c") && e.contains("byoc faces"), "{e}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// Motions where blendshape `j` moves landmark `at[j]` by `d[j]` down.
+    fn moving(at: &[usize], d: &[f32]) -> Motions {
+        let n = crate::face::landmarker::NUM_LANDMARKS;
+        Motions { shapes: at.iter().zip(d).map(|(&i, &d)| (0..n).map(|k| if k == i { glam::Vec3::new(0.0, -d, 0.0) } else { glam::Vec3::ZERO }).collect()).collect() }
+    }
+
+    #[test]
+    fn a_face_of_other_names_is_read_under_the_characters_blendshapes_by_what_they_do() {
+        let dir = scratch("retarget");
+        // the face: ARKit names; the character: its own names, in another order, its jaw
+        // going twice as far, and a shape no face has
+        let mut face = named(synthetic::linear(100, 2, 3), "face", &["jawOpen", "eyeBlinkLeft"]);
+        face.motions = Some(moving(&[152, 386], &[0.2, 0.05]));
+        save_entry(&dir, &face).unwrap();
+        let mut bare = named(synthetic::linear(100, 2, 4), "bare", &["jawOpen", "eyeBlinkLeft"]);
+        bare.motions = None;
+        save_entry(&dir, &bare).unwrap();
+        let mut own = named(synthetic::linear(50, 3, 5), "own", &["Lid_L", "Mouth_A", "Ears"]);
+        own.motions = Some(moving(&[386, 152, 234], &[0.05, 0.4, 0.1]));
+        let mut l = load_for(&dir, &own.manifest.topology, &[], 100).unwrap();
+        assert!(l.sets.is_empty(), "no face has the character's names");
+        assert_eq!(l.unmatched.len(), 1, "the face that records its motions waits for the character's");
+        assert!(l.skipped.iter().any(|s| s.contains("bare") && s.contains("byoc faces")), "{:?}", l.skipped);
+        assert_eq!(l.add_retargeted(&own, 100), 1);
+        let r = &l.sets[0];
+        assert_eq!(r.manifest.topology, own.manifest.topology);
+        assert_eq!(r.manifest.n, 100);
+        for i in 0..100 {
+            let (y, w) = (face.label_row(i), r.label_row(i));
+            assert!((w[0] - y[1]).abs() < 0.01 && (w[1] - y[0] / 2.0).abs() < 0.01 && w[2] == 0.0, "row {i}: {y:?} -> {w:?}");
+        }
+        assert_eq!(r.features, face.features, "the renders are the face's");
+        // saved and loaded, the motions come back; a dataset without them records none
+        let again = Dataset::load(&dir.join("face")).unwrap();
+        assert_eq!(again.motions, face.motions);
+        assert!(Dataset::load(&dir.join("bare")).unwrap().motions.is_none());
+        // a truncated motions file is an error that names it
+        std::fs::write(dir.join("face/motions.f32"), b"short").unwrap();
+        let e = Dataset::load(&dir.join("face")).unwrap_err().to_string();
+        assert!(e.contains("motions.f32"), "{e}");
         let _ = std::fs::remove_dir_all(&dir);
     }
 

@@ -189,6 +189,10 @@ pub struct Playback {
     pub features: Vec<Option<(Vec<f32>, [f32; 3])>>,
     /// Per frame: MediaPipe's raw blendshape scores (what its own output would be).
     pub raw_scores: Vec<Option<[f32; NUM_SCORES]>>,
+    /// What each of the character's blendshapes does to its face (None where its rest
+    /// landmarks could not be pinned to the mesh): how its weights are compared with
+    /// another character's (`synth::retarget`).
+    pub motions: Option<crate::synth::motions::Motions>,
 }
 
 /// The character's coefficients for one frame of the take: each blendshape with an ARKit
@@ -215,6 +219,7 @@ pub fn play(c: &crate::synth::character::Character, perf: &Performance, tracker:
         .next()
         .ok_or_else(|| Error::invalid(format!("{}: no face found in its rest pose", c.name)))?;
     let neutral = Neutral::calibrated(Reading::from(&rest_face))?;
+    let motions = crate::synth::anchors::LandmarkAnchors::pin(c, &camera, &base, &rest_face.landmarks).map(|a| crate::synth::motions::Motions::measure(c, &a)).transpose()?;
     tracker.reset();
     let mut features = Vec::with_capacity(perf.len());
     let mut raw_scores = Vec::with_capacity(perf.len());
@@ -235,5 +240,5 @@ pub fn play(c: &crate::synth::character::Character, perf: &Performance, tracker:
             }
         }
     }
-    Ok(Playback { features, raw_scores })
+    Ok(Playback { features, raw_scores, motions })
 }

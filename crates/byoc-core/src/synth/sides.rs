@@ -5,7 +5,7 @@
 //! one-sided shape named without a side (a "smirk", MMD's ウィンク) would be taught on
 //! both sides, and a pair whose names carry no side word would not be paired. Here each
 //! blendshape's motion is measured where the base model's landmarks sit on the face (the
-//! pinned vertices of [`LandmarkAnchors`]), at full weight against the rest pose.
+//! pinned vertices under the landmarks, [`Motions`]), at full weight against the rest pose.
 //!
 //! Names the artist paired stand. A shape the names leave unpaired is its own mirror image
 //! when it moves both sides of the face about as much; one that moves one side is paired
@@ -16,10 +16,8 @@
 
 use glam::Vec3;
 
-use crate::error::{Error, Result};
 use crate::face::reference::ReferenceFace;
-use crate::synth::anchors::LandmarkAnchors;
-use crate::synth::character::Character;
+use crate::synth::motions::Motions;
 
 /// A shape is one-sided when one side of the face moves this much more than the other:
 /// (left - right) / (left + right), summed over the landmarks off the midline.
@@ -46,21 +44,10 @@ impl Sides {
         Sides { partners: crate::synth::sampling::mirror_partners(names).into_iter().map(Some).collect() }
     }
 
-    /// Measures each blendshape's landmark motion on `c` (pinned by `anchors`) and checks
-    /// the name pairing against it.
-    pub fn measure(c: &Character, anchors: &LandmarkAnchors) -> Result<Sides> {
-        let unpinned = || Error::invalid("the pinned landmark vertices are not on the posed character");
-        let n = c.blendshapes.len();
-        let rest = anchors.points(&c.pose(&vec![0.0; n])?).ok_or_else(unpinned)?;
-        let mut motions = Vec::with_capacity(n);
-        for j in 0..n {
-            let mut w = vec![0.0; n];
-            w[j] = 1.0;
-            let posed = anchors.points(&c.pose(&w)?).ok_or_else(unpinned)?;
-            motions.push(posed.iter().zip(&rest).map(|(p, r)| *p - *r).collect::<Vec<Vec3>>());
-        }
-        // from the subject's right outer eye corner to the left one
-        Ok(Sides::check(&c.topology(), &motions, rest[263] - rest[33]))
+    /// The name pairing of `names`, checked against their motions measured on the character
+    /// (`Motions`, in the face frame).
+    pub fn from_motions(names: &[String], m: &Motions) -> Sides {
+        Sides::check(names, &m.shapes, Vec3::X)
     }
 
     /// The check itself: `motions[j][i]` is landmark `i`'s motion under blendshape `j`, in

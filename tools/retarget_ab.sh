@@ -1,0 +1,39 @@
+#!/bin/bash
+# Characters whose blendshapes carry no ARKit names, trained with the face library read
+# under their blendshapes by what each does to the face (`byoc adapt`, the default) against
+# trained alone on the same renders (`byoc train` on the dataset `adapt` made), each scored
+# on three faces the library does not hold (obama, obama2, biden: 2,000 renders each) with
+# `byoc eval --character-dataset`: their labels read the same way, and the face-motion error;
+# and on the captured take played on its own head, beside FaceLandmarker.
+# The characters: the sample astronaut_vroid113 and, when ../shared has it, the VRoid's own
+# 42 expression shapes (Fcl_*, its ARKit set left out). README: "Characters of other names".
+# Needs the face library with motions (`make demo`, or `byoc faces` after an older build).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+. tools/ab_faces.sh
+W=${W:-out/retarget_ab}
+mkdir -p "$W"
+TEST="obama obama2 biden"
+for f in $TEST; do
+  [ -f "$W/test_$f/manifest.json" ] || $BIN dataset --character "${GLB[$f]}" --n 2000 --seed 7 --out "$W/test_$f" > "$W/test_$f.log"
+done
+run() {
+  local c=$1; shift
+  [ -f "$W/$c.lib.byoc" ] || $BIN adapt --character "$@" --out "$W/$c.lib.byoc" --dataset-out "$W/own_$c" > "$W/$c.lib.log" 2>&1
+  [ -f "$W/$c.alone.byoc" ] || $BIN train --dataset "$W/own_$c" --out "$W/$c.alone.byoc" > "$W/$c.alone.log"
+  for v in alone lib; do
+    echo "$c, trained $([ $v = lib ] && echo 'with the library' || echo 'alone'): own renders $(grep -m1 'test MAE' "$W/$c.$v.log" | sed 's/.*= //; s/ of predicting.*//'), mean r $(grep -m1 'Pearson r' "$W/$c.$v.log" | awk '{print $4}' | tr -d ,)"
+    for f in $TEST; do
+      out=$($BIN eval --adapter "$W/$c.$v.byoc" --dataset "$W/test_$f" --character-dataset "$W/own_$c")
+      echo "  on $f: labels $(echo "$out" | grep 'test MAE' | sed 's/.*= //; s/ of predicting.*//') of predicting 0, mean r $(echo "$out" | grep 'Pearson r' | awk '{print $4}' | tr -d ,); face motion $(echo "$out" | grep 'face motion' | sed -E 's/.*from the face.s = ([0-9.]+) of staying.*/\1/') of staying at rest (retargeted labels $(echo "$out" | grep 'face motion' | sed 's/.* = //'))"
+    done
+    # the captured take on its own head (a face no adapter saw), beside FaceLandmarker's
+    # scores read under the character's blendshapes the same way
+    $BIN eval --adapter "$W/$c.$v.byoc" --performance "$TAKE" --character-dataset "$W/own_$c" | grep -E 'found [0-9]' | sed 's/^ */  the take: /'
+  done
+}
+run vroid113 "${CH}/astronaut_vroid113.glb"
+if [ -f ../shared/characters/vroid.glb ]; then
+  names=$($BIN character info ../shared/characters/vroid.glb | awk 'NR > 1 {print $2}' | grep '^Fcl_' | grep -v 'Fcl_HA_\|Neutral' | .cache/venv/bin/python -c 'import json, sys; print(json.dumps(sys.stdin.read().split()))')
+  run vroid_fcl ../shared/characters/vroid.glb --topology "$names"
+fi
