@@ -279,6 +279,43 @@ fn the_mediapipe_prior_mixes_mediapipes_own_scores_by_name() {
     assert!(named >= 50, "ARKit-52 shares 51 names with MediaPipe's scores, found {named}");
 }
 
+/// A character of other names reaches MediaPipe's scores through terms (scores and
+/// coefficients per output, from what its blendshapes do to the face): the prior mixes in
+/// their clamped sum, the file keeps them, and terms that name no score are refused.
+#[test]
+fn the_prior_reaches_outputs_of_other_names_through_its_terms() {
+    if !common::models() {
+        return;
+    }
+    use byoc_core::face::features::SHAPE_LEN;
+    let d = data();
+    let i = d.rows(Split::Test)[0];
+    let x = d.feature_row(i);
+    let mut a = trained().clone();
+    a.meta.training.mediapipe_prior = 1.0;
+    let n = a.outputs();
+    let mut terms = vec![Vec::new(); n];
+    terms[0] = vec![(9, 0.5), (25, 0.5)];
+    terms[1] = vec![(9, 4.0)];
+    a.set_prior_terms(terms.clone()).unwrap();
+    let out = a.predict(x, d.pose_row(i)).unwrap();
+    let s = |k: usize| x[SHAPE_LEN + k].clamp(0.0, 1.0);
+    assert!((out[0] - 0.5 * (s(9) + s(25))).abs() < 1e-6, "the weighted sum of the scores");
+    assert!((out[1] - (4.0 * s(9)).min(1.0)).abs() < 1e-6, "clamped to [0, 1]");
+    let mut alone = a.clone();
+    alone.meta.training.mediapipe_prior = 0.0;
+    assert_eq!(out[2], alone.predict(x, d.pose_row(i)).unwrap()[2], "no terms: the network alone");
+    let path = common::tmp_dir("prior-terms").join("a.byoc");
+    file::save(&a, &path).unwrap();
+    let back = file::load(&path).unwrap();
+    assert_eq!(back.meta.prior_terms.as_ref(), Some(&terms));
+    assert_eq!(back.predict(x, d.pose_row(i)).unwrap(), out);
+    let mut bad = terms.clone();
+    bad[0] = vec![(52, 1.0)];
+    assert!(a.set_prior_terms(bad).is_err(), "a score that does not exist");
+    assert!(a.set_prior_terms(vec![Vec::new(); n - 1]).is_err(), "not one list per output");
+}
+
 /// `byoc eval --mediapipe-prior`: one adapter scored at several prior weights (the prior is
 /// mixed in when predicting, so nothing is retrained). Each weight gives what the library
 /// computes for the adapter with that weight, the adapter's own weight gives the plain

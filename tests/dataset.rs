@@ -561,6 +561,16 @@ fn adapt_trains_with_the_face_library_but_not_with_its_own_face() {
     let v: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
     assert_eq!(v["face_library"].as_array().unwrap().len(), 2, "{v}");
     assert_eq!(v["face_library_retargeted"], 2, "{v}");
+    // with --prior-by-motion, MediaPipe's scores reach its blendshapes the same way
+    let terms = dir.join("vroid113_terms.byoc");
+    let run = cli().args(["adapt", "--n", "100", "--max-epochs", "3", "--prior-by-motion", "--character"]).arg(sample("astronaut_vroid113")).arg("--faces").arg(&lib).arg("--out").arg(&terms).output().unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let a = byoc_core::adapter::file::load(&terms).unwrap();
+    let t = a.meta.prior_terms.as_ref().expect("terms recorded");
+    let jaw = a.meta.topology.iter().position(|n| n.ends_with("Fcl_ARK_jawOpen")).unwrap();
+    let score = byoc_core::face::blendshapes::arkit_channel("jawOpen").unwrap();
+    assert!(t[jaw].iter().any(|&(k, c)| k == score && c > 0.5), "its jaw is reached by MediaPipe's jawOpen: {:?}", t[jaw]);
+    assert!(byoc_core::adapter::file::load(&other).unwrap().meta.prior_terms.is_none(), "not without the flag");
     // the same reading on its own, and an adapter scored on a face of other names by it
     let read = dir.join("obama_as_vroid113");
     let run = cli().args(["retarget", "--json", "--dataset"]).arg(lib.join("obama_arkit52")).arg("--to").arg(&own).arg("--out").arg(&read).output().unwrap();

@@ -1,7 +1,9 @@
 #!/bin/bash
 # Characters whose blendshapes carry no ARKit names, trained with the face library read
-# under their blendshapes by what each does to the face (`byoc adapt`, the default) against
-# trained alone on the same renders (`byoc train` on the dataset `adapt` made), each scored
+# under their blendshapes by what each does to the face (`byoc adapt`, the default), the
+# same with `--prior-by-motion` (the MediaPipe prior, at its default 0.5, reaching those
+# blendshapes the same way), and trained alone on the same renders (`byoc train` on the
+# dataset `adapt` made; no prior reaches a blendshape of other names), each scored
 # on three faces the library does not hold (obama, obama2, biden: 2,000 renders each) with
 # `byoc eval --character-dataset`: their labels read the same way, and the face-motion error;
 # and on the captured take played on its own head, beside FaceLandmarker.
@@ -20,16 +22,19 @@ done
 run() {
   local c=$1; shift
   [ -f "$W/$c.lib.byoc" ] || $BIN adapt --character "$@" --out "$W/$c.lib.byoc" --dataset-out "$W/own_$c" > "$W/$c.lib.log" 2>&1
+  [ -f "$W/$c.terms.byoc" ] || $BIN adapt --character "$@" --prior-by-motion --out "$W/$c.terms.byoc" > "$W/$c.terms.log" 2>&1
   [ -f "$W/$c.alone.byoc" ] || $BIN train --dataset "$W/own_$c" --out "$W/$c.alone.byoc" > "$W/$c.alone.log"
-  for v in alone lib; do
-    echo "$c, trained $([ $v = lib ] && echo 'with the library' || echo 'alone'): own renders $(grep -m1 'test MAE' "$W/$c.$v.log" | sed 's/.*= //; s/ of predicting.*//'), mean r $(grep -m1 'Pearson r' "$W/$c.$v.log" | awk '{print $4}' | tr -d ,)"
+  for v in alone lib terms; do
+    own=$($BIN eval --adapter "$W/$c.$v.byoc" --dataset "$W/own_$c")
+    case $v in alone) what=alone;; lib) what='with the library';; terms) what='with the library and the prior by motion (0.5)';; esac
+    echo "$c, trained $what: own renders $(echo "$own" | grep 'test MAE' | sed 's/.*= //; s/ of predicting.*//'), mean r $(echo "$own" | grep 'Pearson r' | awk '{print $4}' | tr -d ,)"
     for f in $TEST; do
       out=$($BIN eval --adapter "$W/$c.$v.byoc" --dataset "$W/test_$f" --character-dataset "$W/own_$c")
       echo "  on $f: labels $(echo "$out" | grep 'test MAE' | sed 's/.*= //; s/ of predicting.*//') of predicting 0, mean r $(echo "$out" | grep 'Pearson r' | awk '{print $4}' | tr -d ,); face motion $(echo "$out" | grep 'face motion' | sed -E 's/.*from the face.s = ([0-9.]+) of staying.*/\1/') of staying at rest (retargeted labels $(echo "$out" | grep 'face motion' | sed 's/.* = //'))"
     done
     # the captured take on its own head (a face no adapter saw), beside FaceLandmarker's
-    # scores read under the character's blendshapes the same way
-    $BIN eval --adapter "$W/$c.$v.byoc" --performance "$TAKE" --character-dataset "$W/own_$c" | grep -E 'found [0-9]' | sed 's/^ */  the take: /'
+    # scores reaching the character's blendshapes through the library's faces
+    $BIN eval --adapter "$W/$c.$v.byoc" --performance "$TAKE" --character-dataset "$W/own_$c" 2>/dev/null | grep -E 'found [0-9]' | sed 's/^ */  the take: /'
   done
 }
 run vroid113 "${CH}/astronaut_vroid113.glb"

@@ -170,6 +170,12 @@ pub struct AdaptArgs {
     /// Train on the character's own renders (and --companions) only
     #[arg(long)]
     no_faces: bool,
+    /// For a character of other names read with the face library: let the MediaPipe prior
+    /// reach its blendshapes through what they do to the face, as the library's faces are
+    /// read (off: it cost the character's own renders more than it gave a real take; README,
+    /// "Characters of other names")
+    #[arg(long, conflicts_with = "no_faces")]
+    prior_by_motion: bool,
     #[arg(long)]
     out: PathBuf,
     #[arg(long)]
@@ -263,7 +269,20 @@ pub fn adapt(common: &crate::Common, a: AdaptArgs) -> crate::Result<()> {
     let t_data = t0.elapsed().as_secs_f64() - t_load;
     // scored on the character's own test renders, not on the other faces'
     let others: Vec<Dataset> = parts.iter().chain(library.iter().flat_map(|l| &l.sets)).cloned().collect();
-    let adapter = run_with_progress(train::Trainer::with_companions(&d, &others, cfg.clone())?, cfg.max_epochs)?;
+    let mut adapter = run_with_progress(train::Trainer::with_companions(&d, &others, cfg.clone())?, cfg.max_epochs)?;
+    // a character of other names: MediaPipe's scores reach its blendshapes the same way
+    let prior_terms = match (&library, retargeted > 0 && a.prior_by_motion) {
+        (Some(l), true) => library::prior_terms(&l.unmatched, &d),
+        _ => None,
+    };
+    if a.prior_by_motion && prior_terms.is_none() {
+        eprintln!("--prior-by-motion: no library face was read by what its blendshapes do, so the prior reaches {}'s blendshapes by name only", c.name);
+    }
+    if let Some(terms) = prior_terms {
+        adapter.set_prior_terms(terms)?;
+        let m = train::evaluate(&adapter, &d)?;
+        adapter.meta.metrics = byoc_core::adapter::Metrics { val_mae: adapter.meta.metrics.val_mae, epochs: adapter.meta.metrics.epochs, train_seconds: adapter.meta.metrics.train_seconds, ..m };
+    }
     let t_train = t0.elapsed().as_secs_f64() - t_load - t_data;
     file::save(&adapter, &a.out)?;
     let total = t0.elapsed().as_secs_f64();
@@ -391,8 +410,17 @@ pub fn eval(common: &crate::Common, a: EvalArgs) -> crate::Result<()> {
         _ => None,
     };
     if let (Some(take), Some(own)) = (&a.performance, &any_names) {
+        // the peer reaches the character's blendshapes as the prior does: through the
+        // adapter's terms, else through the face library's
+        let terms = match &adapter.meta.prior_terms {
+            Some(t) => Some(t.clone()),
+            None => {
+                let dir = crate::faces::default_dir(common)?;
+                if dir.is_dir() { library::prior_terms(&library::load_for(&dir, &own.manifest.topology, &[], usize::MAX)?.unmatched, own) } else { None }
+            }
+        };
         for ((w, ad), part) in variants.iter().zip(&mut parts) {
-            let (frames, rows) = crate::transfer::take_on_any_character(common, take, ad, own)?;
+            let (frames, rows) = crate::transfer::take_on_any_character(common, take, ad, own, terms.as_deref())?;
             println!("{}{}, the take ({frames} frames) on its own head, read under {}'s blendshapes:", a.adapter.display(), label(*w), own.manifest.character);
             for r in &rows {
                 println!("  {:<56} found {}/{frames}: {:.2} of predicting 0, mean r {}; face motion {:.2} of staying at rest (the take read under the character's blendshapes: {:.2})", r.reader, r.found, r.metrics.ratio, r.metrics.mean_r.map_or("-".to_string(), |x| format!("{x:.2}")), r.motion.ratio(), r.motion.retargeted / r.motion.rest);

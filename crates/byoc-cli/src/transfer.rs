@@ -197,7 +197,7 @@ pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[P
         pb.features.iter().map(|f| f.as_ref().map(|(x, pose)| a.predict(x, *pose)).transpose()).collect::<byoc_core::Result<_>>().map_err(Into::into)
     };
     let by_name = |topology: &[String], scores: &[Option<Vec<f32>>]| -> Vec<Option<Vec<f32>>> {
-        let map = byoc_core::adapter::prior_map(topology);
+        let map = byoc_core::adapter::prior_by_name(topology);
         scores.iter().map(|s| s.as_ref().map(|s| map.iter().map(|k| k.map_or(0.0, |k| s[k])).collect())).collect()
     };
     // plays the take on a character; MediaPipe's own FaceLandmarker reads the same frames
@@ -612,9 +612,11 @@ pub struct TakeReading {
 
 /// The take played on its own head and read by `adapter` (a character of any names, `own`
 /// a dataset of it that records its motions), beside MediaPipe FaceLandmarker on the same
-/// frames with its scores read under the character's blendshapes the same way (how a user
-/// of FaceLandmarker would drive that character).
-pub fn take_on_any_character(common: &crate::Common, path: &Path, adapter: &byoc_core::adapter::Adapter, own: &Dataset) -> crate::Result<(usize, Vec<TakeReading>)> {
+/// frames with its scores reaching the character's blendshapes through `peer_terms` (the
+/// prior's terms: what the library's faces' blendshapes become, since a user of
+/// FaceLandmarker does not know the performer's face either). Scored against the take's
+/// weights read under the character's blendshapes through the head's own motions.
+pub fn take_on_any_character(common: &crate::Common, path: &Path, adapter: &byoc_core::adapter::Adapter, own: &Dataset, peer_terms: Option<&[byoc_core::adapter::PriorTerms]>) -> crate::Result<(usize, Vec<TakeReading>)> {
     use byoc_core::synth::performance::coefficients_on;
     use byoc_core::synth::retarget::{MotionError, Retarget};
     let perf = Performance::load(path)?;
@@ -651,13 +653,15 @@ pub fn take_on_any_character(common: &crate::Common, path: &Path, adapter: &byoc
     let mut out = Vec::new();
     let read: Vec<Vec<f32>> = pb.features.iter().map(|f| f.as_ref().map(|(x, pose)| adapter.predict(x, *pose)).transpose().map(|p| p.unwrap_or_else(|| vec![0.0; k]))).collect::<byoc_core::Result<_>>()?;
     out.push(TakeReading { reader: format!("{} adapter", adapter.meta.character), found: pb.features.iter().flatten().count(), metrics: score(&read), motion: MotionError::measure(&read, &truth, from, to) });
-    match peer {
-        Some(Ok(scores)) => {
-            let rows: Vec<Vec<f32>> = scores.iter().map(|s| s.as_ref().map_or_else(|| vec![0.0; k], |s| map.map(&on_head(s)))).collect();
-            out.push(TakeReading { reader: "MediaPipe FaceLandmarker, its scores read the same way".into(), found: scores.iter().flatten().count(), metrics: score(&rows), motion: MotionError::measure(&rows, &truth, from, to) });
+    match (peer, peer_terms) {
+        (Some(Ok(scores)), Some(terms)) => {
+            let through = |s: &[f32]| -> Vec<f32> { terms.iter().map(|t| t.iter().map(|&(k, c)| c * s[k].clamp(0.0, 1.0)).sum::<f32>().clamp(0.0, 1.0)).collect() };
+            let rows: Vec<Vec<f32>> = scores.iter().map(|s| s.as_ref().map_or_else(|| vec![0.0; k], |s| through(s))).collect();
+            out.push(TakeReading { reader: "MediaPipe FaceLandmarker through the library's map".into(), found: scores.iter().flatten().count(), metrics: score(&rows), motion: MotionError::measure(&rows, &truth, from, to) });
         }
-        Some(Err(e)) => eprintln!("eval: MediaPipe FaceLandmarker not run on the take ({e})"),
-        None => {}
+        (Some(Ok(_)), None) => eprintln!("eval: no face library with motions to map MediaPipe FaceLandmarker's scores onto {}'s blendshapes: the peer is left out", own.manifest.character),
+        (Some(Err(e)), _) => eprintln!("eval: MediaPipe FaceLandmarker not run on the take ({e})"),
+        (None, _) => {}
     }
     Ok((perf.len(), out))
 }

@@ -24,6 +24,10 @@ use crate::face::features::{FEATURE_LEN, FEATURE_VERSION};
 
 const MAGIC: &[u8; 8] = b"BYOCADPT";
 pub const FORMAT_VERSION: u32 = 1;
+/// Files whose MediaPipe prior reaches outputs through terms (`AdapterMeta::prior_terms`):
+/// a build that reads only version 1 would ignore them and predict otherwise, so it is
+/// told to update instead. Adapters without terms stay version 1.
+pub const FORMAT_VERSION_PRIOR_TERMS: u32 = 2;
 
 #[derive(Serialize, Deserialize)]
 struct Header {
@@ -59,7 +63,8 @@ pub fn to_bytes(a: &Adapter) -> Vec<u8> {
     let json = serde_json::to_vec(&header).expect("header serialises");
     let mut out = Vec::new();
     out.extend_from_slice(MAGIC);
-    out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    let version = if a.meta.prior_terms.is_some() { FORMAT_VERSION_PRIOR_TERMS } else { FORMAT_VERSION };
+    out.extend_from_slice(&version.to_le_bytes());
     out.extend_from_slice(&(json.len() as u32).to_le_bytes());
     out.extend_from_slice(&json);
     for (_, _, v) in &tensors {
@@ -78,8 +83,8 @@ pub fn from_bytes(b: &[u8], name: &str) -> Result<Adapter> {
         return Err(err("not a BYOC adapter file".into()));
     }
     let version = u32::from_le_bytes(b[8..12].try_into().expect("4 bytes"));
-    if version != FORMAT_VERSION {
-        return Err(err(format!("file format version {version}, this build reads {FORMAT_VERSION}")));
+    if version != FORMAT_VERSION && version != FORMAT_VERSION_PRIOR_TERMS {
+        return Err(err(format!("file format version {version}, this build reads {FORMAT_VERSION} and {FORMAT_VERSION_PRIOR_TERMS}")));
     }
     let body = &b[..b.len() - 8];
     let sum = u64::from_le_bytes(b[b.len() - 8..].try_into().expect("8 bytes"));
@@ -159,7 +164,14 @@ pub fn from_bytes(b: &[u8], name: &str) -> Result<Adapter> {
     {
         return Err(err("MediaPipe prior weights out of [0, 1] or not one per blendshape".into()));
     }
-    let prior_map = super::prior_map(&meta.topology);
+    let terms_ok = |t: &[super::PriorTerms]| t.len() == meta.topology.len() && t.iter().flatten().all(|&(k, c)| k < crate::face::blendshapes::NUM_SCORES && c.is_finite() && (0.0..=4.0).contains(&c));
+    if !meta.prior_terms.as_deref().is_none_or(terms_ok) {
+        return Err(err("MediaPipe prior terms are not one list per blendshape of scores that exist, with coefficients in [0, 4]".into()));
+    }
+    if (version == FORMAT_VERSION_PRIOR_TERMS) != meta.prior_terms.is_some() {
+        return Err(err(format!("format version {version} with{} prior terms", if meta.prior_terms.is_some() { "" } else { "out" })));
+    }
+    let prior_map = super::prior_map(&meta.topology, meta.prior_terms.as_deref());
     Ok(Adapter { meta, normalizer: normalizer.with_active(), mlp, prior_map })
 }
 

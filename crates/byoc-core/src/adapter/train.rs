@@ -375,21 +375,21 @@ fn mirrored_view(m: &super::mirror::Mirror, s: &SplitArrays, normalizer: &Normal
 struct PriorPart {
     val: Array2<f32>,
     weight: Vec<f32>,
-    /// Per output, the score it mixes in (see `prior_map`).
-    map: Vec<Option<usize>>,
+    /// Per output, the scores it mixes in (see `prior_map`).
+    map: Vec<super::PriorTerms>,
 }
 
 impl PriorPart {
     fn new(topology: &[String], weight: f32, val: &Array2<f32>) -> PriorPart {
-        let map = super::prior_map(topology);
-        let mut p = PriorPart { val: Array2::zeros((0, 0)), weight: map.iter().map(|k| if k.is_some() { weight } else { 0.0 }).collect(), map };
+        let map = super::prior_map(topology, None);
+        let mut p = PriorPart { val: Array2::zeros((0, 0)), weight: map.iter().map(|t| if t.is_empty() { 0.0 } else { weight }).collect(), map };
         p.val = p.scores(val);
         p
     }
 
     /// The prior's part of each row of these (raw) features.
     fn scores(&self, x: &Array2<f32>) -> Array2<f32> {
-        Array2::from_shape_fn((x.nrows(), self.map.len()), |(i, j)| self.map[j].map_or(0.0, |k| super::prior_score(x.row(i).as_slice().expect("contiguous"), k)))
+        Array2::from_shape_fn((x.nrows(), self.map.len()), |(i, j)| super::prior_score(x.row(i).as_slice().expect("contiguous"), &self.map[j]))
     }
 
     fn mix(&self, pred: &mut Array2<f32>, scores: &Array2<f32>) {
@@ -464,6 +464,7 @@ impl Trainer {
             metrics: Metrics::default(),
             finetunes: Vec::new(),
             prior_weights: Vec::new(),
+            prior_terms: None,
         };
         let opt = Optimizer::new(&mlp);
         Ok(Trainer {
@@ -603,7 +604,7 @@ impl Trainer {
     /// The adapter with the best validation figure, scored on the dataset's test split.
     pub fn finish(self) -> Result<Adapter> {
         let seconds = self.started.elapsed().as_secs_f64();
-        let prior_map = super::prior_map(&self.meta.topology);
+        let prior_map = super::prior_map(&self.meta.topology, None);
         // never hand out an adapter that cannot predict: finite weights, and finite
         // network outputs on the samples it was trained on (the prior mixes in scores the
         // dataset's check already found finite)
@@ -666,7 +667,7 @@ pub fn mediapipe_peer(d: &Dataset) -> Metrics {
     use crate::face::features::SHAPE_LEN;
     let te = split_arrays(d, Split::Test);
     let mean = split_arrays(d, Split::Train).y.mean_axis(Axis(0)).unwrap_or_else(|| Array1::zeros(d.n_outputs()));
-    let map = super::prior_map(&d.manifest.topology);
+    let map = super::prior_by_name(&d.manifest.topology);
     let pred = Array2::from_shape_fn(te.y.dim(), |(i, j)| map[j].map_or(0.0, |k| te.x[[i, SHAPE_LEN + k]].max(0.0)));
     Metrics::from_scores(&super::metrics::score(pred.view(), te.y.view(), mean.view(), &d.manifest.topology))
 }
@@ -1026,7 +1027,7 @@ mod tests {
         use crate::face::features::SHAPE_LEN;
         let mut d = synthetic::linear(600, 5, 4);
         d.manifest.topology = ["jawOpen", "mouthSmileLeft", "browInnerUp", "s3", "s4"].map(String::from).to_vec();
-        let map = crate::adapter::prior_map(&d.manifest.topology);
+        let map = crate::adapter::prior_by_name(&d.manifest.topology);
         for i in 0..d.manifest.n {
             for (j, k) in map.iter().enumerate() {
                 if let Some(k) = k {

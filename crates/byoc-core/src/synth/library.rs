@@ -152,6 +152,40 @@ pub fn retarget(d: &Dataset, own: &Dataset) -> Option<Dataset> {
     Some(out)
 }
 
+/// The MediaPipe prior for `own`'s blendshapes, reached through what they do to the face:
+/// MediaPipe's scores are ARKit weights of the face in view, and each ARKit blendshape of
+/// the `faces` (library faces of ARKit names that record their motions) becomes the
+/// character's shapes that make it ([`Retarget`], each alone), averaged over the faces.
+/// An output with an ARKit name of its own keeps that score alone. None when no face has
+/// ARKit names and motions, or `own` records no motions.
+pub fn prior_terms(faces: &[Dataset], own: &Dataset) -> Option<Vec<crate::adapter::PriorTerms>> {
+    use crate::face::blendshapes::{arkit_channel, NUM_SCORES};
+    let to = own.motions.as_ref()?;
+    let faces: Vec<(&Motions, Vec<Option<usize>>)> = faces.iter().filter_map(|d| Some((d.motions.as_ref()?, d.manifest.topology.iter().map(|n| arkit_channel(n)).collect::<Vec<_>>()))).filter(|(_, k)| k.iter().any(Option::is_some)).collect();
+    if faces.is_empty() {
+        return None;
+    }
+    let k = own.n_outputs();
+    let mut sum = vec![[0.0f32; NUM_SCORES]; k];
+    for (from, channels) in &faces {
+        let map = Retarget::between(from, to);
+        for (f, ch) in channels.iter().enumerate() {
+            let Some(score) = *ch else { continue };
+            let mut y = vec![0.0; channels.len()];
+            y[f] = 1.0;
+            for (j, w) in map.map(&y).into_iter().enumerate() {
+                sum[j][score] += w / faces.len() as f32;
+            }
+        }
+    }
+    let named = crate::adapter::prior_by_name(&own.manifest.topology);
+    Some((0..k).map(|j| match named[j] {
+        Some(score) => vec![(score, 1.0)],
+        // a term under 0.05 moves the output by less than the labels' noise
+        None => sum[j].iter().enumerate().filter(|(_, &c)| c >= 0.05).map(|(s, &c)| (s, c)).collect(),
+    }).collect())
+}
+
 /// The first samples of each split of `d`, about `n` in all (each split keeps its share).
 pub fn head(d: &Dataset, n: usize) -> Dataset {
     if n >= d.manifest.n {
@@ -292,6 +326,14 @@ mod tests {
             assert!((w[0] - y[1]).abs() < 0.01 && (w[1] - y[0] / 2.0).abs() < 0.01 && w[2] == 0.0, "row {i}: {y:?} -> {w:?}");
         }
         assert_eq!(r.features, face.features, "the renders are the face's");
+        // MediaPipe's scores reach the character's blendshapes the same way
+        let terms = prior_terms(&l.unmatched, &own).expect("a face of ARKit names with motions");
+        let (jaw, blink) = (crate::face::blendshapes::arkit_channel("jawOpen").unwrap(), crate::face::blendshapes::arkit_channel("eyeBlinkLeft").unwrap());
+        assert_eq!(terms[0].len(), 1);
+        assert!(terms[0][0].0 == blink && (terms[0][0].1 - 1.0).abs() < 0.01, "{terms:?}");
+        assert!(terms[1][0].0 == jaw && (terms[1][0].1 - 0.5).abs() < 0.01, "half a jaw that goes twice as far: {terms:?}");
+        assert!(terms[2].is_empty(), "no face moves the ears: {terms:?}");
+        assert!(prior_terms(&[bare.clone()], &own).is_none(), "a face without motions reaches nothing");
         // saved and loaded, the motions come back; a dataset without them records none
         let again = Dataset::load(&dir.join("face")).unwrap();
         assert_eq!(again.motions, face.motions);
