@@ -387,9 +387,9 @@ pub fn eval(common: &crate::Common, a: EvalArgs) -> crate::Result<()> {
         }
         m
     }).collect();
+    let own = a.character_dataset.as_ref().map(|p| Dataset::load(p)).transpose()?;
     if let Some(dir) = &a.dataset {
         let d = Dataset::load(dir)?;
-        let own = a.character_dataset.as_ref().map(|p| Dataset::load(p)).transpose()?;
         for ((w, ad), part) in variants.iter().zip(&mut parts) {
             let (m, motion) = match &own {
                 Some(own) => train::evaluate_across(ad, &d, own).map(|(m, e)| (m, Some(e)))?,
@@ -405,11 +405,7 @@ pub fn eval(common: &crate::Common, a: EvalArgs) -> crate::Result<()> {
         }
     }
     // a character of other names: the take is read under its blendshapes by what they do
-    let any_names = match (&a.performance, &a.character_dataset) {
-        (Some(_), Some(own)) => Some(Dataset::load(own)?),
-        _ => None,
-    };
-    if let (Some(take), Some(own)) = (&a.performance, &any_names) {
+    if let (Some(take), Some(own)) = (&a.performance, &own) {
         // the peer reaches the character's blendshapes as the prior does: through the
         // adapter's terms, else through the face library's
         let terms = match &adapter.meta.prior_terms {
@@ -419,17 +415,18 @@ pub fn eval(common: &crate::Common, a: EvalArgs) -> crate::Result<()> {
                 if dir.is_dir() { library::prior_terms(&library::load_for(&dir, &own.manifest.topology, &[], usize::MAX)?.unmatched, own) } else { None }
             }
         };
-        for ((w, ad), part) in variants.iter().zip(&mut parts) {
-            let (frames, rows) = crate::transfer::take_on_any_character(common, take, ad, own, terms.as_deref())?;
+        let adapters: Vec<&Adapter> = variants.iter().map(|(_, ad)| ad).collect();
+        let (frames, all) = crate::transfer::take_on_any_character(common, take, &adapters, own, terms.as_deref())?;
+        for (((w, ad), part), rows) in variants.iter().zip(&mut parts).zip(&all) {
             println!("{}{}, the take ({frames} frames) on its own head, read under {}'s blendshapes:", a.adapter.display(), label(*w), own.manifest.character);
-            for r in &rows {
+            for r in rows {
                 println!("  {:<56} found {}/{frames}: {:.2} of predicting 0, mean r {}; face motion {:.2} of staying at rest (the take read under the character's blendshapes: {:.2})", r.reader, r.found, r.metrics.ratio, r.metrics.mean_r.map_or("-".to_string(), |x| format!("{x:.2}")), r.motion.ratio(), r.motion.retargeted / r.motion.rest);
             }
             part.insert("performance_any_names".into(), json!(rows.iter().map(|r| json!({"reader": r.reader, "found": r.found, "frames": frames, "metrics": metrics_json(&r.metrics, &ad.meta.topology), "motion": {"read": r.motion.read, "rest": r.motion.rest, "retargeted": r.motion.retargeted, "ratio": r.motion.ratio()}})).collect::<Vec<_>>()));
         }
     }
     let arkit_names = adapter.meta.topology.iter().any(|n| byoc_core::face::blendshapes::arkit_channel(n).is_some());
-    if let Some(take) = a.performance.as_ref().filter(|_| any_names.is_none() || arkit_names) {
+    if let Some(take) = a.performance.as_ref().filter(|_| own.is_none() || arkit_names) {
         let characters: Vec<PathBuf> = a.character.iter().cloned().collect();
         let names = character::TopologyChoice::Names(adapter.meta.topology.clone());
         let sets: Vec<&[Adapter]> = variants.iter().map(|(_, ad)| std::slice::from_ref(ad)).collect();

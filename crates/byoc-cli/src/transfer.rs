@@ -616,14 +616,17 @@ pub struct TakeReading {
 /// prior's terms: what the library's faces' blendshapes become, since a user of
 /// FaceLandmarker does not know the performer's face either). Scored against the take's
 /// weights read under the character's blendshapes through the head's own motions.
-pub fn take_on_any_character(common: &crate::Common, path: &Path, adapter: &byoc_core::adapter::Adapter, own: &Dataset, peer_terms: Option<&[byoc_core::adapter::PriorTerms]>) -> crate::Result<(usize, Vec<TakeReading>)> {
+/// The take is played once; each of `adapters` (variants of one adapter) gets its rows,
+/// the peer's last.
+pub fn take_on_any_character(common: &crate::Common, path: &Path, adapters: &[&byoc_core::adapter::Adapter], own: &Dataset, peer_terms: Option<&[byoc_core::adapter::PriorTerms]>) -> crate::Result<(usize, Vec<Vec<TakeReading>>)> {
     use byoc_core::synth::performance::coefficients_on;
     use byoc_core::synth::retarget::{MotionError, Retarget};
     let perf = Performance::load(path)?;
     let head = character::load(path, None)?;
     let to = own.motions.as_ref().ok_or_else(|| crate::Error::invalid(format!("{} records no blendshape motions: make it again with `byoc dataset`", own.manifest.character)))?;
-    if own.manifest.topology != adapter.meta.topology {
-        return Err(crate::Error::invalid(format!("{} is not a dataset of the adapter's character ({})", own.manifest.character, adapter.meta.character)));
+    let Some(first) = adapters.first() else { return Ok((perf.len(), Vec::new())) };
+    if adapters.iter().any(|a| own.manifest.topology != a.meta.topology) {
+        return Err(crate::Error::invalid(format!("{} is not a dataset of the adapter's character ({})", own.manifest.character, first.meta.character)));
     }
     let home = byoc_core::onnx::runtime::find_home(common.home.as_deref())?;
     let mut tracker = byoc_core::face::tracker::FaceTracker::open(Some(&home), common.tracker_options(byoc_core::face::tracker::Mode::Video, 1))?;
@@ -643,21 +646,26 @@ pub fn take_on_any_character(common: &crate::Common, path: &Path, adapter: &byoc
     };
     let truth: Vec<Vec<f32>> = perf.weights.iter().map(|w| on_head(w)).collect();
     let labels: Vec<Vec<f32>> = truth.iter().map(|y| map.map(y)).collect();
-    let k = adapter.outputs();
+    let k = first.outputs();
     let score = |rows: &[Vec<f32>]| -> Metrics {
         let y = ndarray::Array2::from_shape_fn((labels.len(), k), |(i, j)| labels[i][j]);
         let p = ndarray::Array2::from_shape_fn((rows.len(), k), |(i, j)| rows[i][j]);
         let mean = y.mean_axis(ndarray::Axis(0)).unwrap_or_else(|| ndarray::Array1::zeros(k));
-        Metrics::from_scores(&byoc_core::adapter::metrics::score(p.view(), y.view(), mean.view(), &adapter.meta.topology))
+        Metrics::from_scores(&byoc_core::adapter::metrics::score(p.view(), y.view(), mean.view(), &first.meta.topology))
     };
     let mut out = Vec::new();
-    let read: Vec<Vec<f32>> = pb.features.iter().map(|f| f.as_ref().map(|(x, pose)| adapter.predict(x, *pose)).transpose().map(|p| p.unwrap_or_else(|| vec![0.0; k]))).collect::<byoc_core::Result<_>>()?;
-    out.push(TakeReading { reader: format!("{} adapter", adapter.meta.character), found: pb.features.iter().flatten().count(), metrics: score(&read), motion: MotionError::measure(&read, &truth, from, to) });
+    for adapter in adapters {
+        let read: Vec<Vec<f32>> = pb.features.iter().map(|f| f.as_ref().map(|(x, pose)| adapter.predict(x, *pose)).transpose().map(|p| p.unwrap_or_else(|| vec![0.0; k]))).collect::<byoc_core::Result<_>>()?;
+        out.push(vec![TakeReading { reader: format!("{} adapter", adapter.meta.character), found: pb.features.iter().flatten().count(), metrics: score(&read), motion: MotionError::measure(&read, &truth, from, to) }]);
+    }
     match (peer, peer_terms) {
         (Some(Ok(scores)), Some(terms)) => {
             let through = |s: &[f32]| -> Vec<f32> { terms.iter().map(|t| t.iter().map(|&(k, c)| c * s[k].clamp(0.0, 1.0)).sum::<f32>().clamp(0.0, 1.0)).collect() };
             let rows: Vec<Vec<f32>> = scores.iter().map(|s| s.as_ref().map_or_else(|| vec![0.0; k], |s| through(s))).collect();
-            out.push(TakeReading { reader: "MediaPipe FaceLandmarker through the library's map".into(), found: scores.iter().flatten().count(), metrics: score(&rows), motion: MotionError::measure(&rows, &truth, from, to) });
+            let peer = TakeReading { reader: "MediaPipe FaceLandmarker through the library's map".into(), found: scores.iter().flatten().count(), metrics: score(&rows), motion: MotionError::measure(&rows, &truth, from, to) };
+            for rows in &mut out {
+                rows.push(TakeReading { reader: peer.reader.clone(), metrics: peer.metrics.clone(), ..peer });
+            }
         }
         (Some(Ok(_)), None) => eprintln!("eval: no face library with motions to map MediaPipe FaceLandmarker's scores onto {}'s blendshapes: the peer is left out", own.manifest.character),
         (Some(Err(e)), _) => eprintln!("eval: MediaPipe FaceLandmarker not run on the take ({e})"),

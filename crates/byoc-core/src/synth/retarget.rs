@@ -38,7 +38,8 @@ pub struct Retarget {
     /// Target shapes (k_to).
     k_to: usize,
     k_from: usize,
-    /// AᵀA + λI, k_to × k_to, row-major.
+    /// AᵀA with its diagonal raised by [`RIDGE`] (1 for shapes never used), k_to × k_to,
+    /// row-major.
     gram: Vec<f32>,
     /// AᵀB, k_to × k_from.
     cross: Vec<f32>,
