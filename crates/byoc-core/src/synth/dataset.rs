@@ -804,7 +804,7 @@ pub fn generate_with(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, m
     let rest_face = rest.face;
     let neutral = Neutral::calibrated((&rest_face).into())?;
     let anchors = fit.and_then(|_| LandmarkAnchors::pin(c, &camera, &base, &rest_face.landmarks));
-    let motions = anchors.as_ref().map(|a| crate::synth::motions::Motions::measure(c, a)).transpose()?;
+    let motions = anchors.as_ref().map(|a| crate::synth::motions::Motions::measure(c, a)).transpose()?.flatten();
     let sides = motions.as_ref().map(|m| crate::synth::sides::Sides::from_motions(&names, m));
     // one warp per group of samples, each read at rest for its own neutral; a warp whose
     // rest the base model cannot read is left out (its group shows the character as it is)

@@ -60,6 +60,11 @@ impl Companions {
     /// they do to the face (when `own` records its motions), to the faces to train with,
     /// all within `budget` renders. Returns how many were added.
     pub fn add_retargeted(&mut self, own: &Dataset, budget: usize) -> usize {
+        if own.motions.is_none() {
+            let why = "the character's landmarks could not be pinned to its mesh, so what its blendshapes do is unknown";
+            self.skipped.extend(self.unmatched.iter().map(|d| format!("{} (not every blendshape name of the character, and {why})", d.manifest.character)));
+            return 0;
+        }
         let mapped: Vec<Dataset> = self.unmatched.iter().filter_map(|d| retarget(d, own)).collect();
         let added = mapped.len();
         if added > 0 {
@@ -317,6 +322,11 @@ mod tests {
         assert!(l.sets.is_empty(), "no face has the character's names");
         assert_eq!(l.unmatched.len(), 1, "the face that records its motions waits for the character's");
         assert!(l.skipped.iter().any(|s| s.contains("bare") && s.contains("byoc faces")), "{:?}", l.skipped);
+        let mut unmeasured = own.clone();
+        unmeasured.motions = None;
+        let mut l2 = load_for(&dir, &own.manifest.topology, &[], 100).unwrap();
+        assert_eq!(l2.add_retargeted(&unmeasured, 100), 0);
+        assert!(l2.sets.is_empty() && l2.skipped.iter().any(|s| s.contains("face") && s.contains("pinned")), "said, not silent: {:?}", l2.skipped);
         assert_eq!(l.add_retargeted(&own, 100), 1);
         let r = &l.sets[0];
         assert_eq!(r.manifest.topology, own.manifest.topology);

@@ -30,12 +30,14 @@ pub struct Motions {
 }
 
 impl Motions {
-    /// Poses `c` once per blendshape and reads where its pinned vertices go.
-    pub fn measure(c: &Character, anchors: &LandmarkAnchors) -> Result<Motions> {
+    /// Poses `c` once per blendshape and reads where its pinned vertices go. None when the
+    /// pinned rest landmarks span no face frame (eye corners, or chin and forehead, on one
+    /// point): then nothing is compared by motion, and sides go by name.
+    pub fn measure(c: &Character, anchors: &LandmarkAnchors) -> Result<Option<Motions>> {
         let unpinned = || Error::invalid("the pinned landmark vertices are not on the posed character");
         let n = c.blendshapes.len();
         let rest = anchors.points(&c.pose(&vec![0.0; n])?).ok_or_else(unpinned)?;
-        let frame = Frame::of(&rest).ok_or_else(|| Error::invalid("the character's rest landmarks span no face (eye corners or chin on one point)"))?;
+        let Some(frame) = Frame::of(&rest) else { return Ok(None) };
         let mut shapes = Vec::with_capacity(n);
         for j in 0..n {
             let mut w = vec![0.0; n];
@@ -43,7 +45,7 @@ impl Motions {
             let posed = anchors.points(&c.pose(&w)?).ok_or_else(unpinned)?;
             shapes.push(posed.iter().zip(&rest).map(|(p, r)| frame.apply(*p - *r)).collect());
         }
-        Ok(Motions { shapes })
+        Ok(Some(Motions { shapes }))
     }
 
     /// As stored: blendshape after blendshape, each landmark's x, y, z.

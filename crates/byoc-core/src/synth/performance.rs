@@ -219,7 +219,7 @@ pub fn play(c: &crate::synth::character::Character, perf: &Performance, tracker:
         .next()
         .ok_or_else(|| Error::invalid(format!("{}: no face found in its rest pose", c.name)))?;
     let neutral = Neutral::calibrated(Reading::from(&rest_face))?;
-    let motions = crate::synth::anchors::LandmarkAnchors::pin(c, &camera, &base, &rest_face.landmarks).map(|a| crate::synth::motions::Motions::measure(c, &a)).transpose()?;
+    let motions = crate::synth::anchors::LandmarkAnchors::pin(c, &camera, &base, &rest_face.landmarks).map(|a| crate::synth::motions::Motions::measure(c, &a)).transpose()?.flatten();
     tracker.reset();
     let mut features = Vec::with_capacity(perf.len());
     let mut raw_scores = Vec::with_capacity(perf.len());
