@@ -195,7 +195,7 @@ pub fn retarget(a: RetargetArgs) -> crate::Result<()> {
     let unmeasured = |p: &PathBuf| crate::Error::invalid(format!("{} records no blendshape motions (made before they were measured, or by a host): make it again with `byoc dataset`", p.display()));
     let (from, to) = (d.motions.as_ref().ok_or_else(|| unmeasured(&a.dataset))?, own.motions.as_ref().ok_or_else(|| unmeasured(&a.to))?);
     let map = Retarget::between(from, to);
-    let out = library::retarget(&d, &own).expect("both record their motions");
+    let out = library::retarget_with(&d, &own, &map);
     out.save(&a.out)?;
     // what each of the face's blendshapes becomes: its largest weights at full strength
     let names = &own.manifest.topology;

@@ -656,13 +656,13 @@ pub fn take_on_any_character(common: &crate::Common, path: &Path, adapters: &[&b
     let mut out = Vec::new();
     for adapter in adapters {
         let read: Vec<Vec<f32>> = pb.features.iter().map(|f| f.as_ref().map(|(x, pose)| adapter.predict(x, *pose)).transpose().map(|p| p.unwrap_or_else(|| vec![0.0; k]))).collect::<byoc_core::Result<_>>()?;
-        out.push(vec![TakeReading { reader: format!("{} adapter", adapter.meta.character), found: pb.features.iter().flatten().count(), metrics: score(&read), motion: MotionError::measure(&read, &truth, from, to) }]);
+        out.push(vec![TakeReading { reader: format!("{} adapter", adapter.meta.character), found: pb.features.iter().flatten().count(), metrics: score(&read), motion: MotionError::measure(&read, &truth, from, to, &map) }]);
     }
     match (peer, peer_terms) {
         (Some(Ok(scores)), Some(terms)) => {
             let through = |s: &[f32]| -> Vec<f32> { terms.iter().map(|t| t.iter().map(|&(k, c)| c * s[k].clamp(0.0, 1.0)).sum::<f32>().clamp(0.0, 1.0)).collect() };
             let rows: Vec<Vec<f32>> = scores.iter().map(|s| s.as_ref().map_or_else(|| vec![0.0; k], |s| through(s))).collect();
-            let peer = TakeReading { reader: "MediaPipe FaceLandmarker through the library's map".into(), found: scores.iter().flatten().count(), metrics: score(&rows), motion: MotionError::measure(&rows, &truth, from, to) };
+            let peer = TakeReading { reader: "MediaPipe FaceLandmarker through the library's map".into(), found: scores.iter().flatten().count(), metrics: score(&rows), motion: MotionError::measure(&rows, &truth, from, to, &map) };
             for rows in &mut out {
                 rows.push(TakeReading { reader: peer.reader.clone(), metrics: peer.metrics.clone(), ..peer });
             }

@@ -646,12 +646,13 @@ pub fn evaluate_across(a: &Adapter, face: &Dataset, own: &Dataset) -> Result<(Me
     if own.manifest.topology != a.meta.topology {
         return Err(Error::invalid(format!("{} is not a dataset of the adapter's character ({})", own.manifest.character, a.meta.character)));
     }
-    let read = crate::synth::library::retarget(face, own).expect("both record their motions");
+    let map = crate::synth::retarget::Retarget::between(from, to);
+    let read = crate::synth::library::retarget_with(face, own, &map);
     let metrics = evaluate(a, &read)?;
     let test = split_arrays(face, Split::Test);
     let pred = a.predict_batch(test.x.view(), test.pose.view());
     let rows = |m: &Array2<f32>| m.rows().into_iter().map(|r| r.to_vec()).collect::<Vec<_>>();
-    Ok((metrics, MotionError::measure(&rows(&pred), &rows(&test.y), from, to)))
+    Ok((metrics, MotionError::measure(&rows(&pred), &rows(&test.y), from, to, &map)))
 }
 
 /// The figures of an adapter on one split, beside the trivial predictors (0, and `mean`).

@@ -147,14 +147,18 @@ pub fn remap(d: &Dataset, topology: &[String]) -> Option<Dataset> {
 /// blendshapes that move its landmarks most like `d`'s face moved. None when either does
 /// not record its motions.
 pub fn retarget(d: &Dataset, own: &Dataset) -> Option<Dataset> {
-    let (from, to) = (d.motions.as_ref()?, own.motions.as_ref()?);
-    let map = Retarget::between(from, to);
+    let map = Retarget::between(d.motions.as_ref()?, own.motions.as_ref()?);
+    Some(retarget_with(d, own, &map))
+}
+
+/// [`retarget`] with the map already made (`Retarget::between` `d`'s and `own`'s motions).
+pub fn retarget_with(d: &Dataset, own: &Dataset, map: &Retarget) -> Dataset {
     let mut out = d.clone();
     out.coefficients = (0..d.manifest.n).flat_map(|i| map.map(d.label_row(i))).collect();
     out.manifest.topology = own.manifest.topology.clone();
     out.manifest.mirror = own.manifest.mirror.clone();
-    out.motions = Some(to.clone());
-    Some(out)
+    out.motions = own.motions.clone();
+    out
 }
 
 /// The MediaPipe prior for `own`'s blendshapes, reached through what they do to the face:

@@ -179,9 +179,9 @@ impl MotionError {
     }
 
     /// Rows of `read` (the character's weights, one per its blendshape) against rows of
-    /// `truth` (the face's labels), with the face's motions `from` and the character's `to`.
-    pub fn measure(read: &[Vec<f32>], truth: &[Vec<f32>], from: &Motions, to: &Motions) -> MotionError {
-        let map = Retarget::between(from, to);
+    /// `truth` (the face's labels), with the face's motions `from`, the character's `to`
+    /// and `map`, [`Retarget::between`] them (made once by the caller, who reads with it too).
+    pub fn measure(read: &[Vec<f32>], truth: &[Vec<f32>], from: &Motions, to: &Motions, map: &Retarget) -> MotionError {
         let motion = |m: &Motions, w: &[f32]| -> Vec<Vec3> {
             let mut out = vec![Vec3::ZERO; m.shapes.first().map_or(0, |s| s.len())];
             for (shape, &x) in m.shapes.iter().zip(w) {
@@ -255,13 +255,14 @@ mod tests {
         let from = Motions { shapes: vec![shape(&[10, 11], Vec3::new(0.0, -0.2, 0.0))] };
         let to = Motions { shapes: vec![shape(&[40], Vec3::new(0.0, 0.1, 0.0)), shape(&[10, 11], Vec3::new(0.0, -0.4, 0.0))] };
         let truth = vec![vec![1.0], vec![0.5]];
-        let e = MotionError::measure(&[vec![0.0, 0.5], vec![0.0, 0.25]], &truth, &from, &to);
+        let map = Retarget::between(&from, &to);
+        let e = MotionError::measure(&[vec![0.0, 0.5], vec![0.0, 0.25]], &truth, &from, &to, &map);
         assert!(e.read < 1e-7 && e.retargeted < 1e-4, "the right shape at the right weight: {e:?}");
         let rest = 2.0 * (0.2 + 0.1) / 2.0 / NUM_LANDMARKS as f64;
         assert!((e.rest - rest).abs() < 1e-6, "{e:?}");
-        let wrong = MotionError::measure(&[vec![1.0, 0.0], vec![0.5, 0.0]], &truth, &from, &to);
+        let wrong = MotionError::measure(&[vec![1.0, 0.0], vec![0.5, 0.0]], &truth, &from, &to, &map);
         assert!(wrong.ratio() > 1.0, "the wrong shape is worse than staying still: {wrong:?}");
-        let half = MotionError::measure(&[vec![0.0, 0.25], vec![0.0, 0.125]], &truth, &from, &to);
+        let half = MotionError::measure(&[vec![0.0, 0.25], vec![0.0, 0.125]], &truth, &from, &to, &map);
         assert!((half.ratio() - 0.5).abs() < 1e-4, "{half:?}");
     }
 }
