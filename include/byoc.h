@@ -412,11 +412,14 @@ byoc_status byoc_dataset_load(const char *dir,
 
 // Adds the face library in `dir` (the folders `byoc faces` makes, e.g. `<models>/faces`)
 // to what `byoc_trainer_new` trains on: other faces' renders under this dataset's
-// blendshape names, so that the adapter has seen more than one face (the adapter is still
-// scored on this dataset's own test samples). Faces whose names do not cover the
-// dataset's, and a face named like its character, are left out; together the faces add
-// at most as many samples as were planned. `faces` (may be NULL) gets how many faces were
-// added (0 is not an error). Replaces an earlier call's faces; they are not saved with
+// blendshapes, so that the adapter has seen more than one face (the adapter is still
+// scored on this dataset's own test samples). A face whose names do not cover the
+// dataset's is read under its blendshapes by what each does to the face, as the base
+// model reads this dataset's renders and the face's (when `byoc_trainer_new` starts, once
+// the renders are in; a face that cannot be read so, for want of renders with a face
+// found, is left out then). A face named like its character is left out; together the
+// faces add at most as many samples as were planned. `faces` (may be NULL) gets how many
+// faces were added (0 is not an error). Replaces an earlier call's faces; they are not saved with
 // the dataset. A corrupt entry (or one read against another reference face) is
 // `BYOC_ERR_FORMAT`, naming it, and changes nothing.
 byoc_status byoc_dataset_add_face_library(struct byoc_dataset *dataset,

@@ -239,11 +239,14 @@ pub extern "C" fn byoc_dataset_load(dir: *const c_char, models_dir: *const c_cha
 
 /// Adds the face library in `dir` (the folders `byoc faces` makes, e.g. `<models>/faces`)
 /// to what `byoc_trainer_new` trains on: other faces' renders under this dataset's
-/// blendshape names, so that the adapter has seen more than one face (the adapter is still
-/// scored on this dataset's own test samples). Faces whose names do not cover the
-/// dataset's, and a face named like its character, are left out; together the faces add
-/// at most as many samples as were planned. `faces` (may be NULL) gets how many faces were
-/// added (0 is not an error). Replaces an earlier call's faces; they are not saved with
+/// blendshapes, so that the adapter has seen more than one face (the adapter is still
+/// scored on this dataset's own test samples). A face whose names do not cover the
+/// dataset's is read under its blendshapes by what each does to the face, as the base
+/// model reads this dataset's renders and the face's (when `byoc_trainer_new` starts, once
+/// the renders are in; a face that cannot be read so, for want of renders with a face
+/// found, is left out then). A face named like its character is left out; together the
+/// faces add at most as many samples as were planned. `faces` (may be NULL) gets how many
+/// faces were added (0 is not an error). Replaces an earlier call's faces; they are not saved with
 /// the dataset. A corrupt entry (or one read against another reference face) is
 /// `BYOC_ERR_FORMAT`, naming it, and changes nothing.
 #[no_mangle]
@@ -252,8 +255,9 @@ pub extern "C" fn byoc_dataset_add_face_library(dataset: *mut byoc_dataset, dir:
         let dir = path_arg(dir, "dir")?;
         with(dataset, "dataset", |d| {
             let found = byoc_core::synth::library::load_for(&dir, d.names(), &[d.character().to_string()], d.planned())?;
-            let n = found.sets.len();
+            let n = found.sets.len() + found.unmatched.len();
             d.set_companions(found.sets)?;
+            d.set_unmatched(found.unmatched);
             write_opt(faces, n);
             Ok(())
         })
@@ -395,7 +399,11 @@ pub extern "C" fn byoc_trainer_new(dataset: *const byoc_dataset, options: *const
             config.prior_in_loss = o.prior_in_loss == 1;
             config.mirror = o.mirror == 1;
         }
-        let (data, companions) = with(dataset, "dataset", |d| Ok((d.build()?, d.companions().to_vec())))?;
+        let (data, companions) = with(dataset, "dataset", |d| {
+            let data = d.build()?;
+            let (companions, _skipped) = d.training_companions(&data);
+            Ok((data, companions))
+        })?;
         let trainer = Trainer::with_companions(&data, &companions, config)?;
         write_opt(out, register::<byoc_trainer>(TrainerState { trainer: Some(trainer) }));
         Ok(())

@@ -580,6 +580,13 @@ fn adapt_trains_with_the_face_library_but_not_with_its_own_face() {
     assert!(jaw["shown"].as_f64().unwrap() > 0.5, "the astronaut's own jaw shapes make most of another face's jawOpen: {jaw}");
     let d = byoc_core::synth::dataset::Dataset::load(&read).unwrap();
     assert_eq!(d.manifest.topology.len(), 113);
+    // compared by the renders instead, 100 renders cannot tell what 113 blendshapes do:
+    // refused, naming the dataset, and nothing written
+    let by_renders = dir.join("by_renders");
+    let run = cli().args(["retarget", "--by", "renders", "--dataset"]).arg(lib.join("obama_arkit52")).arg("--to").arg(&own).arg("--out").arg(&by_renders).output().unwrap();
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(!run.status.success() && err.contains("too few renders") && err.contains("obama_arkit52"), "{err}");
+    assert!(!by_renders.exists());
     let run = cli().args(["eval", "--json", "--adapter"]).arg(&other).arg("--dataset").arg(lib.join("obama_arkit52")).arg("--character-dataset").arg(&own).output().unwrap();
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     let e: serde_json::Value = serde_json::from_str(String::from_utf8_lossy(&run.stdout).lines().last().unwrap()).unwrap();

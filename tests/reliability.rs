@@ -763,3 +763,40 @@ fn a_corrupt_face_library_entry_is_a_format_error_that_changes_nothing() {
     assert_eq!(faces, 77, "the count is not written on failure");
     byoc_dataset_free(ds);
 }
+
+/// A host's dataset has no mesh, but a library face of other names is still added: it is
+/// read under the dataset's blendshapes by what the renders of both show each one does,
+/// when the trainer starts.
+#[test]
+fn a_library_face_of_other_names_joins_a_hosts_training() {
+    let own = saved_dataset("rel-library-names", &synthetic(60, true));
+    let library = own.with_file_name("faces");
+    let mut other = synthetic(60, true);
+    other.manifest.character = "segments_face".into();
+    other.manifest.topology = ["Mouth_A", "Lid_L", "Smile_L", "Brow_Up"].iter().map(|s| s.to_string()).collect();
+    other.manifest.reference = byoc_core::face::reference::ReferenceFace::builtin().fingerprint();
+    let n = byoc_core::face::landmarker::NUM_LANDMARKS;
+    other.motions = Some(byoc_core::synth::motions::Motions { shapes: vec![vec![glam::Vec3::new(0.0, -0.01, 0.0); n]; 4] });
+    byoc_core::synth::library::save_entry(&library, &other).unwrap();
+
+    let mut ds = null_mut();
+    ok(byoc_dataset_load(cstr(&own).as_ptr(), null(), null(), &mut ds));
+    let mut faces = 0usize;
+    ok(byoc_dataset_add_face_library(ds, cstr(&library).as_ptr(), &mut faces));
+    assert_eq!(faces, 1, "the face of other names is not skipped");
+    let mut o = unsafe { std::mem::zeroed::<byoc_train_options>() };
+    ok(byoc_train_options_default(&mut o));
+    o.hidden = 8;
+    o.max_epochs = 2;
+    let mut t = null_mut();
+    ok(byoc_trainer_new(ds, &o, &mut t));
+    let mut p = byoc_train_progress::default();
+    ok(byoc_trainer_step(t, 2, &mut p));
+    let mut a = null_mut();
+    ok(byoc_trainer_finish(t, &mut a));
+    let mut m = byoc_adapter_metrics::default();
+    ok(byoc_adapter_get_metrics(a, &mut m));
+    assert!(m.test_mae.is_finite(), "scored on the dataset's own test renders: {}", m.test_mae);
+    byoc_adapter_free(a);
+    byoc_dataset_free(ds);
+}

@@ -23,10 +23,11 @@ run() {
   local c=$1; shift
   [ -f "$W/$c.lib.byoc" ] || $BIN adapt --character "$@" --out "$W/$c.lib.byoc" --dataset-out "$W/own_$c" > "$W/$c.lib.log" 2>&1
   [ -f "$W/$c.terms.byoc" ] || $BIN adapt --character "$@" --prior-by-motion --out "$W/$c.terms.byoc" > "$W/$c.terms.log" 2>&1
+  [ -f "$W/$c.rend.byoc" ] || $BIN adapt --character "$@" --retarget-by renders --out "$W/$c.rend.byoc" > "$W/$c.rend.log" 2>&1
   [ -f "$W/$c.alone.byoc" ] || $BIN train --dataset "$W/own_$c" --out "$W/$c.alone.byoc" > "$W/$c.alone.log"
-  for v in alone lib terms; do
+  for v in alone lib terms rend; do
     own=$($BIN eval --adapter "$W/$c.$v.byoc" --dataset "$W/own_$c")
-    case $v in alone) what=alone;; lib) what='with the library';; terms) what='with the library and the prior by motion (0.5)';; esac
+    case $v in alone) what=alone;; lib) what='with the library';; terms) what='with the library and the prior by motion (0.5)';; rend) what='with the library read by the renders, as a host dataset is';; esac
     echo "$c, trained $what: own renders $(echo "$own" | grep 'test MAE' | sed 's/.*= //; s/ of predicting.*//'), mean r $(echo "$own" | grep 'Pearson r' | awk '{print $4}' | tr -d ,)"
     for f in $TEST; do
       out=$($BIN eval --adapter "$W/$c.$v.byoc" --dataset "$W/test_$f" --character-dataset "$W/own_$c")

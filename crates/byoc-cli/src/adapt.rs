@@ -176,10 +176,23 @@ pub struct AdaptArgs {
     /// "Characters of other names")
     #[arg(long, conflicts_with = "no_faces")]
     prior_by_motion: bool,
+    /// What a library face of other names and the character are compared by: mesh (each
+    /// pinned landmark's motion at full weight) | renders (the same as the base model reads
+    /// it, estimated from the renders)
+    #[arg(long, default_value = "mesh", value_parser = parse_basis)]
+    retarget_by: library::Basis,
     #[arg(long)]
     out: PathBuf,
     #[arg(long)]
     json: bool,
+}
+
+pub fn parse_basis(s: &str) -> std::result::Result<library::Basis, String> {
+    match s {
+        "mesh" => Ok(library::Basis::Mesh),
+        "renders" => Ok(library::Basis::Renders),
+        _ => Err(format!("{s:?}: mesh | renders")),
+    }
 }
 
 /// Trains with a progress bar; returns the adapter.
@@ -256,7 +269,7 @@ pub fn adapt(common: &crate::Common, a: AdaptArgs) -> crate::Result<()> {
         d.save(dir)?;
     }
     // faces without the character's names, read under its blendshapes by what they do
-    let retargeted = library.as_mut().map_or(0, |l| l.add_retargeted(&d, spec.n));
+    let retargeted = library.as_mut().map_or(0, |l| l.add_retargeted(&d, spec.n, a.retarget_by));
     // the companions, read as the character's names, each drawn from its own seed
     let mut parts = Vec::new();
     for (k, companion) in companions.iter().enumerate() {
@@ -304,7 +317,8 @@ pub fn adapt(common: &crate::Common, a: AdaptArgs) -> crate::Result<()> {
         let renders: usize = l.sets.iter().map(|d| d.manifest.n).sum();
         println!("  face library     {} faces, {renders} renders ({})", names.len(), if names.is_empty() { "none usable".to_string() } else { names.join(", ") });
         if retargeted > 0 {
-            println!("                   {retargeted} of them read under {}'s blendshapes by what they do to the face, not by name", c.name);
+            let by = match a.retarget_by { library::Basis::Mesh => "as their meshes say", library::Basis::Renders => "as the base model reads their renders" };
+            println!("                   {retargeted} of them read under {}'s blendshapes by what they do to the face ({by}), not by name", c.name);
         }
         for s in &l.skipped {
             println!("                   skipped {s}");

@@ -185,6 +185,11 @@ pub struct RetargetArgs {
     /// Where to write the dataset with the new labels
     #[arg(long)]
     pub out: PathBuf,
+    /// What the two are compared by: mesh (each pinned landmark's motion at full weight,
+    /// recorded by `byoc dataset`) | renders (the same as the base model reads it,
+    /// estimated from the renders: what a host's dataset has)
+    #[arg(long, default_value = "mesh", value_parser = crate::adapt::parse_basis)]
+    pub by: byoc_core::synth::library::Basis,
     #[arg(long)]
     pub json: bool,
 }
@@ -192,9 +197,13 @@ pub struct RetargetArgs {
 pub fn retarget(a: RetargetArgs) -> crate::Result<()> {
     use byoc_core::synth::{library, retarget::Retarget};
     let (d, own) = (dataset::Dataset::load(&a.dataset)?, dataset::Dataset::load(&a.to)?);
-    let unmeasured = |p: &PathBuf| crate::Error::invalid(format!("{} records no blendshape motions (made before they were measured, or by a host): make it again with `byoc dataset`", p.display()));
-    let (from, to) = (d.motions.as_ref().ok_or_else(|| unmeasured(&a.dataset))?, own.motions.as_ref().ok_or_else(|| unmeasured(&a.to))?);
-    let map = Retarget::between(from, to);
+    let unmeasured = |p: &PathBuf| match a.by {
+        library::Basis::Mesh => crate::Error::invalid(format!("{} records no blendshape motions (made before they were measured, or by a host): make it again with `byoc dataset`, or compare by --by renders", p.display())),
+        library::Basis::Renders => crate::Error::invalid(format!("{}: too few renders with a face found to tell what its blendshapes do", p.display())),
+    };
+    let from = a.by.motions(&d).ok_or_else(|| unmeasured(&a.dataset))?;
+    let to = a.by.motions(&own).ok_or_else(|| unmeasured(&a.to))?;
+    let map = Retarget::between(&from, &to);
     let out = library::retarget_with(&d, &own, &map);
     out.save(&a.out)?;
     // what each of the face's blendshapes becomes: its largest weights at full strength

@@ -121,8 +121,10 @@ namespace Byoc.Interop
         }
 
         /// <summary>Adds the face library in `dir` (`byoc faces`; the models folder's `faces`) to
-        /// what training uses: other faces' renders under these blendshape names. Returns how
-        /// many faces were added (0 when none has every name). Not saved with the dataset.</summary>
+        /// what training uses: other faces' renders under these blendshapes (a face of other
+        /// names is read under them by what its renders and this dataset's show each blendshape
+        /// does, when the trainer starts). Returns how many faces were added (0 is not an
+        /// error). Not saved with the dataset.</summary>
         public unsafe int AddFaceLibrary(string dir)
         {
             UIntPtr n;

@@ -490,6 +490,9 @@ pub struct DatasetBuilder {
     /// Other faces' datasets in this one's names (e.g. the face library's) that training
     /// adds to the samples; they are not part of the dataset and are not saved with it.
     companions: Vec<Dataset>,
+    /// Library faces of other names, read under this dataset's blendshapes when training
+    /// starts ([`DatasetBuilder::training_companions`]).
+    unmatched: Vec<Dataset>,
 }
 
 impl DatasetBuilder {
@@ -518,6 +521,7 @@ impl DatasetBuilder {
             ort_library: None,
             tracker: None,
             companions: Vec::new(),
+            unmatched: Vec::new(),
         })
     }
 
@@ -558,6 +562,7 @@ impl DatasetBuilder {
             ort_library: None,
             tracker: None,
             companions: Vec::new(),
+            unmatched: Vec::new(),
         })
     }
 
@@ -578,6 +583,24 @@ impl DatasetBuilder {
     }
     pub fn companions(&self) -> &[Dataset] {
         &self.companions
+    }
+    /// Sets the library faces whose names differ from this dataset's (replacing any set
+    /// before): training reads them under its blendshapes by what its renders show each
+    /// one does, as the base model reads them (the host's renders are all there is of the
+    /// character: no mesh).
+    pub fn set_unmatched(&mut self, sets: Vec<Dataset>) {
+        self.unmatched = sets;
+    }
+    /// The other faces to train `own` (this builder's [`DatasetBuilder::build`]) with:
+    /// the companions and the faces of other names read under its blendshapes, together
+    /// within the planned number of renders; and the faces that could not be read, with why.
+    pub fn training_companions(&self, own: &Dataset) -> (Vec<Dataset>, Vec<String>) {
+        if self.unmatched.is_empty() {
+            return (self.companions.clone(), Vec::new());
+        }
+        let mut l = crate::synth::library::Companions { sets: self.companions.clone(), skipped: Vec::new(), unmatched: self.unmatched.clone() };
+        l.add_retargeted(own, self.spec.n, crate::synth::library::Basis::Renders);
+        (l.sets, l.skipped)
     }
     pub fn planned(&self) -> usize {
         self.spec.n
@@ -970,6 +993,29 @@ pub(crate) mod synthetic {
         d
     }
 
+    /// `n` samples of blendshapes `names`, each drawn half the time at a random weight,
+    /// whose landmark offsets are the sum of each blendshape's motion (`moves[j]`: one
+    /// landmark and its offset at full weight) at its weight, plus a little noise: renders
+    /// whose motions are known.
+    pub(crate) fn moving(n: usize, names: &[&str], moves: &[(usize, glam::Vec3)], seed: u64) -> Dataset {
+        let k = names.len();
+        let mut d = linear(n, k, seed);
+        d.manifest.topology = names.iter().map(|s| s.to_string()).collect();
+        let mut rng = Rng::new(seed + 1);
+        for i in 0..n {
+            let w: Vec<f32> = (0..k).map(|_| if rng.f32() < 0.5 { rng.f32() } else { 0.0 }).collect();
+            let x = &mut d.features[i * FEATURE_LEN..(i + 1) * FEATURE_LEN];
+            x.iter_mut().for_each(|v| *v = rng.normal() * 0.002);
+            for (j, &(at, m)) in moves.iter().enumerate() {
+                for a in 0..3 {
+                    x[at * 3 + a] += w[j] * m[a];
+                }
+            }
+            d.coefficients[i * k..(i + 1) * k].copy_from_slice(&w);
+        }
+        d
+    }
+
     fn manifest(n: usize, outputs: usize) -> Manifest {
         Manifest {
             format_version: FORMAT_VERSION,
@@ -1049,5 +1095,35 @@ mod tests {
         assert_eq!(p.manifest.character, "synthetic+synthetic");
         assert!(pooled(&[]).is_err());
         assert!(pooled(&[&a, &synthetic::linear(20, 4, 3)]).is_err(), "another topology");
+    }
+
+    /// A host's dataset has renders and no mesh: a library face of other names is read
+    /// under its blendshapes by what the renders of both show each blendshape does.
+    #[test]
+    fn a_hosts_dataset_reads_library_faces_of_other_names_by_its_renders() {
+        use glam::Vec3;
+        // the character's mouth opens twice as far as the face's jaw; its lid as far
+        let own = synthetic::moving(300, &["Mouth_A", "Lid_L"], &[(152, Vec3::new(0.0, -0.4, 0.1)), (386, Vec3::new(0.0, -0.05, 0.0))], 1);
+        let mut face = synthetic::moving(300, &["eyeBlinkLeft", "jawOpen"], &[(386, Vec3::new(0.0, -0.05, 0.0)), (152, Vec3::new(0.0, -0.2, 0.05))], 2);
+        face.manifest.character = "face".into();
+        let mut b = DatasetBuilder::from_dataset(&own).unwrap();
+        let data = b.build().unwrap();
+        assert!(b.training_companions(&data).0.is_empty());
+        b.set_unmatched(vec![face.clone()]);
+        let (sets, skipped) = b.training_companions(&data);
+        assert!(skipped.is_empty(), "{skipped:?}");
+        assert_eq!(sets.len(), 1);
+        let r = &sets[0];
+        assert_eq!(r.manifest.topology, own.manifest.topology);
+        for i in 0..r.manifest.n {
+            let (y, w) = (face.label_row(i), r.label_row(i));
+            assert!((w[0] - y[1] / 2.0).abs() < 0.02 && (w[1] - y[0]).abs() < 0.02, "row {i}: {y:?} -> {w:?}");
+        }
+        // a face whose renders show nothing cannot be read, and says so
+        let mut blind = face.clone();
+        blind.found.iter_mut().for_each(|f| *f = false);
+        b.set_unmatched(vec![blind]);
+        let (sets, skipped) = b.training_companions(&data);
+        assert!(sets.is_empty() && skipped.len() == 1 && skipped[0].contains("face"), "{skipped:?}");
     }
 }

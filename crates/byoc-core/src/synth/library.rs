@@ -55,17 +55,50 @@ pub struct Companions {
     pub unmatched: Vec<Dataset>,
 }
 
+/// What a library face and the character are compared by, to read the face's expressions
+/// under the character's blendshapes ([`Retarget`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Basis {
+    /// Their meshes: each pinned landmark's motion at full weight ([`Motions::measure`]),
+    /// what the artist made.
+    #[default]
+    Mesh,
+    /// Their renders as the base model reads them ([`Motions::from_renders`]): what a
+    /// reader can see, and the only one a host's renders (the C ABI's datasets) have.
+    Renders,
+}
+
+impl Basis {
+    /// `d`'s motions of this kind (None: not recorded, or too few renders to estimate).
+    pub fn motions(self, d: &Dataset) -> Option<Motions> {
+        match self {
+            Basis::Mesh => d.motions.clone(),
+            Basis::Renders => Motions::from_renders(d),
+        }
+    }
+}
+
 impl Companions {
     /// Adds the faces of [`Companions::unmatched`], read under `own`'s blendshapes by what
-    /// they do to the face (when `own` records its motions), to the faces to train with,
-    /// all within `budget` renders. Returns how many were added.
-    pub fn add_retargeted(&mut self, own: &Dataset, budget: usize) -> usize {
-        if own.motions.is_none() {
-            let why = "the character's landmarks could not be pinned to its mesh, so what its blendshapes do is unknown";
+    /// they do to the face (compared by `basis`), to the faces to train with, all within
+    /// `budget` renders. Returns how many were added; faces that cannot be read are listed
+    /// in [`Companions::skipped`] with why.
+    pub fn add_retargeted(&mut self, own: &Dataset, budget: usize, basis: Basis) -> usize {
+        let Some(to) = basis.motions(own) else {
+            let why = match basis {
+                Basis::Mesh => "the character's landmarks could not be pinned to its mesh, so what its blendshapes do is unknown",
+                Basis::Renders => "too few of the character's renders had a face found to tell what its blendshapes do",
+            };
             self.skipped.extend(self.unmatched.iter().map(|d| format!("{} (not every blendshape name of the character, and {why})", d.manifest.character)));
             return 0;
+        };
+        let mut mapped = Vec::new();
+        for d in &self.unmatched {
+            match basis.motions(d) {
+                Some(from) => mapped.push(retarget_with(d, own, &Retarget::between(&from, &to))),
+                None => self.skipped.push(format!("{} (too few renders with a face found to tell what its blendshapes do)", d.manifest.character)),
+            }
         }
-        let mapped: Vec<Dataset> = self.unmatched.iter().filter_map(|d| retarget(d, own)).collect();
         let added = mapped.len();
         if added > 0 {
             let mut all = std::mem::take(&mut self.sets);
@@ -329,9 +362,9 @@ mod tests {
         let mut unmeasured = own.clone();
         unmeasured.motions = None;
         let mut l2 = load_for(&dir, &own.manifest.topology, &[], 100).unwrap();
-        assert_eq!(l2.add_retargeted(&unmeasured, 100), 0);
+        assert_eq!(l2.add_retargeted(&unmeasured, 100, Basis::Mesh), 0);
         assert!(l2.sets.is_empty() && l2.skipped.iter().any(|s| s.contains("face") && s.contains("pinned")), "said, not silent: {:?}", l2.skipped);
-        assert_eq!(l.add_retargeted(&own, 100), 1);
+        assert_eq!(l.add_retargeted(&own, 100, Basis::Mesh), 1);
         let r = &l.sets[0];
         assert_eq!(r.manifest.topology, own.manifest.topology);
         assert_eq!(r.manifest.n, 100);

@@ -48,6 +48,63 @@ impl Motions {
         Ok(Some(Motions { shapes }))
     }
 
+    /// What each blendshape does to the face *as the base model reads it*, estimated from
+    /// a dataset's renders: the landmark offsets of its training split (head frame, pose
+    /// and scale fitted away, reference units) regressed on the coefficients (ridge least
+    /// squares, so an expression is read as the sum of its shapes). Needs no mesh, so a
+    /// host's renders (the C ABI's datasets) have it too. Not comparable with
+    /// [`Motions::measure`]'s: the reader sees a lip roll barely, and part of an open jaw
+    /// as a turn of the head, so compare faces by one kind or the other, never across.
+    /// None with fewer than two found training renders per blendshape, or no coefficient
+    /// ever above 0.
+    pub fn from_renders(d: &crate::synth::dataset::Dataset) -> Option<Motions> {
+        use crate::face::features::SHAPE_LEN;
+        let k = d.n_outputs();
+        let rows = d.rows(crate::synth::dataset::Split::Train);
+        if k == 0 || rows.len() < 2 * k {
+            return None;
+        }
+        let mut gram = ndarray::Array2::<f64>::zeros((k, k));
+        let mut cross = ndarray::Array2::<f64>::zeros((k, SHAPE_LEN));
+        let mut squares = vec![0.0f64; SHAPE_LEN];
+        for &i in &rows {
+            let (w, x) = (d.label_row(i), &d.feature_row(i)[..SHAPE_LEN]);
+            for (q, &xc) in squares.iter_mut().zip(x) {
+                *q += (xc as f64) * (xc as f64);
+            }
+            for (a, &wa) in w.iter().enumerate().filter(|(_, w)| **w != 0.0) {
+                let wa = wa as f64;
+                for (b, &wb) in w.iter().enumerate() {
+                    gram[[a, b]] += wa * wb as f64;
+                }
+                for (c, &xc) in cross.row_mut(a).iter_mut().zip(x) {
+                    *c += wa * xc as f64;
+                }
+            }
+        }
+        let trace: f64 = (0..k).map(|a| gram[[a, a]]).sum();
+        if !(trace > 0.0) {
+            return None;
+        }
+        // a small ridge: shapes never drawn get no motion, shapes drawn together split it
+        let ridge = 1e-3 * trace / k as f64;
+        let e = crate::util::linalg::cholesky_solve(&gram, ridge, &cross)?;
+        let inverse = crate::util::linalg::cholesky_solve(&gram, ridge, &ndarray::Array2::eye(k))?;
+        // Each landmark coordinate's motion is kept only where it stands clear of the
+        // reader's noise (3 standard errors): a shape moves a few landmarks, and the noise
+        // of all the others would add to its size and shrink every weight read by it.
+        let dof = (rows.len() - k).max(1) as f64;
+        let noise: Vec<f64> = (0..SHAPE_LEN).map(|c| ((squares[c] - (0..k).map(|j| e[[j, c]] * cross[[j, c]]).sum::<f64>()).max(0.0) / dof).sqrt()).collect();
+        let shapes = (0..k)
+            .map(|j| {
+                let se = inverse[[j, j]].max(0.0).sqrt();
+                let keep = |c: usize| if e[[j, c]].abs() > 3.0 * se * noise[c] { e[[j, c]] as f32 } else { 0.0 };
+                (0..SHAPE_LEN / 3).map(|p| Vec3::new(keep(3 * p), keep(3 * p + 1), keep(3 * p + 2))).collect()
+            })
+            .collect();
+        Some(Motions { shapes })
+    }
+
     /// As stored: blendshape after blendshape, each landmark's x, y, z.
     pub fn to_values(&self) -> Vec<f32> {
         self.shapes.iter().flat_map(|m| m.iter().flat_map(|v| v.to_array())).collect()
@@ -115,5 +172,32 @@ mod tests {
         let mut bad = m.to_values();
         bad[5] = f32::NAN;
         assert!(Motions::from_values(&bad, 2).is_none(), "not finite");
+    }
+
+    #[test]
+    fn motions_read_from_renders_are_the_shapes_that_sum_to_each_expression() {
+        use crate::face::features::SHAPE_LEN;
+        let truth = [(152, Vec3::new(0.0, -0.3, 0.1)), (386, Vec3::new(0.0, -0.05, 0.0)), (61, Vec3::new(0.08, 0.02, 0.0))];
+        let (n, k) = (400, truth.len());
+        let d = crate::synth::dataset::synthetic::moving(n, &["a", "b", "c"], &truth, 2);
+        let m = Motions::from_renders(&d).expect("enough renders");
+        assert_eq!(m.shapes.len(), k);
+        for (j, &(at, want)) in truth.iter().enumerate() {
+            assert!((m.shapes[j][at] - want).length() < 0.01, "shape {j} at {at}: {} for {want}", m.shapes[j][at]);
+            let elsewhere = m.shapes[j].iter().enumerate().filter(|(i, _)| *i != at).map(|(_, v)| v.length()).fold(0.0, f32::max);
+            assert!(elsewhere < 0.01, "shape {j} moves nothing else: {elsewhere}");
+        }
+        assert_eq!(m.shapes[0].len() * 3, SHAPE_LEN);
+        // a shape never drawn moves nothing; too few renders tell nothing
+        let mut unused = d.clone();
+        (0..n).for_each(|i| unused.coefficients[i * k + 2] = 0.0);
+        let u = Motions::from_renders(&unused).unwrap();
+        assert!(u.sizes()[2] < 1e-6 && u.sizes()[0] > 0.2, "{:?}", u.sizes());
+        let mut few = d.clone();
+        few.found.iter_mut().skip(4).for_each(|f| *f = false);
+        assert!(Motions::from_renders(&few).is_none());
+        let mut blank = d.clone();
+        blank.coefficients.iter_mut().for_each(|c| *c = 0.0);
+        assert!(Motions::from_renders(&blank).is_none(), "no coefficient above 0");
     }
 }
