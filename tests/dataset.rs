@@ -580,6 +580,12 @@ fn adapt_trains_with_the_face_library_but_not_with_its_own_face() {
     assert!(jaw["shown"].as_f64().unwrap() > 0.5, "the astronaut's own jaw shapes make most of another face's jawOpen: {jaw}");
     let d = byoc_core::synth::dataset::Dataset::load(&read).unwrap();
     assert_eq!(d.manifest.topology.len(), 113);
+    // between two ARKit faces, the reading by motion comes close to the names they share
+    let run = cli().args(["retarget", "--json", "--dataset"]).arg(lib.join("obama_arkit52")).arg("--to").arg(lib.join("astronaut_arkit52")).arg("--out").arg(dir.join("obama_as_astronaut")).output().unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let r: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    assert_eq!(r["by_name"]["blendshapes"], 52, "{}", r["by_name"]);
+    assert!(r["by_name"]["key_r"].as_f64().unwrap() > 0.5 && r["by_name"]["ratio"].as_f64().unwrap() < 1.0, "{}", r["by_name"]);
     // compared by the renders instead, 100 renders cannot tell what 113 blendshapes do:
     // refused, naming the dataset, and nothing written
     let by_renders = dir.join("by_renders");

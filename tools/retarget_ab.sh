@@ -43,3 +43,19 @@ if [ -f ../shared/characters/vroid.glb ]; then
   names=$($BIN character info ../shared/characters/vroid.glb | awk 'NR > 1 {print $2}' | grep '^Fcl_' | grep -v 'Fcl_HA_\|Neutral' | .cache/venv/bin/python -c 'import json, sys; print(json.dumps(sys.stdin.read().split()))')
   run vroid_fcl ../shared/characters/vroid.glb --topology "$names"
 fi
+# The map itself, checked where the names say what it should give: each test face read
+# under an ARKit face of the library and under the VRoid's own ARKit set as if their names
+# were unknown, scored against the names both have (`byoc retarget` prints it), by the
+# meshes and by the renders.
+if [ -f ../shared/characters/vroid.glb ]; then
+  arkit=$($BIN character info ../shared/characters/vroid.glb | awk 'NR > 1 {print $2}' | grep -v '^Fcl_\|^viseme\|Neutral' | .cache/venv/bin/python -c 'import json, sys; print(json.dumps(sys.stdin.read().split()))')
+  [ -f "$W/vroid_arkit/manifest.json" ] || $BIN dataset --character ../shared/characters/vroid.glb --topology "$arkit" --n 2000 --out "$W/vroid_arkit" > "$W/vroid_arkit.log"
+fi
+for by in mesh renders; do
+  for to in "$BYOC_HOME/faces/astronaut_arkit52" "$W/vroid_arkit"; do
+    [ -f "$to/manifest.json" ] || continue
+    for f in $TEST; do
+      echo "by the $by, $f read under $(basename "$to"): $($BIN retarget --by $by --dataset "$W/test_$f" --to "$to" --out "$W/map_check" | grep 'names both have' | sed 's/.*have: //')"
+    done
+  done
+done

@@ -269,7 +269,15 @@ pub fn adapt(common: &crate::Common, a: AdaptArgs) -> crate::Result<()> {
         d.save(dir)?;
     }
     // faces without the character's names, read under its blendshapes by what they do
-    let retargeted = library.as_mut().map_or(0, |l| l.add_retargeted(&d, spec.n, a.retarget_by));
+    // a character whose landmarks could not be pinned to its mesh is read by its renders
+    let basis = match (a.retarget_by, &d.motions, &library) {
+        (library::Basis::Mesh, None, Some(l)) if !l.unmatched.is_empty() => {
+            eprintln!("{}'s landmarks could not be pinned to its mesh: the library's faces of other names are read by what its renders show its blendshapes do", c.name);
+            library::Basis::Renders
+        }
+        (b, _, _) => b,
+    };
+    let retargeted = library.as_mut().map_or(0, |l| l.add_retargeted(&d, spec.n, basis));
     // the companions, read as the character's names, each drawn from its own seed
     let mut parts = Vec::new();
     for (k, companion) in companions.iter().enumerate() {
@@ -317,7 +325,7 @@ pub fn adapt(common: &crate::Common, a: AdaptArgs) -> crate::Result<()> {
         let renders: usize = l.sets.iter().map(|d| d.manifest.n).sum();
         println!("  face library     {} faces, {renders} renders ({})", names.len(), if names.is_empty() { "none usable".to_string() } else { names.join(", ") });
         if retargeted > 0 {
-            let by = match a.retarget_by { library::Basis::Mesh => "as their meshes say", library::Basis::Renders => "as the base model reads their renders" };
+            let by = match basis { library::Basis::Mesh => "as their meshes say", library::Basis::Renders => "as the base model reads their renders" };
             println!("                   {retargeted} of them read under {}'s blendshapes by what they do to the face ({by}), not by name", c.name);
         }
         for s in &l.skipped {

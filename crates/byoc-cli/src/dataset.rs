@@ -173,6 +173,24 @@ pub fn rules(cmd: RulesCommand) -> crate::Result<()> {
     Ok(())
 }
 
+/// Where the two faces share blendshape names, the reading by motion scored against them:
+/// a check of the map that does not depend on it (between two ARKit faces it should come
+/// close to the names). None when they share none.
+fn against_shared_names(face: &dataset::Dataset, read: &dataset::Dataset) -> Option<(usize, byoc_core::adapter::metrics::Scores)> {
+    use byoc_core::anim::binding::normalize;
+    let theirs: Vec<String> = read.manifest.topology.iter().map(|n| normalize(n)).collect();
+    let pairs: Vec<(usize, usize)> = face.manifest.topology.iter().enumerate().filter_map(|(i, n)| theirs.iter().position(|t| *t == normalize(n)).map(|j| (i, j))).collect();
+    if pairs.is_empty() {
+        return None;
+    }
+    let n = face.manifest.n;
+    let pick = |d: &dataset::Dataset, col: fn(&(usize, usize)) -> usize| ndarray::Array2::from_shape_fn((n, pairs.len()), |(r, c)| d.label_row(r)[col(&pairs[c])]);
+    let (labels, pred) = (pick(face, |p| p.0), pick(read, |p| p.1));
+    let mean = labels.mean_axis(ndarray::Axis(0))?;
+    let names: Vec<String> = pairs.iter().map(|p| face.manifest.topology[p.0].clone()).collect();
+    Some((pairs.len(), byoc_core::adapter::metrics::score(pred.view(), labels.view(), mean.view(), &names)))
+}
+
 /// `byoc retarget`: one face's dataset read under another character's blendshapes.
 #[derive(clap::Args)]
 pub struct RetargetArgs {
@@ -206,6 +224,7 @@ pub fn retarget(a: RetargetArgs) -> crate::Result<()> {
     let map = Retarget::between(&from, &to);
     let out = library::retarget_with(&d, &own, &map);
     out.save(&a.out)?;
+    let by_name = against_shared_names(&d, &out);
     // what each of the face's blendshapes becomes: its largest weights at full strength
     let names = &own.manifest.topology;
     // (the face's blendshape, the share of its motion shown, what it becomes)
@@ -227,10 +246,14 @@ pub fn retarget(a: RetargetArgs) -> crate::Result<()> {
         .collect();
     if a.json {
         let rows: Vec<_> = rows.iter().map(|(n, s, t)| json!({"blendshape": n, "shown": s, "becomes": t.iter().map(|(n, w)| json!({"blendshape": n, "weight": w})).collect::<Vec<_>>()})).collect();
-        println!("{}", json!({"dataset": a.out.display().to_string(), "from": d.manifest.character, "to": own.manifest.character, "unused": map.usable().iter().filter(|&&u| !u).count(), "blendshapes": rows}));
+        let by_name = by_name.map(|(k, m)| json!({"blendshapes": k, "mae": m.mae, "zero_mae": m.zero_mae, "ratio": m.ratio, "mean_r": m.mean_r, "key_r": m.key_r}));
+        println!("{}", json!({"dataset": a.out.display().to_string(), "from": d.manifest.character, "to": own.manifest.character, "unused": map.usable().iter().filter(|&&u| !u).count(), "blendshapes": rows, "by_name": by_name}));
         return Ok(());
     }
     println!("{} read under {}'s {} blendshapes ({} move no landmark and are never used): {}", d.manifest.character, own.manifest.character, names.len(), map.usable().iter().filter(|&&u| !u).count(), a.out.display());
+    if let Some((k, m)) = &by_name {
+        println!("  against the {k} blendshape names both have: {}", m.summary());
+    }
     for (n, s, t) in rows {
         let becomes: Vec<String> = t.iter().map(|(n, w)| format!("{n} {w:.2}")).collect();
         println!("  {n:<22} shown {:>3.0}%  -> {}", s * 100.0, if becomes.is_empty() { "nothing".to_string() } else { becomes.join(", ") });
