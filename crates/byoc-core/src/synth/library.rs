@@ -50,7 +50,7 @@ pub struct Companions {
     /// face does not have and no motions to read it by).
     pub skipped: Vec<String>,
     /// Faces that lack the character's names but record what their blendshapes do to the
-    /// face: [`retarget`] reads them under the character's blendshapes once its own
+    /// face: [`Companions::add_retargeted`] reads them under the character's blendshapes once its own
     /// dataset (and so its motions) is made.
     pub unmatched: Vec<Dataset>,
 }
@@ -176,15 +176,9 @@ pub fn remap(d: &Dataset, topology: &[String]) -> Option<Dataset> {
 }
 
 /// `d` read under the blendshapes of `own` (another character's dataset) by what each
-/// does to the face (`synth::retarget`): each label row becomes the weights of `own`'s
-/// blendshapes that move its landmarks most like `d`'s face moved. None when either does
-/// not record its motions.
-pub fn retarget(d: &Dataset, own: &Dataset) -> Option<Dataset> {
-    let map = Retarget::between(d.motions.as_ref()?, own.motions.as_ref()?);
-    Some(retarget_with(d, own, &map))
-}
-
-/// [`retarget`] with the map already made (`Retarget::between` `d`'s and `own`'s motions).
+/// does to the face (`synth::retarget`), with `map` made [`Retarget::between`] their
+/// motions: each label row becomes the weights of `own`'s blendshapes that move its
+/// landmarks most like `d`'s face moved.
 pub fn retarget_with(d: &Dataset, own: &Dataset, map: &Retarget) -> Dataset {
     let mut out = d.clone();
     out.coefficients = (0..d.manifest.n).flat_map(|i| map.map(d.label_row(i))).collect();

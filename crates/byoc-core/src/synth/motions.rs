@@ -1,6 +1,8 @@
 //! What each blendshape does to the face, measured on the character's geometry: the motion
 //! of every mesh landmark (the vertices [`LandmarkAnchors`] pinned under the base model's
-//! landmarks) at full weight against the rest pose, in a frame of the face itself.
+//! landmarks) at full weight against the rest pose, in a frame of the face itself; or,
+//! where there is no geometry (a host's renders), estimated from the renders
+//! ([`Motions::from_renders`]).
 //!
 //! The frame makes motions of different characters comparable, whatever their model space:
 //! x runs from the subject's right outer eye corner to the left one, y from the chin up to
@@ -53,8 +55,9 @@ impl Motions {
     /// and scale fitted away, reference units) regressed on the coefficients (ridge least
     /// squares, so an expression is read as the sum of its shapes). Needs no mesh, so a
     /// host's renders (the C ABI's datasets) have it too. Not comparable with
-    /// [`Motions::measure`]'s: the reader sees a lip roll barely, and part of an open jaw
-    /// as a turn of the head, so compare faces by one kind or the other, never across.
+    /// [`Motions::measure`]'s: the reader barely sees a lip roll, and reads an open jaw
+    /// with a depth the mesh does not have, so compare faces by one kind or the other,
+    /// never across.
     /// None with fewer than two found training renders per blendshape, or no coefficient
     /// ever above 0.
     pub fn from_renders(d: &crate::synth::dataset::Dataset) -> Option<Motions> {
