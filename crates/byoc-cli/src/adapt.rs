@@ -163,7 +163,8 @@ pub struct AdaptArgs {
     companion_n: usize,
     /// The face library to train with (see `byoc faces`; default: <home>/faces when it
     /// exists). Faces whose names do not cover the character's blendshapes are read under
-    /// them by what each blendshape does to the face (measured on both meshes),
+    /// them by what each blendshape does to the face (measured on both meshes, or see
+    /// --retarget-by),
     /// and the library never adds more renders than the character's own
     #[arg(long, conflicts_with = "no_faces")]
     faces: Option<PathBuf>,
