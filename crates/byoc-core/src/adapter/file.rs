@@ -164,8 +164,7 @@ pub fn from_bytes(b: &[u8], name: &str) -> Result<Adapter> {
     {
         return Err(err("MediaPipe prior weights out of [0, 1] or not one per blendshape".into()));
     }
-    let terms_ok = |t: &[super::PriorTerms]| t.len() == meta.topology.len() && t.iter().flatten().all(|&(k, c)| k < crate::face::blendshapes::NUM_SCORES && c.is_finite() && (0.0..=4.0).contains(&c));
-    if !meta.prior_terms.as_deref().is_none_or(terms_ok) {
+    if !meta.prior_terms.as_deref().is_none_or(|t| super::valid_prior_terms(t, meta.topology.len())) {
         return Err(err("MediaPipe prior terms are not one list per blendshape of scores that exist, with coefficients in [0, 4]".into()));
     }
     if (version == FORMAT_VERSION_PRIOR_TERMS) != meta.prior_terms.is_some() {

@@ -391,7 +391,7 @@ pub struct AdapterMeta {
     pub prior_weights: Vec<f32>,
     /// Per output, the MediaPipe scores its prior mixes in and with what coefficient,
     /// where they are not the one score of its ARKit name: a character of other names
-    /// gets them from what its blendshapes do to the face (`synth::retarget::prior_terms`).
+    /// gets them from what its blendshapes do to the face (`synth::library::prior_terms`).
     /// Absent: by name.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub prior_terms: Option<Vec<PriorTerms>>,
@@ -415,6 +415,12 @@ pub struct Adapter {
 /// clamped to [0, 1] (when predicting and when training).
 pub(crate) fn prior_score(features: &[f32], terms: &[(usize, f32)]) -> f32 {
     terms.iter().map(|&(k, c)| c * features[crate::face::features::SHAPE_LEN + k].clamp(0.0, 1.0)).sum::<f32>().clamp(0.0, 1.0)
+}
+
+/// Whether `terms` are a prior for `outputs` blendshapes: one list per output, of scores
+/// that exist, with finite coefficients in [0, 4].
+pub fn valid_prior_terms(terms: &[PriorTerms], outputs: usize) -> bool {
+    terms.len() == outputs && terms.iter().flatten().all(|&(k, c)| k < crate::face::blendshapes::NUM_SCORES && c.is_finite() && (0.0..=4.0).contains(&c))
 }
 
 /// Per blendshape name, the MediaPipe score of the same ARKit name.
@@ -509,7 +515,7 @@ impl Adapter {
 
     /// Gives the prior these terms (one list per output; see [`AdapterMeta::prior_terms`]).
     pub fn set_prior_terms(&mut self, terms: Vec<PriorTerms>) -> Result<()> {
-        if terms.len() != self.outputs() || terms.iter().flatten().any(|&(k, c)| k >= crate::face::blendshapes::NUM_SCORES || !c.is_finite() || !(0.0..=4.0).contains(&c)) {
+        if !valid_prior_terms(&terms, self.outputs()) {
             return Err(Error::invalid("MediaPipe prior terms must be one list per blendshape of existing scores, coefficients in [0, 4]"));
         }
         self.prior_map = terms.clone();
