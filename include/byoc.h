@@ -17,7 +17,7 @@
 #include <stdint.h>
 
 // Bumped whenever a signature, a struct layout or a meaning changes.
-#define BYOC_ABI_VERSION 9
+#define BYOC_ABI_VERSION 10
 
 // Values in one frame's expression features (feature layout 4: 1404 landmark offsets,
 // then MediaPipe's 52 blendshape scores).
@@ -400,6 +400,32 @@ byoc_status byoc_dataset_add(struct byoc_dataset *dataset,
                              size_t count,
                              uint32_t *found);
 
+// The character's geometry, so that what each blendshape does to the face is measured on
+// its mesh: training then reads the face library's faces of other names by those motions
+// (as `byoc adapt` reads a glTF's), not by what the renders show, and mirrors the samples
+// by the sides the motions show rather than by the names. Give every vertex of the meshes
+// the blendshapes move (concatenated), after `byoc_dataset_set_rest`, from the same
+// camera and pose:
+// - `screen`: `3 * vertices` values, x, y in the rest render's pixels (y from the top row,
+//   or from the bottom one when `bottom_up` is 1, as Unity's `WorldToScreenPoint` gives
+//   it), then the distance from the camera;
+// - `rest`: `3 * vertices` values, the vertex at rest in any model space;
+// - `deltas`: `deltas_len` = blendshapes × `3 * vertices` values, blendshape after
+//   blendshape (the dataset's order), each vertex's motion at full weight in that space
+//   (0 where a blendshape's mesh does not have the vertex).
+// `moving` (may be NULL) gets how many blendshapes move a vertex under the landmarks.
+// Before the rest pose, with lengths that do not match, values that are not finite, or
+// vertices that do not lie under the face in the rest render:
+// `BYOC_ERR_INVALID_ARGUMENT`, changing nothing. A later call replaces the mesh.
+byoc_status byoc_dataset_set_mesh(struct byoc_dataset *dataset,
+                                  const float *screen,
+                                  const float *rest,
+                                  size_t vertices,
+                                  const float *deltas,
+                                  size_t deltas_len,
+                                  uint32_t bottom_up,
+                                  size_t *moving);
+
 // Samples added so far and how many of them had a face found.
 byoc_status byoc_dataset_count(const struct byoc_dataset *dataset, size_t *samples, size_t *found);
 
@@ -414,10 +440,11 @@ byoc_status byoc_dataset_load(const char *dir,
 // to what `byoc_trainer_new` trains on: other faces' renders under this dataset's
 // blendshapes, so that the adapter has seen more than one face (the adapter is still
 // scored on this dataset's own test samples). A face whose names do not cover the
-// dataset's is read under its blendshapes by what each does to the face, as the base
-// model reads this dataset's renders and the face's (when `byoc_trainer_new` starts, once
-// the renders are in; a face that cannot be read so, for want of renders with a face
-// found, is left out then). A face named like its character is left out; together the
+// dataset's is read under its blendshapes by what each does to the face (when
+// `byoc_trainer_new` starts, once the renders are in): on the meshes, when the host gave
+// its own (`byoc_dataset_set_mesh`), else as the base model reads this dataset's renders
+// and the face's (a face that cannot be read so, for want of renders with a face found,
+// is left out then). A face named like its character is left out; together the
 // faces add at most as many samples as were planned. `faces` (may be NULL) gets how many
 // faces were added (0 is not an error). Replaces an earlier call's faces; they are not saved with
 // the dataset. A corrupt entry (or one read against another reference face) is

@@ -212,6 +212,50 @@ pub extern "C" fn byoc_dataset_add(dataset: *mut byoc_dataset, frame: *const byo
     })
 }
 
+/// The character's geometry, so that what each blendshape does to the face is measured on
+/// its mesh: training then reads the face library's faces of other names by those motions
+/// (as `byoc adapt` reads a glTF's), not by what the renders show, and mirrors the samples
+/// by the sides the motions show rather than by the names. Give every vertex of the meshes
+/// the blendshapes move (concatenated), after `byoc_dataset_set_rest`, from the same
+/// camera and pose:
+/// - `screen`: `3 * vertices` values, x, y in the rest render's pixels (y from the top row,
+///   or from the bottom one when `bottom_up` is 1, as Unity's `WorldToScreenPoint` gives
+///   it), then the distance from the camera;
+/// - `rest`: `3 * vertices` values, the vertex at rest in any model space;
+/// - `deltas`: `deltas_len` = blendshapes × `3 * vertices` values, blendshape after
+///   blendshape (the dataset's order), each vertex's motion at full weight in that space
+///   (0 where a blendshape's mesh does not have the vertex).
+/// `moving` (may be NULL) gets how many blendshapes move a vertex under the landmarks.
+/// Before the rest pose, with lengths that do not match, values that are not finite, or
+/// vertices that do not lie under the face in the rest render:
+/// `BYOC_ERR_INVALID_ARGUMENT`, changing nothing. A later call replaces the mesh.
+#[no_mangle]
+pub extern "C" fn byoc_dataset_set_mesh(
+    dataset: *mut byoc_dataset,
+    screen: *const f32,
+    rest: *const f32,
+    vertices: usize,
+    deltas: *const f32,
+    deltas_len: usize,
+    bottom_up: u32,
+    moving: *mut usize,
+) -> byoc_status {
+    guard(|| {
+        let bottom_up = flag(bottom_up, "bottom_up")?;
+        let len = vertices.checked_mul(3).ok_or_else(|| Failure::invalid(format!("{vertices} vertices is more than memory holds")))?;
+        let points = |v: &[f32]| v.chunks_exact(3).map(glam::Vec3::from_slice).collect::<Vec<_>>();
+        if deltas_len % 3 != 0 {
+            return Err(Failure::invalid(format!("deltas_len {deltas_len} is not 3 values per vertex")));
+        }
+        let (screen, rest, deltas) = (points(slice_in(screen, len, "screen")?), points(slice_in(rest, len, "rest")?), points(slice_in(deltas, deltas_len, "deltas")?));
+        with(dataset, "dataset", |d| {
+            let n = d.set_mesh(&screen, &rest, &deltas, bottom_up)?;
+            write_opt(moving, n);
+            Ok(())
+        })
+    })
+}
+
 /// Samples added so far and how many of them had a face found.
 #[no_mangle]
 pub extern "C" fn byoc_dataset_count(dataset: *const byoc_dataset, samples: *mut usize, found: *mut usize) -> byoc_status {
@@ -241,10 +285,11 @@ pub extern "C" fn byoc_dataset_load(dir: *const c_char, models_dir: *const c_cha
 /// to what `byoc_trainer_new` trains on: other faces' renders under this dataset's
 /// blendshapes, so that the adapter has seen more than one face (the adapter is still
 /// scored on this dataset's own test samples). A face whose names do not cover the
-/// dataset's is read under its blendshapes by what each does to the face, as the base
-/// model reads this dataset's renders and the face's (when `byoc_trainer_new` starts, once
-/// the renders are in; a face that cannot be read so, for want of renders with a face
-/// found, is left out then). A face named like its character is left out; together the
+/// dataset's is read under its blendshapes by what each does to the face (when
+/// `byoc_trainer_new` starts, once the renders are in): on the meshes, when the host gave
+/// its own (`byoc_dataset_set_mesh`), else as the base model reads this dataset's renders
+/// and the face's (a face that cannot be read so, for want of renders with a face found,
+/// is left out then). A face named like its character is left out; together the
 /// faces add at most as many samples as were planned. `faces` (may be NULL) gets how many
 /// faces were added (0 is not an error). Replaces an earlier call's faces; they are not saved with
 /// the dataset. A corrupt entry (or one read against another reference face) is

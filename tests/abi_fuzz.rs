@@ -78,6 +78,7 @@ const EXPORTS: &[&str] = &[
     "byoc_dataset_name",
     "byoc_dataset_save",
     "byoc_dataset_add_face_library",
+    "byoc_dataset_set_mesh",
     "byoc_train_options_default",
     "byoc_trainer_new",
     "byoc_trainer_step",
@@ -1146,6 +1147,7 @@ impl<'a> World<'a> {
             (2, World::op_dataset_frames),
             (1, World::op_dataset_save),
             (1, World::op_dataset_face_library),
+            (1, World::op_dataset_mesh),
             (3, World::op_trainer),
             (3, World::op_binding_new),
             (8, World::op_binding_queries),
@@ -1918,6 +1920,37 @@ impl<'a> World<'a> {
             }
         } else {
             self.untouched("*faces", faces == SENT_PTR);
+        }
+    }
+
+    /// A mesh of a few vertices around where a face would be in the fuzzer's frames, with
+    /// lengths that lie and values that are not numbers.
+    fn op_dataset_mesh(&mut self) {
+        let (d, role) = self.pick(Kind::Dataset, false);
+        let h = self.meta(Kind::Dataset, d, role);
+        let v = [0usize, 1, 12, 400][self.r.below(4)];
+        let mut screen: Vec<f32> = (0..v).flat_map(|_| [self.r.f32(0.0, 256.0), self.r.f32(0.0, 256.0), self.r.f32(1.0, 2.0)]).collect();
+        let mut rest: Vec<f32> = (0..3 * v).map(|_| self.r.f32(-1.0, 1.0)).collect();
+        let mut deltas: Vec<f32> = (0..3 * v * h.n).map(|_| self.r.f32(-0.1, 0.1)).collect();
+        for a in [&mut screen, &mut rest, &mut deltas] {
+            if !a.is_empty() && self.r.chance(0.1) {
+                let i = self.r.below(a.len());
+                a[i] = self.r.pick(NASTY_F32);
+            }
+        }
+        let vertices = if self.r.chance(0.85) { v } else { lying_len(&mut self.r, v, v, 12) };
+        let deltas_len = if self.r.chance(0.85) { deltas.len() } else { lying_len(&mut self.r, deltas.len(), deltas.len(), 4) };
+        let bottom_up = if self.r.chance(0.9) { self.r.below(2) as u32 } else { 2 + self.r.below(9) as u32 };
+        let null_out = self.r.chance(0.3);
+        let mut moving = SENT_PTR;
+        self.desc = format!("byoc_dataset_set_mesh({d:#x} {role:?}, {vertices} of {v} vertices, deltas[{deltas_len}] of {}, bottom_up {bottom_up})", deltas.len());
+        let s = call!(self, byoc_dataset_set_mesh(d as *mut _, screen.as_ptr(), rest.as_ptr(), vertices, deltas.as_ptr(), deltas_len, bottom_up, if null_out { null_mut() } else { &mut moving }));
+        if self.status(s, &[role], None) {
+            if !null_out && moving > h.n {
+                self.fail("count", None, format!("{moving} of {} blendshapes move the face", h.n));
+            }
+        } else {
+            self.untouched("*moving", moving == SENT_PTR);
         }
     }
 

@@ -76,6 +76,7 @@ fn every_export_survives_null_arguments() {
     st!(byoc_dataset_count(null(), null_mut(), null_mut()));
     st!(byoc_dataset_save(null(), null()));
     st!(byoc_dataset_add_face_library(null_mut(), null(), null_mut()));
+    st!(byoc_dataset_set_mesh(null_mut(), null(), null(), 1, null(), 3, 0, null_mut()));
     st!(byoc_dataset_load(null(), null(), null(), null_mut()));
     st!(byoc_dataset_blendshape_count(null(), null_mut()));
     st!(byoc_dataset_name(null(), 0, null_mut(), 0, null_mut()));

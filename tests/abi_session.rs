@@ -130,7 +130,16 @@ fn adapter_through_the_abi(dir: &Path) -> *mut byoc_adapter {
         // samples before the rest pose are refused
         let mut coefs = vec![0.0f32; names.len()];
         assert_eq!(byoc_dataset_add(ds, &rest.view(), coefs.as_ptr(), coefs.len(), null_mut()), BYOC_ERR_INVALID_ARGUMENT);
+        // the mesh is pinned under the rest pose's landmarks: refused before it
+        let (screen, rest_points, deltas) = host_mesh(&c, &camera, &o);
+        let vertices = rest_points.len() / 3;
+        let mut moving = usize::MAX;
+        assert_eq!(byoc_dataset_set_mesh(ds, screen.as_ptr(), rest_points.as_ptr(), vertices, deltas.as_ptr(), deltas.len(), 1, &mut moving), BYOC_ERR_INVALID_ARGUMENT);
         ok(byoc_dataset_set_rest(ds, &rest.view()));
+        assert_eq!(byoc_dataset_set_mesh(ds, screen.as_ptr(), rest_points.as_ptr(), vertices, deltas.as_ptr(), deltas.len() - 3, 1, &mut moving), BYOC_ERR_INVALID_ARGUMENT);
+        assert_eq!(moving, usize::MAX, "nothing written on an error");
+        ok(byoc_dataset_set_mesh(ds, screen.as_ptr(), rest_points.as_ptr(), vertices, deltas.as_ptr(), deltas.len(), 1, &mut moving));
+        assert!(moving >= names.len() * 3 / 4 && moving <= names.len(), "{moving} of {} blendshapes move the face", names.len());
         for i in 0..planned {
             ok(byoc_dataset_sample(ds, i, coefs.as_mut_ptr(), coefs.len()));
             let img = HostFrame::from_render(&r.render(&c, &coefs, &camera, &o).unwrap(), true);
@@ -206,6 +215,16 @@ fn adapter_through_the_abi(dir: &Path) -> *mut byoc_adapter {
         ok(byoc_dataset_save(ds, cpath(&path.with_extension("dataset")).as_ptr()));
         byoc_adapter_free(a);
         byoc_dataset_free(ds);
+        // what the mesh says each blendshape does, as the dataset records it
+        let saved = byoc_core::synth::dataset::Dataset::load(&path.with_extension("dataset")).unwrap();
+        let m = saved.motions.as_ref().expect("measured on the host's mesh");
+        let shape = |n: &str| &m.shapes[saved.manifest.topology.iter().position(|t| t == n).unwrap()];
+        let (jaw, blink) = (shape("jawOpen"), shape("eyeBlinkLeft"));
+        assert!(jaw[152].y < -0.1 && jaw[152].length() > 4.0 * jaw[10].length(), "jawOpen lowers the chin, not the forehead: {} {}", jaw[152], jaw[10]);
+        assert!(blink[386].y < -0.02 && blink[159].length() < 0.25 * blink[386].length(), "eyeBlinkLeft lowers the left upper lid, not the right: {} {}", blink[386], blink[159]);
+        let mirror = saved.manifest.mirror.as_ref().expect("sides checked against the motions");
+        let at = |n: &str| saved.manifest.topology.iter().position(|t| t == n);
+        assert_eq!(mirror[at("eyeBlinkLeft").unwrap()], at("eyeBlinkRight"));
         path
     });
     let copy = dir.join("adapter.byoc");
@@ -214,6 +233,30 @@ fn adapter_through_the_abi(dir: &Path) -> *mut byoc_adapter {
     let mut a = null_mut();
     ok(byoc_adapter_load(cpath(&copy).as_ptr(), &mut a));
     a
+}
+
+/// What a host passes to `byoc_dataset_set_mesh`, the way Unity has it: every vertex of
+/// the meshes the blendshapes move, at rest, with its screen position (y from the bottom
+/// row, as `WorldToScreenPoint` gives it) and distance from the camera, and its motion
+/// under each blendshape at full weight.
+fn host_mesh(c: &Character, camera: &Camera, o: &RenderOptions) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
+    let face = c.face_meshes();
+    let k = c.blendshapes.len();
+    let vertices = |w: &[f32]| -> Vec<glam::Vec3> { c.pose(w).unwrap().iter().filter(|p| face.contains(&p.primitive.mesh)).flat_map(|p| p.positions.clone()).collect() };
+    let rest = vertices(&vec![0.0; k]);
+    let forward = (camera.target - camera.eye).normalize();
+    let mut screen = Vec::with_capacity(rest.len() * 3);
+    for v in &rest {
+        let q = camera.project(*v, o).unwrap();
+        screen.extend([q.x, o.height as f32 - q.y, (*v - camera.eye).dot(forward)]);
+    }
+    let mut deltas = Vec::with_capacity(k * rest.len() * 3);
+    for j in 0..k {
+        let mut w = vec![0.0; k];
+        w[j] = 1.0;
+        deltas.extend(vertices(&w).iter().zip(&rest).flat_map(|(p, r)| (*p - *r).to_array()));
+    }
+    (screen, rest.iter().flat_map(|v| v.to_array()).collect(), deltas)
 }
 
 /// Steps a trainer, retrying while another thread's polling holds it for an instant.

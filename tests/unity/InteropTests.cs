@@ -891,9 +891,17 @@ namespace Byoc.Tests
             {
                 var c = new float[names.Length];
                 Assert.Status(ByocStatus.InvalidArgument, () => { var f = PinnedFrame(p); try { d.Add(ref f, c); } finally { UnpinAll(); } }, "a sample before the rest pose");
+                // one vertex, far outside the picture: refused before the rest pose, and after it
+                // because no landmark lies over it
+                float[] screen = { -5000f, -5000f, 1f }, at = { 0f, 0f, 0f }, deltas = new float[3 * names.Length];
+                Assert.Status(ByocStatus.InvalidArgument, () => d.SetMesh(screen, at, deltas, true), "a mesh before the rest pose");
                 var rest = PinnedFrame(p);
                 d.SetRest(ref rest);
                 UnpinAll();
+                var off = Assert.Status(ByocStatus.InvalidArgument, () => d.SetMesh(screen, at, deltas, true), "a mesh that is not under the face");
+                Assert.True(off.NativeMessage.Contains("no vertex under them"), "says why: " + off.NativeMessage);
+                Assert.Status(ByocStatus.InvalidArgument, () => d.SetMesh(screen, at, new float[3], true), "deltas of one blendshape for four");
+                Assert.Throws<ArgumentException>(() => d.SetMesh(new float[6], at, deltas, true), "screen and rest of different lengths");
                 for (int i = 0; i < 12; i++)
                 {
                     d.Sample(i, c);

@@ -45,6 +45,9 @@ namespace Byoc.EditorTools
         ByocTrainProgress _progress;
         ByocAdapterMetrics _metrics;
         int _libraryFaces;
+        /// <summary>How many blendshapes the mesh shows moving the face; -1 when what they do is
+        /// read from the renders instead (the mesh could not be pinned under the face).</summary>
+        int _meshShapes = -1;
         string _message = "";
         Texture2D _preview;
         bool _optionsLoaded;
@@ -128,7 +131,8 @@ namespace Byoc.EditorTools
             {
                 EditorGUILayout.Space();
                 EditorGUILayout.LabelField("2. Result", EditorStyles.boldLabel);
-                EditorGUILayout.HelpBox(MetricsText.Describe(_metrics) + "\nTrained with " + _libraryFaces + " face library faces beside the character's renders.", _metrics.Ratio < 1.0 ? MessageType.Info : MessageType.Warning);
+                EditorGUILayout.HelpBox(MetricsText.Describe(_metrics) + "\nTrained with " + _libraryFaces + " face library faces beside the character's renders; what its blendshapes do " +
+                    (_meshShapes >= 0 ? "was measured on the mesh (" + _meshShapes + " move the face)." : "was read from the renders (the mesh was not under the face: see the Console)."), _metrics.Ratio < 1.0 ? MessageType.Info : MessageType.Warning);
                 if (GUILayout.Button("Save adapter...")) SaveResult();
             }
 
@@ -172,6 +176,9 @@ namespace Byoc.EditorTools
                 _render.SetCoefficients(_coefficients);
                 _dataset.SetRest(_render.RenderAndRead(), _render.Width, _render.Height);
                 _preview = _render.LastPicture();
+                // what each blendshape does to the face, on the mesh under the rest landmarks:
+                // the face library's faces of other names are read by it, the sides checked by it
+                _meshShapes = SetMesh();
                 _next = 0;
                 _found = 0;
                 _stage = Stage.Rendering;
@@ -327,6 +334,25 @@ namespace Byoc.EditorTools
             if (a.Length != b.Length) return false;
             for (int i = 0; i < a.Length; i++) if (a[i] != b[i]) return false;
             return true;
+        }
+
+        /// <summary>Gives the dataset the character's mesh as the rest render saw it; a mesh that
+        /// cannot be pinned under the face (the library says why) leaves the renders to tell what
+        /// the blendshapes do, as before.</summary>
+        int SetMesh()
+        {
+            float[] screen, rest, deltas;
+            _render.MeshUnderCamera(out screen, out rest, out deltas);
+            try
+            {
+                return _dataset.SetMesh(screen, rest, deltas, true);
+            }
+            catch (ByocException e)
+            {
+                if (e.Status != ByocStatus.InvalidArgument) throw;
+                Debug.LogWarning("BYOC: " + character.name + "'s mesh is not used to tell what its blendshapes do (" + e.NativeMessage + "); they are read from the renders.");
+                return -1;
+            }
         }
 
         void Cancel(string why)

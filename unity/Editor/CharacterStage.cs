@@ -220,6 +220,60 @@ namespace Byoc.EditorTools
             }
         }
 
+        /// <summary>What byoc_dataset_set_mesh takes (DatasetBuilder.SetMesh, bottom-up): every
+        /// vertex of the meshes with blendshapes, at rest, where the camera sees it (pixels from
+        /// the bottom-left, distance from the camera) and where it is, and its motion under each
+        /// blendshape of MeshBlendshapeNames at full weight, measured by baking the character
+        /// as the renders do (so skinning and the driver's weights are those of the samples).
+        /// Leaves the character at rest.</summary>
+        public void MeshUnderCamera(out float[] screen, out float[] rest, out float[] deltas)
+        {
+            int k = MeshBlendshapeNames.Length;
+            var weights = new float[k];
+            SetCoefficients(weights);
+            Bake();
+            Vector3[] at = FaceVertices();
+            int v = at.Length;
+            screen = new float[3 * v];
+            rest = new float[3 * v];
+            for (int i = 0; i < v; i++)
+            {
+                Vector3 p = _camera.WorldToScreenPoint(at[i]);
+                screen[3 * i] = p.x; screen[3 * i + 1] = p.y; screen[3 * i + 2] = p.z;
+                rest[3 * i] = at[i].x; rest[3 * i + 1] = at[i].y; rest[3 * i + 2] = at[i].z;
+            }
+            deltas = new float[3 * v * k];
+            for (int j = 0; j < k; j++)
+            {
+                weights[j] = 1f;
+                SetCoefficients(weights);
+                Bake();
+                Vector3[] moved = FaceVertices();
+                weights[j] = 0f;
+                for (int i = 0; i < v && i < moved.Length; i++)
+                {
+                    int o = 3 * (j * v + i);
+                    deltas[o] = moved[i].x - at[i].x; deltas[o + 1] = moved[i].y - at[i].y; deltas[o + 2] = moved[i].z - at[i].z;
+                }
+            }
+            SetCoefficients(weights);
+            Bake();
+        }
+
+        /// <summary>The baked vertices of the meshes with blendshapes, in world space, one mesh
+        /// after another.</summary>
+        Vector3[] FaceVertices()
+        {
+            var all = new List<Vector3>();
+            for (int i = 0; i < _skinned.Count; i++)
+            {
+                if (_skinned[i].sharedMesh.blendShapeCount == 0) continue;
+                Transform t = _proxies[i].transform;
+                foreach (Vector3 p in _proxies[i].sharedMesh.vertices) all.Add(t.position + t.rotation * p);
+            }
+            return all.ToArray();
+        }
+
         /// <summary>Renders the current pose into Target.</summary>
         public void Render()
         {

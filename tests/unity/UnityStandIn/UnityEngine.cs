@@ -414,6 +414,7 @@ namespace UnityEngine
         public bool stereoEnabled { get { throw new NotImplementedException(); } }
         public SceneManagement.Scene scene { get; set; }
         public void Render() { }
+        public Vector3 WorldToScreenPoint(Vector3 position) { throw new NotImplementedException(); }
     }
 
     public enum LightType { Spot = 0, Directional = 1, Point = 2 }

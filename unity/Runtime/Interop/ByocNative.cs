@@ -286,7 +286,7 @@ namespace Byoc.Interop
 #endif
 
         /// <summary>BYOC_ABI_VERSION of the header these declarations follow.</summary>
-        public const uint BYOC_ABI_VERSION = 9;
+        public const uint BYOC_ABI_VERSION = 10;
 
         public const uint BYOC_PIXEL_RGB8 = 0;
         public const uint BYOC_PIXEL_RGBA8 = 1;
@@ -385,6 +385,9 @@ namespace Byoc.Interop
 
         [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
         public static extern ByocStatus byoc_dataset_load(byte[] dir, byte[] modelsDir, byte[] ortLibrary, out IntPtr dataset);
+
+        [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
+        public static extern ByocStatus byoc_dataset_set_mesh(DatasetHandle dataset, float* screen, float* rest, UIntPtr vertices, float* deltas, UIntPtr deltasLen, uint bottomUp, UIntPtr* moving);
 
         [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
         public static extern ByocStatus byoc_dataset_add_face_library(DatasetHandle dataset, byte[] dir, UIntPtr* faces);

@@ -120,11 +120,35 @@ namespace Byoc.Interop
             found = Sizes.ToInt(f);
         }
 
+        /// <summary>The character's geometry, after SetRest and from the same camera, so that what
+        /// each blendshape does to the face is measured on its mesh (byoc_dataset_set_mesh):
+        /// every vertex of the meshes the blendshapes move, `screen` its x, y in the rest render's
+        /// pixels and distance from the camera (3 per vertex; y from the bottom row when
+        /// `bottomUp`, as Camera.WorldToScreenPoint gives it), `rest` its position (3 per vertex,
+        /// any one space), `deltas` its motion at full weight in that space, blendshape after
+        /// blendshape in this dataset's order. Returns how many blendshapes move the face.</summary>
+        public unsafe int SetMesh(float[] screen, float[] rest, float[] deltas, bool bottomUp)
+        {
+            if (screen == null) throw new ArgumentNullException("screen");
+            if (rest == null) throw new ArgumentNullException("rest");
+            if (deltas == null) throw new ArgumentNullException("deltas");
+            if (rest.Length % 3 != 0 || screen.Length != rest.Length)
+                throw new ArgumentException("screen and rest hold 3 values per vertex each (" + screen.Length + " and " + rest.Length + ")", "rest");
+            UIntPtr n;
+            fixed (float* s = screen)
+            fixed (float* r = rest)
+            fixed (float* d = deltas)
+            {
+                ByocLibrary.Check(ByocNative.byoc_dataset_set_mesh(_handle, s, r, (UIntPtr)(ulong)(rest.Length / 3), d, Sizes.Of(deltas), bottomUp ? 1u : 0u, &n), "byoc_dataset_set_mesh");
+            }
+            return Sizes.ToInt(n);
+        }
+
         /// <summary>Adds the face library in `dir` (`byoc faces`; the models folder's `faces`) to
         /// what training uses: other faces' renders under these blendshapes (a face of other
-        /// names is read under them by what its renders and this dataset's show each blendshape
-        /// does, when the trainer starts). Returns how many faces were added (0 is not an
-        /// error). Not saved with the dataset.</summary>
+        /// names is read under them by what each blendshape does to the face, measured on the
+        /// mesh given to SetMesh, else read from the renders, when the trainer starts). Returns
+        /// how many faces were added (0 is not an error). Not saved with the dataset.</summary>
         public unsafe int AddFaceLibrary(string dir)
         {
             UIntPtr n;

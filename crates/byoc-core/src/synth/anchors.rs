@@ -27,15 +27,34 @@ pub struct LandmarkAnchors {
     correction: (f32, Vec2, f32),
 }
 
+/// For each landmark (image pixels), the candidate under it: of the candidates (where
+/// each projects, and how near the camera it is: larger is nearer) within 2 pixels of the
+/// nearest one, the nearest the camera, i.e. the surface the model saw, not the back of
+/// the head. None when there is no candidate or a landmark is not finite.
+pub fn nearest_visible(candidates: &[(Vec2, f32)], landmarks: &[Vec2]) -> Option<Vec<usize>> {
+    if candidates.is_empty() {
+        return None;
+    }
+    landmarks
+        .iter()
+        .map(|&l| {
+            let nearest = candidates.iter().map(|c| c.0.distance_squared(l)).fold(f32::INFINITY, f32::min).sqrt();
+            let reach = (nearest + 2.0).powi(2);
+            // none in reach only when the landmark is not finite
+            let best = candidates.iter().enumerate().filter(|(_, c)| c.0.distance_squared(l) <= reach).max_by(|a, b| a.1 .1.total_cmp(&b.1 .1))?;
+            Some(best.0)
+        })
+        .collect()
+}
+
 impl LandmarkAnchors {
     /// Pins `rest` (landmarks read on the rest pose rendered with `camera` and `o`) to the
-    /// vertices of the meshes the blendshapes move: for each landmark, of the vertices
-    /// that project within 2 pixels of the nearest one, the one nearest the camera (the
-    /// surface the model saw, not the back of the head). None when the character has no
-    /// such mesh in view.
+    /// vertices of the meshes the blendshapes move, by [`nearest_visible`]. None when the
+    /// character has no such mesh in view.
     pub fn pin(c: &Character, camera: &Camera, o: &RenderOptions, rest: &Landmarks) -> Option<LandmarkAnchors> {
         let face_meshes = c.face_meshes();
-        let mut candidates: Vec<(Vec2, f32, usize, usize)> = Vec::new();
+        let mut candidates: Vec<(Vec2, f32)> = Vec::new();
+        let mut at: Vec<(usize, usize)> = Vec::new();
         for (pi, p) in c.primitives.iter().enumerate() {
             if !face_meshes.contains(&p.mesh) {
                 continue;
@@ -44,25 +63,16 @@ impl LandmarkAnchors {
                 if let Some(q) = camera.project(v, o) {
                     // nearer the camera (front camera on +z): larger distance along the view
                     let towards = (v - camera.target).dot((camera.eye - camera.target).normalize_or_zero());
-                    candidates.push((q, towards, pi, vi));
+                    candidates.push((q, towards));
+                    at.push((pi, vi));
                 }
             }
         }
-        if candidates.is_empty() || rest.points.len() <= EYE_CORNERS[1] {
+        if rest.points.len() <= EYE_CORNERS[1] {
             return None;
         }
-        let vertices = rest
-            .points
-            .iter()
-            .map(|l| {
-                let l = l.truncate();
-                let nearest = candidates.iter().map(|c| c.0.distance_squared(l)).fold(f32::INFINITY, f32::min).sqrt();
-                let reach = (nearest + 2.0).powi(2);
-                // none in reach only when the landmark is not finite
-                let best = candidates.iter().filter(|c| c.0.distance_squared(l) <= reach).max_by(|a, b| a.1.total_cmp(&b.1))?;
-                Some((best.2, best.3))
-            })
-            .collect::<Option<Vec<_>>>()?;
+        let points: Vec<Vec2> = rest.points.iter().map(|l| l.truncate()).collect();
+        let vertices = nearest_visible(&candidates, &points)?.into_iter().map(|k| at[k]).collect();
         let mut anchors = LandmarkAnchors { vertices, correction: (1.0, Vec2::ZERO, 0.0) };
         let pinned = anchors.roi(&c.pose(&vec![0.0; c.blendshapes.len()]).ok()?, camera, o)?;
         let read = rest.next_roi();

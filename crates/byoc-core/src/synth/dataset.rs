@@ -493,6 +493,13 @@ pub struct DatasetBuilder {
     /// Library faces of other names, read under this dataset's blendshapes when training
     /// starts ([`DatasetBuilder::training_companions`]).
     unmatched: Vec<Dataset>,
+    /// The rest render's landmarks (image pixels, top row first) and its height: what the
+    /// host's mesh is pinned under ([`DatasetBuilder::set_mesh`]).
+    rest_landmarks: Option<(Vec<glam::Vec2>, u32)>,
+    /// What each blendshape does to the face, measured on the host's mesh, and the mirror
+    /// pairs checked against it (None: by name).
+    motions: Option<crate::synth::motions::Motions>,
+    mirror: Option<Vec<Option<usize>>>,
 }
 
 impl DatasetBuilder {
@@ -522,6 +529,9 @@ impl DatasetBuilder {
             tracker: None,
             companions: Vec::new(),
             unmatched: Vec::new(),
+            rest_landmarks: None,
+            motions: None,
+            mirror: None,
         })
     }
 
@@ -563,6 +573,9 @@ impl DatasetBuilder {
             tracker: None,
             companions: Vec::new(),
             unmatched: Vec::new(),
+            rest_landmarks: None,
+            motions: d.motions.clone(),
+            mirror: d.manifest.mirror.clone(),
         })
     }
 
@@ -585,22 +598,76 @@ impl DatasetBuilder {
         &self.companions
     }
     /// Sets the library faces whose names differ from this dataset's (replacing any set
-    /// before): training reads them under its blendshapes by what its renders show each
-    /// one does, as the base model reads them (the host's renders are all there is of the
-    /// character: no mesh).
+    /// before): training reads them under its blendshapes by what each does to the face
+    /// ([`DatasetBuilder::training_companions`]).
     pub fn set_unmatched(&mut self, sets: Vec<Dataset>) {
         self.unmatched = sets;
     }
     /// The other faces to train `own` (this builder's [`DatasetBuilder::build`]) with:
     /// the companions and the faces of other names read under its blendshapes, together
     /// within the planned number of renders; and the faces that could not be read, with why.
+    /// The faces of other names are compared with `own` by the motions measured on its mesh
+    /// when the host gave it ([`DatasetBuilder::set_mesh`]), else by what its renders show,
+    /// as the base model reads them.
     pub fn training_companions(&self, own: &Dataset) -> (Vec<Dataset>, Vec<String>) {
         if self.unmatched.is_empty() {
             return (self.companions.clone(), Vec::new());
         }
+        let basis = if own.motions.is_some() { crate::synth::library::Basis::Mesh } else { crate::synth::library::Basis::Renders };
         let mut l = crate::synth::library::Companions { sets: self.companions.clone(), skipped: Vec::new(), unmatched: self.unmatched.clone() };
-        l.add_retargeted(own, self.spec.n, crate::synth::library::Basis::Renders);
+        l.add_retargeted(own, self.spec.n, basis);
         (l.sets, l.skipped)
+    }
+    /// Whether what each blendshape does to the face was measured on the host's mesh.
+    pub fn has_mesh(&self) -> bool {
+        self.motions.is_some()
+    }
+
+    /// The character's geometry, from the host: for each vertex of the meshes its
+    /// blendshapes move, where it is in the rest render (`screen`: x, y in that picture's
+    /// pixels, y from the top row, or from the bottom one when `bottom_up`; then its
+    /// distance from the camera), where it is in the host's model space (`rest`), and its
+    /// motion under each blendshape at full weight in that space (`deltas`, blendshape
+    /// after blendshape, each `rest.len()` long). The landmarks read on the rest pose are
+    /// pinned to the vertices under them (as `byoc dataset` pins a glTF's); what their
+    /// motions say each blendshape does to the face is what the library's faces of other
+    /// names are read by, and the mirror pairs are checked against it. Returns how many
+    /// blendshapes move a pinned vertex. Refused, changing nothing, before the rest pose,
+    /// with lengths that do not match, values that are not finite, or vertices that do not
+    /// lie under the face the rest render shows.
+    pub fn set_mesh(&mut self, screen: &[glam::Vec3], rest: &[glam::Vec3], deltas: &[glam::Vec3], bottom_up: bool) -> Result<usize> {
+        let (landmarks, height) = self.rest_landmarks.as_ref().ok_or_else(|| Error::invalid("set the rest pose first: the mesh is pinned under the landmarks read on it"))?;
+        let (v, k) = (rest.len(), self.names.len());
+        if v == 0 {
+            return Err(Error::invalid("the mesh has no vertices"));
+        }
+        if screen.len() != v || deltas.len() != v * k {
+            return Err(Error::invalid(format!("{} screen positions, {v} rest positions and {} deltas: {k} blendshapes of {v} vertices need {v}, {v} and {}", screen.len(), deltas.len(), v * k)));
+        }
+        if [screen, rest, deltas].iter().any(|a| a.iter().any(|p| !p.is_finite())) {
+            return Err(Error::invalid("the mesh's positions and deltas must be finite numbers"));
+        }
+        let candidates: Vec<(glam::Vec2, f32)> = screen.iter().map(|p| (glam::Vec2::new(p.x, if bottom_up { *height as f32 - p.y } else { p.y }), -p.z)).collect();
+        let pinned = crate::synth::anchors::nearest_visible(&candidates, landmarks).ok_or_else(|| Error::invalid("the rest pose's landmarks are not finite"))?;
+        // the vertices must lie under the face: a landmark whose nearest vertex is a fifth of
+        // the eye-corner distance away is off the mesh (another mesh, or another picture's pixels)
+        let eyes = landmarks[33].distance(landmarks[263]);
+        let off = landmarks.iter().zip(&pinned).filter(|(l, &p)| candidates[p].0.distance(**l) > 0.2 * eyes).count();
+        if off * 2 > landmarks.len() {
+            return Err(Error::invalid(format!(
+                "{off} of the {} landmarks of the rest pose have no vertex under them: give the screen positions in the rest render's pixels ({} rows; bottom_up when y counts from the bottom row), of the meshes of the face",
+                landmarks.len(),
+                height
+            )));
+        }
+        let rest_points: Vec<glam::Vec3> = pinned.iter().map(|&p| rest[p]).collect();
+        let shape_deltas: Vec<Vec<glam::Vec3>> = (0..k).map(|j| pinned.iter().map(|&p| deltas[j * v + p]).collect()).collect();
+        let motions = crate::synth::motions::Motions::from_points(&rest_points, &shape_deltas)
+            .ok_or_else(|| Error::invalid("the vertices under the eye corners (or under the chin and the forehead) are one point: the rest positions span no face"))?;
+        let moving = motions.sizes().iter().filter(|&&s| s > 1e-3).count();
+        self.mirror = Some(crate::synth::sides::Sides::from_motions(&self.names, &motions).partners);
+        self.motions = Some(motions);
+        Ok(moving)
     }
     pub fn planned(&self) -> usize {
         self.spec.n
@@ -636,6 +703,7 @@ impl DatasetBuilder {
         let face = settled_frame(tracker, frame)?
             .ok_or_else(|| Error::invalid(format!("the base model finds no face in {}'s rest pose: not a usable face character (or the camera misses the face)", self.character)))?;
         self.neutral = Some(Neutral::calibrated((&face).into())?);
+        self.rest_landmarks = Some((face.landmarks.points.iter().map(|p| p.truncate()).collect(), frame.height()));
         Ok(())
     }
 
@@ -703,14 +771,14 @@ impl DatasetBuilder {
                 // the host's renders are read as video tracking settles on them
                 reader_version: READ_TWICE,
                 source: None,
-                mirror: None,
-                motions: false,
+                mirror: self.mirror.clone(),
+                motions: self.motions.is_some(),
             },
             features: self.features.clone(),
             coefficients: self.coefficients.clone(),
             pose: self.pose.clone(),
             found: self.found.clone(),
-            motions: None,
+            motions: self.motions.clone(),
         })
     }
 }
@@ -1125,5 +1193,67 @@ mod tests {
         b.set_unmatched(vec![blind]);
         let (sets, skipped) = b.training_companions(&data);
         assert!(sets.is_empty() && skipped.len() == 1 && skipped[0].contains("face"), "{skipped:?}");
+    }
+
+    /// A host that gives its mesh: the rest landmarks are pinned to the vertices in front
+    /// under them, what each blendshape does is measured there, and a library face of other
+    /// names is read by it.
+    #[test]
+    fn a_hosts_mesh_is_pinned_under_the_rest_landmarks_and_reads_the_library_by_its_motions() {
+        use glam::{Vec2, Vec3};
+        let reference: Vec<Vec3> = ReferenceFace::builtin().points.iter().map(|p| Vec3::from_array(*p)).collect();
+        let eyes = reference[33].distance(reference[263]);
+        let height = 600u32;
+        let landmarks: Vec<Vec2> = reference.iter().map(|p| Vec2::new(300.0, 300.0) + Vec2::new(p.x, -p.y) * (200.0 / eyes)).collect();
+        let (jaw, lid) = (Vec3::new(0.0, -0.2, 0.05) * eyes, Vec3::new(0.0, -0.05, 0.0) * eyes);
+        // every landmark has a vertex in front (distance 1) and one behind it (the back of
+        // the head, distance 2, moving far under every blendshape)
+        let v = 2 * reference.len();
+        let mut screen: Vec<Vec3> = landmarks.iter().map(|l| Vec3::new(l.x, height as f32 - l.y, 1.0)).collect();
+        screen.extend(landmarks.iter().map(|l| Vec3::new(l.x + 0.5, height as f32 - l.y, 2.0)));
+        let mut rest = reference.clone();
+        rest.extend(reference.iter().map(|p| *p - Vec3::Z * eyes));
+        let mut deltas = vec![Vec3::splat(eyes); 2 * v];
+        for j in 0..2 {
+            deltas[j * v..j * v + v / 2].iter_mut().for_each(|d| *d = Vec3::ZERO);
+        }
+        deltas[152] = 2.0 * jaw; // Mouth_A opens twice as far as the face's jawOpen
+        deltas[v + 386] = lid;
+        let own = synthetic::moving(300, &["Mouth_A", "Lid_L"], &[(152, Vec3::new(0.0, -0.4, 0.1)), (386, Vec3::new(0.0, -0.05, 0.0))], 1);
+        let mut b = DatasetBuilder::from_dataset(&own).unwrap();
+        let refused = b.set_mesh(&screen, &rest, &deltas, true).unwrap_err();
+        assert!(refused.to_string().contains("rest pose first"), "{refused}");
+        b.rest_landmarks = Some((landmarks.clone(), height));
+        // bad input is refused and changes nothing
+        assert!(b.set_mesh(&screen[1..], &rest, &deltas, true).is_err(), "lengths");
+        assert!(b.set_mesh(&screen, &rest, &deltas[1..], true).is_err(), "lengths");
+        let mut nan = rest.clone();
+        nan[7].y = f32::NAN;
+        assert!(b.set_mesh(&screen, &nan, &deltas, true).is_err(), "NaN");
+        let elsewhere: Vec<Vec3> = screen.iter().map(|p| *p + Vec3::new(900.0, 0.0, 0.0)).collect();
+        let off = b.set_mesh(&elsewhere, &rest, &deltas, true).unwrap_err();
+        assert!(off.to_string().contains("no vertex under them"), "{off}");
+        assert!(!b.has_mesh() && b.build().unwrap().motions.is_none());
+
+        assert_eq!(b.set_mesh(&screen, &rest, &deltas, true).unwrap(), 2, "both blendshapes move a pinned vertex");
+        let data = b.build().unwrap();
+        let m = data.motions.clone().expect("measured on the mesh");
+        assert!(data.manifest.motions && data.manifest.mirror.is_some());
+        let sizes = m.sizes();
+        assert!((sizes[0] - 0.4f32.hypot(0.1)).abs() < 1e-4 && (sizes[1] - 0.05).abs() < 1e-4, "the front vertices, in eye-corner distances: {sizes:?}");
+        let mut face = synthetic::moving(300, &["eyeBlinkLeft", "jawOpen"], &[(386, Vec3::new(0.0, -0.05, 0.0)), (152, Vec3::new(0.0, -0.2, 0.05))], 2);
+        face.manifest.character = "face".into();
+        let at = |i: usize, d: Vec3| (0..reference.len()).map(|k| if k == i { d } else { Vec3::ZERO }).collect::<Vec<_>>();
+        face.motions = crate::synth::motions::Motions::from_points(&reference, &[at(386, lid), at(152, jaw)]);
+        b.set_unmatched(vec![face.clone()]);
+        let (sets, skipped) = b.training_companions(&data);
+        assert!(skipped.is_empty() && sets.len() == 1, "{skipped:?}");
+        for i in 0..face.manifest.n {
+            let (y, w) = (face.label_row(i), sets[0].label_row(i));
+            assert!((w[0] - y[1] / 2.0).abs() < 0.02 && (w[1] - y[0]).abs() < 0.02, "row {i}: {y:?} -> {w:?}");
+        }
+        // kept through a save and a load
+        let again = DatasetBuilder::from_dataset(&data).unwrap().build().unwrap();
+        assert_eq!((again.motions, again.manifest.mirror), (data.motions, data.manifest.mirror));
     }
 }

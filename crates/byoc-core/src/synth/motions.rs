@@ -39,15 +39,30 @@ impl Motions {
         let unpinned = || Error::invalid("the pinned landmark vertices are not on the posed character");
         let n = c.blendshapes.len();
         let rest = anchors.points(&c.pose(&vec![0.0; n])?).ok_or_else(unpinned)?;
-        let Some(frame) = Frame::of(&rest) else { return Ok(None) };
-        let mut shapes = Vec::with_capacity(n);
+        if Frame::of(&rest).is_none() {
+            return Ok(None);
+        }
+        let mut deltas = Vec::with_capacity(n);
         for j in 0..n {
             let mut w = vec![0.0; n];
             w[j] = 1.0;
             let posed = anchors.points(&c.pose(&w)?).ok_or_else(unpinned)?;
-            shapes.push(posed.iter().zip(&rest).map(|(p, r)| frame.apply(*p - *r)).collect());
+            deltas.push(posed.iter().zip(&rest).map(|(p, r)| *p - *r).collect());
         }
-        Ok(Some(Motions { shapes }))
+        Ok(Motions::from_points(&rest, &deltas))
+    }
+
+    /// From the geometry under the mesh landmarks, in any model space (a host's, the
+    /// renderer's): `rest[i]` is the surface point under landmark `i` at rest, `deltas[j][i]`
+    /// its motion under blendshape `j` at full weight. None when the rest points span no
+    /// face frame (eye corners, or chin and forehead, on one point) or are not one per
+    /// landmark.
+    pub fn from_points(rest: &[Vec3], deltas: &[Vec<Vec3>]) -> Option<Motions> {
+        if rest.len() != NUM_LANDMARKS || deltas.iter().any(|d| d.len() != NUM_LANDMARKS) {
+            return None;
+        }
+        let frame = Frame::of(rest)?;
+        Some(Motions { shapes: deltas.iter().map(|d| d.iter().map(|v| frame.apply(*v)).collect()).collect() })
     }
 
     /// What each blendshape does to the face *as the base model reads it*, estimated from
