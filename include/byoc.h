@@ -430,7 +430,8 @@ byoc_status byoc_dataset_set_mesh(struct byoc_dataset *dataset,
 byoc_status byoc_dataset_count(const struct byoc_dataset *dataset, size_t *samples, size_t *found);
 
 // Opens a dataset saved with `byoc_dataset_save` (or by `byoc dataset`), e.g. to
-// rehearse on when fine-tuning. Adding samples to it needs the rest pose again.
+// rehearse on when fine-tuning. Adding samples to it needs the rest pose again; what its
+// mesh showed each blendshape does (`byoc_dataset_set_mesh`) is saved with it and kept.
 byoc_status byoc_dataset_load(const char *dir,
                               const char *models_dir,
                               const char *ort_library,

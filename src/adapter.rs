@@ -269,7 +269,8 @@ pub extern "C" fn byoc_dataset_count(dataset: *const byoc_dataset, samples: *mut
 }
 
 /// Opens a dataset saved with `byoc_dataset_save` (or by `byoc dataset`), e.g. to
-/// rehearse on when fine-tuning. Adding samples to it needs the rest pose again.
+/// rehearse on when fine-tuning. Adding samples to it needs the rest pose again; what its
+/// mesh showed each blendshape does (`byoc_dataset_set_mesh`) is saved with it and kept.
 #[no_mangle]
 pub extern "C" fn byoc_dataset_load(dir: *const c_char, models_dir: *const c_char, ort_library: *const c_char, out: *mut *mut byoc_dataset) -> byoc_status {
     guard(|| {
