@@ -220,27 +220,37 @@ namespace Byoc.EditorTools
             }
         }
 
-        /// <summary>What byoc_dataset_set_mesh takes (DatasetBuilder.SetMesh, bottom-up): every
-        /// vertex of the meshes with blendshapes, at rest, where the camera sees it (pixels from
-        /// the bottom-left, distance from the camera) and where it is, and its motion under each
-        /// blendshape of MeshBlendshapeNames at full weight, measured by baking the character
-        /// as the renders do (so skinning and the driver's weights are those of the samples).
-        /// Leaves the character at rest.</summary>
+        /// <summary>What byoc_dataset_set_mesh takes (DatasetBuilder.SetMesh, bottom-up): each
+        /// vertex of the meshes with blendshapes that the camera sees in the picture at rest,
+        /// where it is on screen (pixels from the bottom-left, distance from the camera) and in
+        /// the world, and its motion under each blendshape of MeshBlendshapeNames at full weight,
+        /// measured by baking the character as the renders do (so skinning and the driver's
+        /// weights are those of the samples). Vertices outside the picture (the body below the
+        /// face) cannot lie under a landmark and are left out. Leaves the character at rest.</summary>
         public void MeshUnderCamera(out float[] screen, out float[] rest, out float[] deltas)
         {
             int k = MeshBlendshapeNames.Length;
             var weights = new float[k];
             SetCoefficients(weights);
             Bake();
-            Vector3[] at = FaceVertices();
-            int v = at.Length;
+            Vector3[] all = FaceVertices();
+            var kept = new List<int>();
+            var onScreen = new List<Vector3>();
+            for (int i = 0; i < all.Length; i++)
+            {
+                Vector3 p = _camera.WorldToScreenPoint(all[i]);
+                if (p.z <= 0f || p.x < 0f || p.y < 0f || p.x > Width || p.y > Height) continue;
+                kept.Add(i);
+                onScreen.Add(p);
+            }
+            int v = kept.Count;
             screen = new float[3 * v];
             rest = new float[3 * v];
             for (int i = 0; i < v; i++)
             {
-                Vector3 p = _camera.WorldToScreenPoint(at[i]);
+                Vector3 p = onScreen[i], w = all[kept[i]];
                 screen[3 * i] = p.x; screen[3 * i + 1] = p.y; screen[3 * i + 2] = p.z;
-                rest[3 * i] = at[i].x; rest[3 * i + 1] = at[i].y; rest[3 * i + 2] = at[i].z;
+                rest[3 * i] = w.x; rest[3 * i + 1] = w.y; rest[3 * i + 2] = w.z;
             }
             deltas = new float[3 * v * k];
             for (int j = 0; j < k; j++)
@@ -250,10 +260,11 @@ namespace Byoc.EditorTools
                 Bake();
                 Vector3[] moved = FaceVertices();
                 weights[j] = 0f;
-                for (int i = 0; i < v && i < moved.Length; i++)
+                for (int i = 0; i < v; i++)
                 {
+                    Vector3 m = moved[kept[i]], w = all[kept[i]];
                     int o = 3 * (j * v + i);
-                    deltas[o] = moved[i].x - at[i].x; deltas[o + 1] = moved[i].y - at[i].y; deltas[o + 2] = moved[i].z - at[i].z;
+                    deltas[o] = m.x - w.x; deltas[o + 1] = m.y - w.y; deltas[o + 2] = m.z - w.z;
                 }
             }
             SetCoefficients(weights);
