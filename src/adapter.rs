@@ -215,12 +215,13 @@ pub extern "C" fn byoc_dataset_add(dataset: *mut byoc_dataset, frame: *const byo
 /// The character's geometry, so that what each blendshape does to the face is measured on
 /// its mesh: training then reads the face library's faces of other names by those motions
 /// (as `byoc adapt` reads a glTF's), not by what the renders show, and mirrors the samples
-/// by the sides the motions show rather than by the names. Give every vertex of the meshes
-/// the blendshapes move (concatenated), after `byoc_dataset_set_rest`, from the same
-/// camera and pose:
+/// by the sides the motions show rather than by the names. Give the vertices of the meshes
+/// the blendshapes move (concatenated; those outside the picture may be left out), after
+/// `byoc_dataset_set_rest`, from the same camera and pose:
 /// - `screen`: `3 * vertices` values, x, y in the rest render's pixels (y from the top row,
 ///   or from the bottom one when `bottom_up` is 1, as Unity's `WorldToScreenPoint` gives
-///   it), then the distance from the camera;
+///   it), then the depth (distance from the camera along its view: smaller is nearer,
+///   which picks the surface in front where vertices overlap);
 /// - `rest`: `3 * vertices` values, the vertex at rest in any model space;
 /// - `deltas`: `deltas_len` = blendshapes × `3 * vertices` values, blendshape after
 ///   blendshape (the dataset's order), each vertex's motion at full weight in that space

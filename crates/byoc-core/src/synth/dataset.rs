@@ -626,7 +626,7 @@ impl DatasetBuilder {
     /// The character's geometry, from the host: for each vertex of the meshes its
     /// blendshapes move, where it is in the rest render (`screen`: x, y in that picture's
     /// pixels, y from the top row, or from the bottom one when `bottom_up`; then its
-    /// distance from the camera), where it is in the host's model space (`rest`), and its
+    /// depth, smaller nearer), where it is in the host's model space (`rest`), and its
     /// motion under each blendshape at full weight in that space (`deltas`, blendshape
     /// after blendshape, each `rest.len()` long). The landmarks read on the rest pose are
     /// pinned to the vertices under them (as `byoc dataset` pins a glTF's); what their
