@@ -132,7 +132,7 @@ namespace Byoc.EditorTools
                 EditorGUILayout.Space();
                 EditorGUILayout.LabelField("2. Result", EditorStyles.boldLabel);
                 EditorGUILayout.HelpBox(MetricsText.Describe(_metrics) + "\nTrained with " + _libraryFaces + " face library faces beside the character's renders; what its blendshapes do " +
-                    (_meshShapes >= 0 ? "was measured on the mesh (" + _meshShapes + " move the face)." : "was read from the renders (the mesh was not under the face: see the Console)."), _metrics.Ratio < 1.0 ? MessageType.Info : MessageType.Warning);
+                    (_meshShapes >= 0 ? "was measured on the mesh (" + _meshShapes + " move the face)." : "was read from the renders (the mesh could not be used: see the Console)."), _metrics.Ratio < 1.0 ? MessageType.Info : MessageType.Warning);
                 if (GUILayout.Button("Save adapter...")) SaveResult();
             }
 
@@ -342,7 +342,16 @@ namespace Byoc.EditorTools
         int SetMesh()
         {
             float[] screen, rest, deltas;
-            _render.MeshUnderCamera(out screen, out rest, out deltas);
+            try
+            {
+                _render.MeshUnderCamera(out screen, out rest, out deltas);
+            }
+            catch (Exception e)
+            {
+                // the renders still train the adapter: the mesh only refines the library's reading
+                Debug.LogWarning("BYOC: " + character.name + "'s mesh could not be read (" + e.Message + "); what its blendshapes do is read from the renders.");
+                return -1;
+            }
             try
             {
                 return _dataset.SetMesh(screen, rest, deltas, true);

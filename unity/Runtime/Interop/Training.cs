@@ -122,7 +122,8 @@ namespace Byoc.Interop
 
         /// <summary>The character's geometry, after SetRest and from the same camera, so that what
         /// each blendshape does to the face is measured on its mesh (byoc_dataset_set_mesh):
-        /// every vertex of the meshes the blendshapes move, `screen` its x, y in the rest render's
+        /// the vertices of the meshes the blendshapes move (those outside the picture may be left
+        /// out), `screen` each one's x, y in the rest render's
         /// pixels and depth (3 per vertex; y from the bottom row when
         /// `bottomUp`, as Camera.WorldToScreenPoint gives it), `rest` its position (3 per vertex,
         /// any one space), `deltas` its motion at full weight in that space, blendshape after
