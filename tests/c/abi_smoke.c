@@ -67,6 +67,7 @@ static void misuse_without_handles(void) {
     CHECK(byoc_tracker_new(NULL, NULL, NULL, NULL) == BYOC_ERR_NULL, "NULL out");
     CHECK(byoc_adapter_load(NULL, NULL) == BYOC_ERR_NULL, "NULL path");
     CHECK(byoc_clip_frame_count(NULL, &n) == BYOC_ERR_NULL, "NULL clip");
+    CHECK(byoc_dataset_set_mesh(NULL, NULL, NULL, 0, NULL, 0, 0, &n) == BYOC_ERR_NULL, "NULL dataset");
     n = byoc_last_error(small, sizeof small);
     CHECK(n > sizeof small && strlen(small) == sizeof small - 1, "last error truncates and terminates");
     CHECK(byoc_tracker_new("/nonexistent/models", NULL, NULL, &t) != BYOC_OK && t == NULL, "bad models dir, out untouched");
