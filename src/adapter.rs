@@ -381,9 +381,10 @@ pub struct byoc_train_options {
     /// other faces worse (the README's "Training through the prior").
     pub prior_in_loss: u32,
     /// 1 (the default): also train on the left-right mirror image of every render, its
-    /// left/right blendshapes swapped (by name for the host's renders, as measured on the
-    /// mesh for a dataset `byoc dataset` made; the README's "Mirror images"); 0: not, for a
-    /// character whose names pair shapes that are not each other's mirror image.
+    /// left/right blendshapes swapped (as measured on the mesh when the host gave it with
+    /// `byoc_dataset_set_mesh` or `byoc dataset` made the dataset, else by name; the README's
+    /// "Mirror images"); 0: not, for a character without a mesh whose names pair shapes that
+    /// are not each other's mirror image.
     pub mirror: u32,
 }
 

@@ -109,7 +109,7 @@ namespace Byoc.EditorTools
                 priorInLoss = EditorGUILayout.Toggle(new GUIContent("Train through the prior",
                     "Train the adapter on the mixed output, so it learns what MediaPipe's scores miss. With the face library and a prior of 0.75 it read a captured real performance better and renders of other faces worse (the project README's \"Training through the prior\")"), priorInLoss);
                 mirrorImages = EditorGUILayout.Toggle(new GUIContent("Mirror images",
-                    "Also train on the left-right mirror image of every render, its Left/Right (_L/_R) blendshapes swapped by name, so the adapter has seen both sides of every one-sided expression. Turn it off for a character whose names pair shapes that are not each other's mirror image, or that has one-sided shapes without a side in their names"), mirrorImages);
+                    "Also train on the left-right mirror image of every render, its Left/Right blendshapes swapped (paired by name, checked against where each acts on the mesh), so the adapter has seen both sides of every one-sided expression. When the mesh cannot be used the pairs go by name alone (_L/_R, Left/Right): then turn it off for a character with one-sided shapes that have no side in their names"), mirrorImages);
                 if (character != null)
                 {
                     int shapes = 0;

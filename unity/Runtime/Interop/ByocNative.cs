@@ -143,7 +143,8 @@ namespace Byoc.Interop
         /// default): mix it in only when predicting.</summary>
         public uint PriorInLoss;
         /// <summary>1 (the default): also train on the mirror image of every render, its
-        /// left/right blendshapes swapped by name; 0: not.</summary>
+        /// left/right blendshapes swapped (the pairs checked on the mesh given to SetMesh, else by
+        /// name); 0: not.</summary>
         public uint Mirror;
     }
 
