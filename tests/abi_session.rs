@@ -237,7 +237,7 @@ fn adapter_through_the_abi(dir: &Path) -> *mut byoc_adapter {
 
 /// What a host passes to `byoc_dataset_set_mesh`, the way Unity has it: every vertex of
 /// the meshes the blendshapes move, at rest, with its screen position (y from the bottom
-/// row, as `WorldToScreenPoint` gives it) and distance from the camera, and its motion
+/// row, as `WorldToScreenPoint` gives it) and depth along the view, and its motion
 /// under each blendshape at full weight.
 fn host_mesh(c: &Character, camera: &Camera, o: &RenderOptions) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
     let face = c.face_meshes();
