@@ -744,11 +744,9 @@ fn a_failed_animate_changes_nothing_and_leaves_nothing_behind() {
 #[test]
 fn a_corrupt_face_library_entry_is_a_format_error_that_changes_nothing() {
     let own = saved_dataset("rel-library", &synthetic(60, true));
-    let library = own.with_file_name("faces");
     let mut other = synthetic(40, true);
     other.manifest.character = "other_face".into();
-    other.manifest.reference = byoc_core::face::reference::ReferenceFace::builtin().fingerprint();
-    byoc_core::synth::library::save_entry(&library, &other).unwrap();
+    let library = library_beside(&own, &mut other);
 
     let mut ds = null_mut();
     ok(byoc_dataset_load(cstr(&own).as_ptr(), null(), null(), &mut ds));
@@ -764,20 +762,27 @@ fn a_corrupt_face_library_entry_is_a_format_error_that_changes_nothing() {
     byoc_dataset_free(ds);
 }
 
-/// A host's dataset has no mesh, but a library face of other names is still added: it is
-/// read under the dataset's blendshapes by what the renders of both show each one does,
-/// when the trainer starts.
+/// A face library entry `other` beside the dataset folder `own`, read against this build's
+/// reference face; the library's folder.
+fn library_beside(own: &Path, other: &mut Dataset) -> PathBuf {
+    let library = own.with_file_name("faces");
+    other.manifest.reference = byoc_core::face::reference::ReferenceFace::builtin().fingerprint();
+    byoc_core::synth::library::save_entry(&library, other).unwrap();
+    library
+}
+
+/// A host's dataset without a mesh (`byoc_dataset_set_mesh` not called) still has a library
+/// face of other names added: it is read under the dataset's blendshapes by what the renders
+/// of both show each one does, when the trainer starts.
 #[test]
 fn a_library_face_of_other_names_joins_a_hosts_training() {
     let own = saved_dataset("rel-library-names", &synthetic(60, true));
-    let library = own.with_file_name("faces");
     let mut other = synthetic(60, true);
     other.manifest.character = "segments_face".into();
     other.manifest.topology = ["Mouth_A", "Lid_L", "Smile_L", "Brow_Up"].iter().map(|s| s.to_string()).collect();
-    other.manifest.reference = byoc_core::face::reference::ReferenceFace::builtin().fingerprint();
     let n = byoc_core::face::landmarker::NUM_LANDMARKS;
     other.motions = Some(byoc_core::synth::motions::Motions { shapes: vec![vec![glam::Vec3::new(0.0, -0.01, 0.0); n]; 4] });
-    byoc_core::synth::library::save_entry(&library, &other).unwrap();
+    let library = library_beside(&own, &mut other);
 
     let mut ds = null_mut();
     ok(byoc_dataset_load(cstr(&own).as_ptr(), null(), null(), &mut ds));
