@@ -383,7 +383,9 @@ byoc_status byoc_dataset_new(const char *character,
 
 void byoc_dataset_free(struct byoc_dataset *dataset);
 
-// The coefficients to render for sample `index` (rule-constrained random values).
+// The coefficients to render for sample `index` (rule-constrained random values). A
+// blendshape that its name says is not an expression (a visibility toggle such as
+// `Fcl_EYE_Iris_Hide`, a neutral preset) is always 0, as `byoc dataset` leaves it out.
 byoc_status byoc_dataset_sample(const struct byoc_dataset *dataset,
                                 size_t index,
                                 float *out,
@@ -394,7 +396,10 @@ byoc_status byoc_dataset_sample(const struct byoc_dataset *dataset,
 byoc_status byoc_dataset_set_rest(struct byoc_dataset *dataset, const struct byoc_frame *frame);
 
 // Adds one rendered sample with the coefficients it was rendered with; `found` (may
-// be NULL) gets 1 when the base model found the face.
+// be NULL) gets 1 when the base model found the face. The sample is read in the region
+// the rest pose was read in, as `byoc dataset` reads its renders where their landmarks
+// settle, and followed from there when the face has moved out of it (a turned head, a
+// camera that moved); render the samples from the rest pose's camera.
 byoc_status byoc_dataset_add(struct byoc_dataset *dataset,
                              const struct byoc_frame *frame,
                              const float *coefficients,

@@ -173,7 +173,9 @@ pub extern "C" fn byoc_dataset_free(dataset: *mut byoc_dataset) {
     guard_void(|| release(dataset))
 }
 
-/// The coefficients to render for sample `index` (rule-constrained random values).
+/// The coefficients to render for sample `index` (rule-constrained random values). A
+/// blendshape that its name says is not an expression (a visibility toggle such as
+/// `Fcl_EYE_Iris_Hide`, a neutral preset) is always 0, as `byoc dataset` leaves it out.
 #[no_mangle]
 pub extern "C" fn byoc_dataset_sample(dataset: *const byoc_dataset, index: usize, out: *mut f32, len: usize) -> byoc_status {
     guard(|| {
@@ -198,7 +200,10 @@ pub extern "C" fn byoc_dataset_set_rest(dataset: *mut byoc_dataset, frame: *cons
 }
 
 /// Adds one rendered sample with the coefficients it was rendered with; `found` (may
-/// be NULL) gets 1 when the base model found the face.
+/// be NULL) gets 1 when the base model found the face. The sample is read in the region
+/// the rest pose was read in, as `byoc dataset` reads its renders where their landmarks
+/// settle, and followed from there when the face has moved out of it (a turned head, a
+/// camera that moved); render the samples from the rest pose's camera.
 #[no_mangle]
 pub extern "C" fn byoc_dataset_add(dataset: *mut byoc_dataset, frame: *const byoc_frame, coefficients: *const f32, count: usize, found: *mut u32) -> byoc_status {
     guard(|| {

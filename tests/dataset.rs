@@ -425,6 +425,64 @@ fn pinned_landmarks_predict_the_settled_region() {
     }
 }
 
+/// A host's samples are read in the region the rest pose's landmarks give, and followed
+/// when the face has left it: a sample at rest reads close to the rest, and one whose
+/// picture moved (the face a fifth of the picture aside) reads the expression it reads where
+/// it was.
+#[test]
+fn a_hosts_samples_are_read_from_the_rest_region_and_followed_when_the_face_moves() {
+    if !common::models() {
+        return;
+    }
+    use byoc_core::synth::dataset::DatasetBuilder;
+    use byoc_core::synth::render::{Camera, Renderer, Rgba};
+    let c = character::load(&sample("astronaut_arkit52"), None).unwrap();
+    let names = c.topology();
+    let mut b = DatasetBuilder::new(&c.name, names.clone(), 10, 1).unwrap().with_models(Some(common::home()), None);
+    let camera = Camera::front_of_face(&c, 1.35);
+    let o = RenderOptions { width: 256, height: 256, ..Default::default() };
+    // the same picture, its content `dx` pixels to the right (the background fills in)
+    let moved = |img: &Rgba, dx: usize| {
+        let w = img.width as usize;
+        let mut data = img.data.clone();
+        for row in data.chunks_mut(4 * w) {
+            let (fill, src) = ([row[0], row[1], row[2], row[3]], row.to_vec());
+            for x in 0..w {
+                let from = if x >= dx { &src[4 * (x - dx)..4 * (x - dx) + 4] } else { &fill[..] };
+                row[4 * x..4 * x + 4].copy_from_slice(from);
+            }
+        }
+        Rgba { width: img.width, height: img.height, data }
+    };
+    let mut r = Renderer::new();
+    let rest = vec![0.0; names.len()];
+    let mut w = rest.clone();
+    w[c.blendshape_index("jawOpen").unwrap()] = 0.8;
+    w[c.blendshape_index("eyeBlinkLeft").unwrap()] = 0.7;
+    let rest_img = r.render(&c, &rest, &camera, &o).unwrap();
+    let img = r.render(&c, &w, &camera, &o).unwrap();
+    b.set_rest(&rest_img.frame()).unwrap();
+    for (frame, coefs) in [(rest_img.frame(), &rest), (img.frame(), &w), (moved(&img, 50).frame(), &w), (moved(&rest_img, 50).frame(), &rest)] {
+        assert!(b.add(&frame, coefs).unwrap(), "a face found");
+    }
+    for _ in 0..6 {
+        b.add(&rest_img.frame(), &rest).unwrap();
+    }
+    let d = b.build().unwrap();
+    let shape = |i: usize| &d.feature_row(i)[..byoc_core::face::features::SHAPE_LEN];
+    let norm = |v: &[f32]| v.iter().map(|x| x * x).sum::<f32>().sqrt();
+    let off = |i: usize, j: usize| norm(&shape(i).iter().zip(shape(j)).map(|(a, b)| a - b).collect::<Vec<_>>());
+    eprintln!("expression {:.3}; the rest {:.3}; moved aside, off it by {:.3}; the rest moved aside {:.3}", norm(shape(1)), norm(shape(0)), off(2, 1), norm(shape(3)));
+    // the neutral is the rest read where it settled, the samples are read in the region
+    // those landmarks give: MediaPipe reads a face a little differently wherever the crop
+    // puts it, so the rest reads a little off itself, as in `byoc dataset`
+    assert!(norm(shape(0)) < 0.1 * norm(shape(1)), "the rest reads {:.3}", norm(shape(0)));
+    assert!(norm(shape(1)) > 0.5, "the expression moves the face: {}", norm(shape(1)));
+    // unfollowed, the moved picture read 73% off it
+    assert!(off(2, 1) < 0.25 * norm(shape(1)), "moved aside, {:.3} off an expression of {:.3}", off(2, 1), norm(shape(1)));
+    assert!(norm(shape(3)) < 0.15 * norm(shape(1)), "the rest moved aside reads {:.3}", norm(shape(3)));
+}
+
 /// `byoc adapt --companions`: the companions' renders join the training set under the
 /// character's names, and the adapter is still scored on the character's own test renders
 /// (its test count is the character's test split, not the pooled one). A companion that

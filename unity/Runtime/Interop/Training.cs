@@ -65,7 +65,9 @@ namespace Byoc.Interop
             return new DatasetBuilder(h, names, samples);
         }
 
-        /// <summary>The coefficients to render for sample `index` (BlendshapeCount values).</summary>
+        /// <summary>The coefficients to render for sample `index` (BlendshapeCount values). A
+        /// blendshape whose name says it is not an expression (a visibility toggle such as
+        /// Fcl_EYE_Iris_Hide, a neutral preset) is always 0.</summary>
         public unsafe void Sample(int index, float[] output)
         {
             fixed (float* o = output)
@@ -94,7 +96,8 @@ namespace Byoc.Interop
         }
 
         /// <summary>Adds one rendered sample with the coefficients it was rendered with; true when
-        /// the base model found the face.</summary>
+        /// the base model found the face. Read in the region the rest pose was read in (render
+        /// from the rest pose's camera), followed from there when the face has moved out of it.</summary>
         public unsafe bool Add(ref ByocFrame frame, float[] coefficients)
         {
             uint found = 0;

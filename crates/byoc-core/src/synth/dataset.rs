@@ -32,6 +32,9 @@ pub const FORMAT_VERSION: u32 = 1;
 /// from the landmarks found there); 2, once, in the region the pinned rest landmarks
 /// predict (`anchors`); 3, the same with that prediction calibrated on the rest pose.
 pub const READER_VERSION: u32 = 3;
+/// How a host's renders ([`DatasetBuilder`]) are read: 1 (as [`READER_VERSION`]'s 1)
+/// before, 4 from the region the rest pose settled in ([`read_from_rest`]).
+pub const HOST_READER_VERSION: u32 = 4;
 
 /// The detector runs on one render in this many (the first, then every this-many-th):
 /// its rate is a check that the renders look like faces, not an input of the data (the
@@ -459,6 +462,27 @@ fn read_render(
     }
 }
 
+/// A host's sample, read as `byoc dataset` reads its renders: once, in the region the
+/// rest pose's settled landmarks give (where a held expression's landmarks settle, for a
+/// camera that stays where the rest pose was rendered from). When the face has left that
+/// region (the host turned or moved the head, the jaw dropped far), once more in the region
+/// of the landmarks found there; when it holds no face, settled from the detector's region.
+/// Not from the detector's box first: a stylised face's landmarks settle elsewhere from it
+/// than from the rest's region, and what the renders show each blendshape does would no
+/// longer match what the library's renders show theirs do.
+fn read_from_rest(tracker: &mut FaceTracker, frame: &Frame, rest: &crate::face::roi::Roi) -> Result<Option<crate::face::tracker::TrackedFace>> {
+    tracker.reset();
+    let Some(first) = tracker.process_in(frame, rest)? else {
+        return settled_frame(tracker, frame);
+    };
+    let next = first.landmarks.next_roi();
+    if next.center.distance(rest.center) <= 0.1 * rest.size && (0.9..=1.1).contains(&(next.size / rest.size)) {
+        return Ok(Some(first));
+    }
+    tracker.reset();
+    Ok(tracker.process_in(frame, &next)?.or(Some(first)))
+}
+
 fn settled_frame(tracker: &mut FaceTracker, frame: &Frame) -> Result<Option<crate::face::tracker::TrackedFace>> {
     // from a fresh state; the first pass only needs landmarks (for the next region)
     tracker.reset();
@@ -496,6 +520,8 @@ pub struct DatasetBuilder {
     /// The rest render's landmarks (image pixels, top row first) and its height: what the
     /// host's mesh is pinned under ([`DatasetBuilder::set_mesh`]).
     rest_landmarks: Option<(Vec<glam::Vec2>, u32)>,
+    /// The region the rest pose's landmarks settled in: where the samples are read.
+    rest_roi: Option<crate::face::roi::Roi>,
     /// What each blendshape does to the face, measured on the host's mesh, and the mirror
     /// pairs checked against it (None: by name).
     motions: Option<crate::synth::motions::Motions>,
@@ -511,7 +537,12 @@ impl DatasetBuilder {
         if planned < 10 {
             return Err(Error::invalid(format!("plan at least 10 samples (got {planned})")));
         }
-        let spec = Spec::new(planned, seed);
+        let mut spec = Spec::new(planned, seed);
+        // as `byoc dataset` does without a rules file: a visibility toggle drawn at random
+        // (VRoid's `Fcl_EYE_Iris_Hide`) teaches nothing a face does, loses the face in the
+        // renders it hides an eye of, and makes what the renders say the other shapes do
+        // (by which the face library is read without a mesh) the toggle's too
+        spec.rules.left_out = crate::synth::sampling::suggest(&names).left_out;
         let rules = spec.rules.compile(&names)?;
         Ok(DatasetBuilder {
             spec,
@@ -530,6 +561,7 @@ impl DatasetBuilder {
             companions: Vec::new(),
             unmatched: Vec::new(),
             rest_landmarks: None,
+            rest_roi: None,
             motions: None,
             mirror: None,
         })
@@ -574,9 +606,16 @@ impl DatasetBuilder {
             companions: Vec::new(),
             unmatched: Vec::new(),
             rest_landmarks: None,
+            rest_roi: None,
             motions: d.motions.clone(),
             mirror: d.manifest.mirror.clone(),
         })
+    }
+
+    /// The blendshapes never drawn, with why (`sampling::non_expression`): always 0 in
+    /// [`DatasetBuilder::sample`].
+    pub fn left_out(&self) -> &std::collections::BTreeMap<String, String> {
+        &self.spec.rules.left_out
     }
 
     pub fn names(&self) -> &[String] {
@@ -698,12 +737,19 @@ impl DatasetBuilder {
 
     /// The character at rest, straight on: becomes the neutral of every sample.
     pub fn set_rest(&mut self, frame: &Frame) -> Result<()> {
+        let character = self.character.clone();
         let tracker = self.tracker()?;
         tracker.reset();
-        let face = settled_frame(tracker, frame)?
-            .ok_or_else(|| Error::invalid(format!("the base model finds no face in {}'s rest pose: not a usable face character (or the camera misses the face)", self.character)))?;
-        self.neutral = Some(Neutral::calibrated((&face).into())?);
+        let no_face = || Error::invalid(format!("the base model finds no face in {character}'s rest pose: not a usable face character (or the camera misses the face)"));
+        let face = settled_frame(tracker, frame)?.ok_or_else(no_face)?;
+        // the samples are read where these landmarks say the face is, the neutral is this
+        // reading: both as `byoc dataset` has them, so that the library's faces and this
+        // one are read alike
+        let roi = face.landmarks.next_roi();
+        let neutral = Neutral::calibrated((&face).into())?;
+        self.neutral = Some(neutral);
         self.rest_landmarks = Some((face.landmarks.points.iter().map(|p| p.truncate()).collect(), frame.height()));
+        self.rest_roi = Some(roi);
         Ok(())
     }
 
@@ -718,7 +764,8 @@ impl DatasetBuilder {
         if coefficients.iter().any(|c| !c.is_finite() || !(0.0..=1.0).contains(c)) {
             return Err(Error::invalid("sample coefficients must be numbers in [0, 1]"));
         }
-        let face = settled_frame(self.tracker()?, frame)?;
+        let rest_roi = self.rest_roi.ok_or_else(|| Error::invalid("add the rest pose first: it is the neutral of the samples"))?;
+        let face = read_from_rest(self.tracker()?, frame, &rest_roi)?;
         let neutral = self.neutral.as_ref().expect("checked above");
         // everything that can fail before anything is stored
         let read = match face {
@@ -768,8 +815,7 @@ impl DatasetBuilder {
                 presence_rate: self.found() as f64 / n as f64,
                 seconds,
                 renders_per_s: n as f64 / seconds.max(1e-9),
-                // the host's renders are read as video tracking settles on them
-                reader_version: READ_TWICE,
+                reader_version: HOST_READER_VERSION,
                 source: None,
                 mirror: self.mirror.clone(),
                 motions: self.motions.is_some(),
@@ -1130,6 +1176,32 @@ mod tests {
             let spec = Spec { augment: Augment { look: bad, ..Augment::default() }, ..Spec::new(10, 1) };
             assert!(spec.validate().unwrap_err().to_string().contains("look"), "{bad}");
         }
+    }
+
+    /// A host's samples never draw a blendshape that is not an expression (a visibility
+    /// toggle, a neutral preset), as `byoc dataset`'s do not; the others are drawn, and a
+    /// dataset loaded to be added to keeps the rule.
+    #[test]
+    fn a_hosts_samples_leave_out_what_is_not_an_expression() {
+        let names: Vec<String> = ["Fcl_MTH_A", "Fcl_EYE_Iris_Hide", "Fcl_EYE_Close", "Fcl_ALL_Neutral", "HdieEarRings"].iter().map(|s| s.to_string()).collect();
+        let b = DatasetBuilder::new("host", names.clone(), 400, 3).unwrap();
+        assert_eq!(b.left_out().keys().cloned().collect::<Vec<_>>(), ["Fcl_ALL_Neutral", "Fcl_EYE_Iris_Hide", "HdieEarRings"]);
+        let drawn = |b: &DatasetBuilder| -> Vec<usize> {
+            let mut count = vec![0; names.len()];
+            for i in 0..400 {
+                for (c, v) in count.iter_mut().zip(b.sample(i).unwrap()) {
+                    *c += (v > 0.0) as usize;
+                }
+            }
+            count
+        };
+        let count = drawn(&b);
+        assert!(count[0] > 0 && count[2] > 0, "{count:?}");
+        assert_eq!((count[1], count[3], count[4]), (0, 0, 0), "{count:?}");
+        // the rule is recorded and kept by a dataset loaded to be added to
+        let mut d = synthetic::moving(400, &["Fcl_MTH_A", "Fcl_EYE_Iris_Hide", "Fcl_EYE_Close", "Fcl_ALL_Neutral", "HdieEarRings"], &[], 2);
+        d.manifest.spec.rules = b.spec.rules.clone();
+        assert_eq!(drawn(&DatasetBuilder::from_dataset(&d).unwrap())[1], 0);
     }
 
     /// Saving over a dataset replaces all of it (another size included) and leaves nothing
