@@ -17,7 +17,7 @@
 #include <stdint.h>
 
 // Bumped whenever a signature, a struct layout or a meaning changes.
-#define BYOC_ABI_VERSION 10
+#define BYOC_ABI_VERSION 11
 
 // Values in one frame's expression features (feature layout 4: 1404 landmark offsets,
 // then MediaPipe's 52 blendshape scores).
@@ -470,6 +470,16 @@ byoc_status byoc_dataset_name(const struct byoc_dataset *dataset,
                               char *buf,
                               size_t len,
                               size_t *needed);
+
+// Why blendshape `index` of the dataset is never drawn (`byoc_dataset_sample` always
+// gives it 0): its name says it is not an expression, a visibility toggle such as
+// `Fcl_EYE_Iris_Hide` or a neutral preset, as `byoc dataset` leaves such shapes out. An
+// empty string when it is drawn. Copied as `byoc_adapter_name` copies a name.
+byoc_status byoc_dataset_left_out(const struct byoc_dataset *dataset,
+                                  size_t index,
+                                  char *buf,
+                                  size_t len,
+                                  size_t *needed);
 
 // Writes the dataset to a folder (`byoc train --dataset` reads it).
 byoc_status byoc_dataset_save(const struct byoc_dataset *dataset, const char *dir);

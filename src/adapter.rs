@@ -340,6 +340,21 @@ pub extern "C" fn byoc_dataset_name(dataset: *const byoc_dataset, index: usize, 
     })
 }
 
+/// Why blendshape `index` of the dataset is never drawn (`byoc_dataset_sample` always
+/// gives it 0): its name says it is not an expression, a visibility toggle such as
+/// `Fcl_EYE_Iris_Hide` or a neutral preset, as `byoc dataset` leaves such shapes out. An
+/// empty string when it is drawn. Copied as `byoc_adapter_name` copies a name.
+#[no_mangle]
+pub extern "C" fn byoc_dataset_left_out(dataset: *const byoc_dataset, index: usize, buf: *mut c_char, len: usize, needed: *mut usize) -> byoc_status {
+    guard(|| {
+        with(dataset, "dataset", |d| {
+            let names = d.names();
+            let n = names.get(index).ok_or_else(|| Failure::invalid(format!("blendshape {index} is out of range ({})", names.len())))?;
+            write_string(d.left_out().get(n).map_or("", |why| why.as_str()), buf, len, needed)
+        })
+    })
+}
+
 /// Writes the dataset to a folder (`byoc train --dataset` reads it).
 #[no_mangle]
 pub extern "C" fn byoc_dataset_save(dataset: *const byoc_dataset, dir: *const c_char) -> byoc_status {

@@ -76,6 +76,7 @@ const EXPORTS: &[&str] = &[
     "byoc_dataset_load",
     "byoc_dataset_blendshape_count",
     "byoc_dataset_name",
+    "byoc_dataset_left_out",
     "byoc_dataset_save",
     "byoc_dataset_add_face_library",
     "byoc_dataset_set_mesh",
@@ -1533,7 +1534,7 @@ impl<'a> World<'a> {
         }
     }
 
-    /// byoc_adapter_name / byoc_dataset_name / byoc_clip_name.
+    /// byoc_adapter_name / byoc_dataset_name or byoc_dataset_left_out / byoc_clip_name.
     fn name_call(&mut self, k: Kind, p: usize, role: Role, index: usize) {
         let cap = self.r.pick(&[0usize, 1, 4, 8, 64]);
         let len = if self.r.chance(0.2) { self.r.below(cap + 1) } else { cap };
@@ -1543,9 +1544,13 @@ impl<'a> World<'a> {
         let mut needed = SENT_PTR;
         let bp = if null_buf { null_mut() } else { buf.as_mut_ptr() as *mut c_char };
         let np = if null_needed { null_mut() } else { &mut needed as *mut usize };
-        self.desc = format!("byoc_{k:?}_name({p:#x} {role:?}, {index}, buf {}, {len}, needed {})", if null_buf { "NULL" } else { "sentinel" }, if null_needed { "NULL" } else { "&n" });
+        // a dataset's reason for leaving a blendshape out is copied as its name is
+        let left_out = k == Kind::Dataset && self.r.chance(0.5);
+        let what = if left_out { "left_out" } else { "name" };
+        self.desc = format!("byoc_{k:?}_{what}({p:#x} {role:?}, {index}, buf {}, {len}, needed {})", if null_buf { "NULL" } else { "sentinel" }, if null_needed { "NULL" } else { "&n" });
         let s = match k {
             Kind::Adapter => call!(self, byoc_adapter_name(p as *const _, index, bp, len, np)),
+            Kind::Dataset if left_out => call!(self, byoc_dataset_left_out(p as *const _, index, bp, len, np)),
             Kind::Dataset => call!(self, byoc_dataset_name(p as *const _, index, bp, len, np)),
             _ => call!(self, byoc_clip_name(p as *const _, index, bp, len, np)),
         };

@@ -80,6 +80,7 @@ fn every_export_survives_null_arguments() {
     st!(byoc_dataset_load(null(), null(), null(), null_mut()));
     st!(byoc_dataset_blendshape_count(null(), null_mut()));
     st!(byoc_dataset_name(null(), 0, null_mut(), 0, null_mut()));
+    st!(byoc_dataset_left_out(null(), 0, null_mut(), 0, null_mut()));
     st!(byoc_train_options_default(null_mut()));
     st!(byoc_trainer_new(null(), null(), null_mut()));
     st!(byoc_trainer_step(null_mut(), 1, null_mut()));

@@ -883,6 +883,27 @@ namespace Byoc.Tests
         }
 
         [Test]
+        static void DatasetSaysWhatItLeavesOut()
+        {
+            var names = new[] { "Fcl_MTH_A", "Fcl_EYE_Iris_Hide", "Fcl_EYE_Close" };
+            using (var d = DatasetBuilder.Create("vroid", names, 40, 3, Home))
+            {
+                var left = d.LeftOut();
+                Assert.True(left.Length == 1 && left[0].StartsWith("Fcl_EYE_Iris_Hide: ") && left[0].Contains("visibility toggle"), "the toggle, with why: " + string.Join(" | ", left));
+                Assert.True(d.LeftOutReason(0) == "" && d.LeftOutReason(2) == "", "expressions are drawn");
+                Assert.Status(ByocStatus.InvalidArgument, () => d.LeftOutReason(3), "a blendshape past the last");
+                bool drawn = false;
+                for (int i = 0; i < 40; i++)
+                {
+                    var c = d.Sample(i);
+                    Assert.True(c[1] == 0f, "sample " + i + " leaves the toggle at 0");
+                    drawn |= c[0] > 0f || c[2] > 0f;
+                }
+                Assert.True(drawn, "the others are drawn");
+            }
+        }
+
+        [Test]
         static void TrainerStepsAndFinishes()
         {
             var p = ThePhoto;

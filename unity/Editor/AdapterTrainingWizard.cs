@@ -48,6 +48,8 @@ namespace Byoc.EditorTools
         /// <summary>How many blendshapes the mesh shows moving the face; -1 when what they do is
         /// read from the renders instead (the mesh could not be pinned under the face).</summary>
         int _meshShapes = -1;
+        // blendshapes never drawn ("name: why"): not expressions by their names
+        string[] _leftOut = new string[0];
         string _message = "";
         Texture2D _preview;
         bool _optionsLoaded;
@@ -132,7 +134,8 @@ namespace Byoc.EditorTools
                 EditorGUILayout.Space();
                 EditorGUILayout.LabelField("2. Result", EditorStyles.boldLabel);
                 EditorGUILayout.HelpBox(MetricsText.Describe(_metrics) + "\nTrained with " + _libraryFaces + " face library faces beside the character's renders; what its blendshapes do " +
-                    (_meshShapes >= 0 ? "was measured on the mesh (" + _meshShapes + " move the face)." : "was read from the renders (the mesh could not be used: see the Console)."), _metrics.Ratio < 1.0 ? MessageType.Info : MessageType.Warning);
+                    (_meshShapes >= 0 ? "was measured on the mesh (" + _meshShapes + " move the face)." : "was read from the renders (the mesh could not be used: see the Console).") +
+                    (_leftOut.Length > 0 ? "\nNever drawn (always 0): " + string.Join("; ", _leftOut) + "." : ""), _metrics.Ratio < 1.0 ? MessageType.Info : MessageType.Warning);
                 if (GUILayout.Button("Save adapter...")) SaveResult();
             }
 
@@ -172,6 +175,8 @@ namespace Byoc.EditorTools
                 if (names.Length == 0) throw new InvalidOperationException(character.name + " has no blendshapes.");
                 _dataset = DatasetBuilder.Create(character.name, names, samples, (ulong)seed, ByocEditorUtil.ModelsFolder(), ByocPlugins.OnnxRuntimePath());
                 _coefficients = new float[names.Length];
+                _leftOut = _dataset.LeftOut();
+                foreach (var l in _leftOut) Debug.Log("BYOC: left out " + l);
                 // the rest pose: every weight 0, the samples' neutral
                 _render.SetCoefficients(_coefficients);
                 _dataset.SetRest(_render.RenderAndRead(), _render.Width, _render.Height);
@@ -182,7 +187,8 @@ namespace Byoc.EditorTools
                 _next = 0;
                 _found = 0;
                 _stage = Stage.Rendering;
-                _message = "Rendering " + samples + " expressions of " + character.name + " (" + names.Length + " blendshapes)...";
+                _message = "Rendering " + samples + " expressions of " + character.name + " (" + names.Length + " blendshapes" +
+                    (_leftOut.Length > 0 ? "; " + _leftOut.Length + " never drawn, not expressions by their names: see the Console" : "") + ")...";
                 EditorApplication.update -= Step;
                 EditorApplication.update += Step;
             }

@@ -287,7 +287,7 @@ namespace Byoc.Interop
 #endif
 
         /// <summary>BYOC_ABI_VERSION of the header these declarations follow.</summary>
-        public const uint BYOC_ABI_VERSION = 10;
+        public const uint BYOC_ABI_VERSION = 11;
 
         public const uint BYOC_PIXEL_RGB8 = 0;
         public const uint BYOC_PIXEL_RGBA8 = 1;
@@ -398,6 +398,9 @@ namespace Byoc.Interop
 
         [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
         public static extern ByocStatus byoc_dataset_name(DatasetHandle dataset, UIntPtr index, byte* buf, UIntPtr len, UIntPtr* needed);
+
+        [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
+        public static extern ByocStatus byoc_dataset_left_out(DatasetHandle dataset, UIntPtr index, byte* buf, UIntPtr len, UIntPtr* needed);
 
         [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
         public static extern ByocStatus byoc_dataset_save(DatasetHandle dataset, byte[] dir);

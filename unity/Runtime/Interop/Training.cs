@@ -65,9 +65,29 @@ namespace Byoc.Interop
             return new DatasetBuilder(h, names, samples);
         }
 
-        /// <summary>The coefficients to render for sample `index` (BlendshapeCount values). A
-        /// blendshape whose name says it is not an expression (a visibility toggle such as
-        /// Fcl_EYE_Iris_Hide, a neutral preset) is always 0.</summary>
+        /// <summary>Why blendshape `index` is never drawn (Sample always gives it 0): its name
+        /// says it is not an expression (a visibility toggle such as Fcl_EYE_Iris_Hide, a
+        /// neutral preset), as `byoc dataset` leaves such shapes out. Empty when it is drawn.</summary>
+        public unsafe string LeftOutReason(int index)
+        {
+            UIntPtr i = Sizes.U(index);
+            return Utf8.Read((buf, len, needed) => ByocNative.byoc_dataset_left_out(_handle, i, buf, len, needed), "byoc_dataset_left_out");
+        }
+
+        /// <summary>"name: why" for every blendshape that is never drawn (LeftOutReason).</summary>
+        public string[] LeftOut()
+        {
+            var list = new System.Collections.Generic.List<string>();
+            for (int i = 0; i < _names.Length; i++)
+            {
+                string why = LeftOutReason(i);
+                if (why.Length > 0) list.Add(_names[i] + ": " + why);
+            }
+            return list.ToArray();
+        }
+
+        /// <summary>The coefficients to render for sample `index` (BlendshapeCount values); a
+        /// blendshape of LeftOut is always 0.</summary>
         public unsafe void Sample(int index, float[] output)
         {
             fixed (float* o = output)
