@@ -642,7 +642,8 @@ pub fn evaluate(a: &Adapter, d: &Dataset) -> Result<Metrics> {
 /// character at all. Both datasets must record their motions (`byoc dataset` does).
 pub fn evaluate_across(a: &Adapter, face: &Dataset, own: &Dataset) -> Result<(Metrics, MotionError)> {
     let unmeasured = |d: &Dataset| Error::invalid(format!("the dataset of {} records no blendshape motions: make it again with `byoc dataset`", d.manifest.character));
-    let (from, to) = (face.motions.as_ref().ok_or_else(|| unmeasured(face))?, own.motions.as_ref().ok_or_else(|| unmeasured(own))?);
+    let basis = crate::synth::library::Basis::Mesh;
+    let (from, to) = (&basis.motions(face).ok_or_else(|| unmeasured(face))?, &basis.motions(own).ok_or_else(|| unmeasured(own))?);
     if own.manifest.topology != a.meta.topology {
         return Err(Error::invalid(format!("{} is not a dataset of the adapter's character ({})", own.manifest.character, a.meta.character)));
     }

@@ -71,10 +71,18 @@ pub enum Basis {
 impl Basis {
     /// `d`'s motions of this kind (None: not recorded, or too few renders to estimate).
     pub fn motions(self, d: &Dataset) -> Option<Motions> {
-        match self {
+        let mut m = match self {
             Basis::Mesh => d.motions.clone(),
             Basis::Renders => Motions::from_renders(d),
+        }?;
+        // a shape the dataset never draws (not an expression by its name, a visibility
+        // toggle that hides an iris) is nothing a face does: no face is read as making it
+        for (shape, name) in m.shapes.iter_mut().zip(&d.manifest.topology) {
+            if d.manifest.spec.rules.left_out.contains_key(name) {
+                shape.iter_mut().for_each(|v| *v = glam::Vec3::ZERO);
+            }
         }
+        Some(m)
     }
 }
 
@@ -196,7 +204,7 @@ pub fn retarget_with(d: &Dataset, own: &Dataset, map: &Retarget) -> Dataset {
 /// ARKit names and motions, or `own` records no motions.
 pub fn prior_terms(faces: &[Dataset], own: &Dataset) -> Option<Vec<crate::adapter::PriorTerms>> {
     use crate::face::blendshapes::{arkit_channel, NUM_SCORES};
-    let to = own.motions.as_ref()?;
+    let to = &Basis::Mesh.motions(own)?;
     let faces: Vec<(&Motions, Vec<Option<usize>>)> = faces.iter().filter_map(|d| Some((d.motions.as_ref()?, d.manifest.topology.iter().map(|n| arkit_channel(n)).collect::<Vec<_>>()))).filter(|(_, k)| k.iter().any(Option::is_some)).collect();
     if faces.is_empty() {
         return None;
@@ -375,6 +383,20 @@ mod tests {
         assert!(terms[1][0].0 == jaw && (terms[1][0].1 - 0.5).abs() < 0.01, "half a jaw that goes twice as far: {terms:?}");
         assert!(terms[2].is_empty(), "no face moves the ears: {terms:?}");
         assert!(prior_terms(&[bare.clone()], &own).is_none(), "a face without motions reaches nothing");
+        // a shape the character never draws (a toggle that moves the lid as its blink does)
+        // is never what a face is read as making, nor what MediaPipe's scores reach
+        let mut toggled = named(synthetic::linear(50, 4, 6), "own", &["Lid_L", "Mouth_A", "Ears", "Iris_Hide"]);
+        toggled.motions = Some(moving(&[386, 152, 234, 386], &[0.05, 0.4, 0.1, 0.05]));
+        toggled.manifest.spec.rules.left_out = crate::synth::sampling::suggest(&toggled.manifest.topology).left_out;
+        assert!(toggled.manifest.spec.rules.left_out.contains_key("Iris_Hide"));
+        let mut l3 = load_for(&dir, &toggled.manifest.topology, &[], 100).unwrap();
+        assert_eq!(l3.add_retargeted(&toggled, 100, Basis::Mesh), 1);
+        for i in 0..100 {
+            let (y, w) = (face.label_row(i), l3.sets[0].label_row(i));
+            assert!((w[0] - y[1]).abs() < 0.01 && w[3] == 0.0, "row {i}: {y:?} -> {w:?}");
+        }
+        let terms = prior_terms(&l3.unmatched, &toggled).unwrap();
+        assert!(terms[3].is_empty() && terms[0][0].0 == blink, "{terms:?}");
         // saved and loaded, the motions come back; a dataset without them records none
         let again = Dataset::load(&dir.join("face")).unwrap();
         assert_eq!(again.motions, face.motions);
