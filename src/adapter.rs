@@ -5,7 +5,7 @@ use std::ffi::c_char;
 
 use crate::arguments::*;
 use crate::frame::{byoc_frame, frame_from};
-use crate::boundary::{byoc_status, guard, guard_void, Failure};
+use crate::boundary::{byoc_status, guard, guard_void, Failure, FfiResult};
 use crate::handles::*;
 use byoc_core::adapter::train::{FinetuneConfig, Progress, TrainConfig, Trainer};
 use byoc_core::adapter::{file, Adapter};
@@ -328,16 +328,16 @@ pub extern "C" fn byoc_dataset_blendshape_count(dataset: *const byoc_dataset, ou
     })
 }
 
+/// The dataset's blendshape `index`, or why there is none.
+fn dataset_blendshape(d: &DatasetBuilder, index: usize) -> FfiResult<&String> {
+    let names = d.names();
+    names.get(index).ok_or_else(|| Failure::invalid(format!("blendshape {index} is out of range ({})", names.len())))
+}
+
 /// Copies blendshape name `index` of the dataset, as `byoc_adapter_name` does.
 #[no_mangle]
 pub extern "C" fn byoc_dataset_name(dataset: *const byoc_dataset, index: usize, buf: *mut c_char, len: usize, needed: *mut usize) -> byoc_status {
-    guard(|| {
-        with(dataset, "dataset", |d| {
-            let names = d.names();
-            let n = names.get(index).ok_or_else(|| Failure::invalid(format!("blendshape {index} is out of range ({})", names.len())))?;
-            write_string(n, buf, len, needed)
-        })
-    })
+    guard(|| with(dataset, "dataset", |d| write_string(dataset_blendshape(d, index)?, buf, len, needed)))
 }
 
 /// Why blendshape `index` of the dataset is never drawn (`byoc_dataset_sample` always
@@ -348,9 +348,8 @@ pub extern "C" fn byoc_dataset_name(dataset: *const byoc_dataset, index: usize, 
 pub extern "C" fn byoc_dataset_left_out(dataset: *const byoc_dataset, index: usize, buf: *mut c_char, len: usize, needed: *mut usize) -> byoc_status {
     guard(|| {
         with(dataset, "dataset", |d| {
-            let names = d.names();
-            let n = names.get(index).ok_or_else(|| Failure::invalid(format!("blendshape {index} is out of range ({})", names.len())))?;
-            write_string(d.left_out().get(n).map_or("", |why| why.as_str()), buf, len, needed)
+            let name = dataset_blendshape(d, index)?;
+            write_string(d.left_out().get(name).map_or("", |why| why.as_str()), buf, len, needed)
         })
     })
 }
