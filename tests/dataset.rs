@@ -478,7 +478,7 @@ fn a_hosts_samples_are_read_from_the_rest_region_and_followed_when_the_face_move
     // puts it, so the rest reads a little off itself, as in `byoc dataset`
     assert!(norm(shape(0)) < 0.1 * norm(shape(1)), "the rest reads {:.3}", norm(shape(0)));
     assert!(norm(shape(1)) > 0.5, "the expression moves the face: {}", norm(shape(1)));
-    // unfollowed, the moved picture read 73% off it
+    // on a build that did not follow, the moved picture read 73% off it
     assert!(off(2, 1) < 0.25 * norm(shape(1)), "moved aside, {:.3} off an expression of {:.3}", off(2, 1), norm(shape(1)));
     assert!(norm(shape(3)) < 0.15 * norm(shape(1)), "the rest moved aside reads {:.3}", norm(shape(3)));
 }
