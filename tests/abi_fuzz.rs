@@ -441,6 +441,7 @@ fn synthetic_dataset(dir: &Path, names: &[String], n: usize, huge: bool) {
             source: None,
             mirror: None,
             motions: false,
+            expressions_by_motion: false,
         },
         features,
         coefficients,

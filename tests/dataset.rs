@@ -668,3 +668,29 @@ fn adapt_trains_with_the_face_library_but_not_with_its_own_face() {
     assert!(err.contains("obama_arkit52") && err.contains("byoc faces"), "{err}");
     assert!(!refused.exists());
 }
+
+/// `--sampler expressions-by-motion`: a character whose names do not say which shape is
+/// which (the sample VRoid-style astronaut) has its expressions drawn through its mesh and
+/// says so; the default draws by the names, and so does an ARKit-named character.
+#[test]
+fn expressions_by_motion_draws_through_the_mesh_where_the_names_say_nothing() {
+    if !common::models() {
+        return;
+    }
+    let dir = common::tmp_dir("by-motion");
+    let make = |stem: &str, sampler: &str| {
+        let out = dir.join(format!("{stem}_{sampler}"));
+        let run = cli().args(["dataset", "--n", "20", "--size", "160", "--sampler", sampler, "--character"]).arg(sample(stem)).arg("--out").arg(&out).output().unwrap();
+        assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+        (String::from_utf8_lossy(&run.stdout).to_string(), Dataset::load(&out).unwrap())
+    };
+    let (said, through) = make("astronaut_vroid113", "expressions-by-motion");
+    assert!(said.contains("expressions: drawn as ARKit's and read as these blendshapes"), "{said}");
+    assert!(through.manifest.expressions_by_motion && through.manifest.spec.sampler.by_motion());
+    let (said, by_name) = make("astronaut_vroid113", "default");
+    assert!(!said.contains("expressions:") && !by_name.manifest.expressions_by_motion, "{said}");
+    assert_ne!(through.coefficients, by_name.coefficients, "drawn another way");
+    assert!(through.coefficients.iter().all(|x| (0.0..=1.0).contains(x)));
+    let (said, named) = make("astronaut_arkit52", "expressions-by-motion");
+    assert!(said.contains("expressions: drawn by the blendshapes' names") && !named.manifest.expressions_by_motion, "{said}");
+}

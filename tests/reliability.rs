@@ -85,6 +85,7 @@ fn synthetic(n: usize, found_in_test: bool) -> Dataset {
         source: None,
         mirror: None,
         motions: false,
+        expressions_by_motion: false,
     };
     Dataset { manifest, features, coefficients, pose: vec![0.0; n * 3], found, motions: None }
 }

@@ -318,6 +318,9 @@ pub fn adapt(common: &crate::Common, a: AdaptArgs) -> crate::Result<()> {
         d.manifest.detector_checked.unwrap_or(d.manifest.n)
     );
     println!("  {}", d.manifest.sides().summary(&d.manifest.topology));
+    if let Some(e) = d.manifest.expressions_summary() {
+        println!("  {e}");
+    }
     for p in &parts {
         println!("  companion        {}: {} samples, read {:.2}% (presence)", p.manifest.character, p.manifest.n, p.manifest.presence_rate * 100.0);
     }

@@ -22,7 +22,7 @@ pub struct DataArgs {
     pub split: Option<String>,
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// default | paper | uniform:MAX | khot:K:LO:HI | sparse:MEAN_ACTIVE | expressions[:DENSE]
+    /// default | paper | uniform:MAX | khot:K:LO:HI | sparse:MEAN_ACTIVE | expressions[:DENSE] | expressions-by-motion[:DENSE]
     #[arg(long, default_value = "default")]
     pub sampler: String,
     /// Rules JSON (conflicts, symmetry, groups, ranges)
@@ -131,6 +131,9 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
     println!("  total            {:.1} s ({:.0} samples/s, render + base model)", m.seconds, m.renders_per_s);
     println!("  renderer alone   {:.0} renders/s at {}x{} on {cores} threads ({:.0} on one)", render_all, spec.size, spec.size, render_one);
     println!("  {}{}", m.sides().summary(&m.topology), if m.mirror.is_none() { " (by name: the landmarks could not be pinned to the mesh)" } else { "" });
+    if let Some(e) = m.expressions_summary() {
+        println!("  {e}");
+    }
     if a.json {
         println!(
             "{}",

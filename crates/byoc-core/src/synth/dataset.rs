@@ -193,9 +193,27 @@ pub struct Manifest {
     /// character's renders be read under this one's blendshapes (`synth::retarget`).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub motions: bool,
+    /// Whether the expressions sampler drew ARKit's expressions read as this character's
+    /// blendshapes through its mesh (`synth::expressions`: its names did not say which
+    /// shape is which). Absent before, and where they were drawn by name.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub expressions_by_motion: bool,
 }
 
 impl Manifest {
+    /// One line for a person, when `expressions-by-motion` was asked for: which way the
+    /// expressions were drawn.
+    pub fn expressions_summary(&self) -> Option<&'static str> {
+        if !self.spec.sampler.by_motion() {
+            return None;
+        }
+        Some(if self.expressions_by_motion {
+            "expressions: drawn as ARKit's and read as these blendshapes by what each does to the face (their names do not say)"
+        } else {
+            "expressions: drawn by the blendshapes' names (they say which shape is which, or no mesh was measured)"
+        })
+    }
+
     /// The mirror partners training uses: as recorded, else by name.
     pub fn sides(&self) -> crate::synth::sides::Sides {
         match &self.mirror {
@@ -588,7 +606,11 @@ impl DatasetBuilder {
             return Err(Error::invalid(format!("{} has no blendshapes", d.manifest.character)));
         }
         let spec = Spec { n: d.manifest.n.max(10), ..d.manifest.spec.clone() };
-        let rules = spec.rules.compile(&names)?;
+        let mut rules = spec.rules.compile(&names)?;
+        // samples added to it are drawn as its own were
+        if let Some(m) = d.motions.as_ref().filter(|_| spec.sampler.by_motion() && (d.manifest.expressions_by_motion || d.found.is_empty())) {
+            rules.read_through(&names, m);
+        }
         Ok(DatasetBuilder {
             spec,
             character: d.manifest.character.clone(),
@@ -705,6 +727,11 @@ impl DatasetBuilder {
             .ok_or_else(|| Error::invalid("the vertices under the eye corners (or under the chin and the forehead) are one point: the rest positions span no face"))?;
         let moving = motions.sizes().iter().filter(|&&s| s > 1e-3).count();
         self.mirror = Some(crate::synth::sides::Sides::from_motions(&self.names, &motions).partners);
+        // with `expressions-by-motion`, samples drawn from here on are expressions read
+        // through the mesh, unless some were added already: a dataset's samples are drawn one way (the manifest says which)
+        if self.spec.sampler.by_motion() && (self.is_empty() || self.rules.atoms.is_through_motions()) {
+            self.rules.read_through(&self.names, &motions);
+        }
         self.motions = Some(motions);
         Ok(moving)
     }
@@ -819,6 +846,7 @@ impl DatasetBuilder {
                 source: None,
                 mirror: self.mirror.clone(),
                 motions: self.motions.is_some(),
+                expressions_by_motion: self.rules.atoms.is_through_motions(),
             },
             features: self.features.clone(),
             coefficients: self.coefficients.clone(),
@@ -929,7 +957,7 @@ pub fn generate_with(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, m
         return Err(Error::invalid("a dataset needs at least one tracker"));
     }
     let names = c.topology();
-    let rules = spec.rules.compile(&names)?;
+    let mut rules = spec.rules.compile(&names)?;
     let camera = Camera::front_of_face(c, 1.35);
     let base = RenderOptions { width: spec.size, height: spec.size, ..Default::default() };
     let start = Instant::now();
@@ -943,6 +971,9 @@ pub fn generate_with(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, m
     let anchors = fit.and_then(|_| LandmarkAnchors::pin(c, &camera, &base, &rest_face.landmarks));
     let motions = anchors.as_ref().map(|a| crate::synth::motions::Motions::measure(c, a)).transpose()?.flatten();
     let sides = motions.as_ref().map(|m| crate::synth::sides::Sides::from_motions(&names, m));
+    if let Some(m) = motions.as_ref().filter(|_| spec.sampler.by_motion()) {
+        rules.read_through(&names, m);
+    }
     // one warp per group of samples, each read at rest for its own neutral; a warp whose
     // rest the base model cannot read is left out (its group shows the character as it is)
     let identities = if spec.identity_warp > 0.0 { read_identities(c, trackers, spec, &camera, &base, known(&base).as_ref(), &neutral)? } else { Vec::new() };
@@ -1040,6 +1071,7 @@ pub fn generate_with(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, m
             source: None,
             mirror: sides.map(|s| s.partners),
             motions: motions.is_some(),
+            expressions_by_motion: rules.atoms.is_through_motions(),
         },
         features,
         coefficients,
@@ -1149,6 +1181,7 @@ pub(crate) mod synthetic {
             source: None,
             mirror: None,
             motions: false,
+            expressions_by_motion: false,
         }
     }
 }
@@ -1306,11 +1339,44 @@ mod tests {
         let off = b.set_mesh(&elsewhere, &rest, &deltas, true).unwrap_err();
         assert!(off.to_string().contains("no vertex under them"), "{off}");
         assert!(!b.has_mesh() && b.build().unwrap().motions.is_none());
+        assert!(!b.build().unwrap().manifest.expressions_by_motion, "without the mesh, by the names");
+        let by_name: Vec<Vec<f32>> = (0..200).map(|i| b.sample(i).unwrap()).collect();
 
         assert_eq!(b.set_mesh(&screen, &rest, &deltas, true).unwrap(), 2, "both blendshapes move a pinned vertex");
         let data = b.build().unwrap();
         let m = data.motions.clone().expect("measured on the mesh");
         assert!(data.manifest.motions && data.manifest.mirror.is_some());
+        // the default sampler draws by the names, mesh or not
+        assert!(!data.manifest.expressions_by_motion);
+        assert_eq!((0..200).map(|i| b.sample(i).unwrap()).collect::<Vec<_>>(), by_name);
+        // `expressions-by-motion`, names that say nothing, no sample added yet: expressions
+        // are drawn through the mesh from here on, the open mouth with speech and surprise,
+        // the lid with blinks
+        let by_motion = crate::synth::sampling::Sampler::parse("expressions-by-motion").unwrap();
+        let mut added = own.clone();
+        added.manifest.spec.sampler = by_motion.clone();
+        let mut empty = added.clone();
+        (empty.features.clear(), empty.coefficients.clear(), empty.pose.clear(), empty.found.clear());
+        let mut fresh = DatasetBuilder::from_dataset(&empty).unwrap();
+        fresh.rest_landmarks = Some((landmarks.clone(), height));
+        assert_eq!(fresh.set_mesh(&screen, &rest, &deltas, true).unwrap(), 2);
+        assert!(fresh.rules.atoms.is_through_motions());
+        let through: Vec<Vec<f32>> = (0..200).map(|i| fresh.sample(i).unwrap()).collect();
+        assert!(through != by_name && through.iter().flatten().all(|x| (0.0..=1.0).contains(x)));
+        assert!(through.iter().filter(|v| v[0] >= 0.1).count() > 20 && through.iter().filter(|v| v[1] >= 0.1).count() > 5, "both shapes drawn");
+        // once samples were added, they keep being drawn as those were
+        let mut late = DatasetBuilder::from_dataset(&added).unwrap();
+        late.rest_landmarks = Some((landmarks.clone(), height));
+        late.set_mesh(&screen, &rest, &deltas, true).unwrap();
+        assert!(!late.rules.atoms.is_through_motions() && !late.build().unwrap().manifest.expressions_by_motion);
+        // saved with the flag, it goes on drawing them so
+        let mut saved = empty.clone();
+        saved.motions = Some(m.clone());
+        saved.manifest.expressions_by_motion = true;
+        assert!(DatasetBuilder::from_dataset(&saved).unwrap().rules.atoms.is_through_motions());
+        saved.manifest.expressions_by_motion = false;
+        saved.found.push(true);
+        assert!(!DatasetBuilder::from_dataset(&saved).unwrap().rules.atoms.is_through_motions(), "drawn by the names before");
         let sizes = m.sizes();
         assert!((sizes[0] - 0.4f32.hypot(0.1)).abs() < 1e-4 && (sizes[1] - 0.05).abs() < 1e-4, "the front vertices, in eye-corner distances: {sizes:?}");
         let mut face = synthetic::moving(300, &["eyeBlinkLeft", "jawOpen"], &[(386, Vec3::new(0.0, -0.05, 0.0)), (152, Vec3::new(0.0, -0.2, 0.05))], 2);

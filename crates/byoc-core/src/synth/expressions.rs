@@ -6,11 +6,22 @@
 //! samples coefficient vectors as random mixes of atoms over a dense low-level base.
 //!
 //! Channels are matched by `binding::normalize`, so `eyeBlinkLeft`, `EyeBlink_L` and
-//! `blendShape1.eyeBlinkLeft` are the same; channels of other names get none of the atoms
-//! and only the sparse part (`Sampler::Expressions` mixes in the sparse sampler for them).
+//! `blendShape1.eyeBlinkLeft` are the same. With `expressions-by-motion`, a character whose
+//! blendshapes mostly carry other names (VRoid's `Fcl_MTH_A`, a VRM preset, an artist's own)
+//! gets the same structure through its mesh when that is known ([`CompiledAtoms::through_motions`]):
+//! each expression is drawn in ARKit's channels, on a reference face, and each channel read
+//! as the character's blendshapes by what they do to the face (`synth::retarget`). Without the
+//! mesh, channels of other names get none of the atoms and only the sparse part
+//! (`Sampler::Expressions` mixes in the sparse sampler for them).
 
 use crate::anim::binding::normalize;
+use crate::synth::motions::Motions;
+use crate::synth::retarget::Retarget;
 use crate::util::rng::Rng;
+
+/// Names may carry the atoms when they cover at least this share of the channels; below
+/// it, and with the mesh known, the atoms are read through the mesh instead.
+const NAMED_ENOUGH: f32 = 0.5;
 
 /// (atom, [(channel, weight at full intensity)]). `*` stands for both sides: `eyeBlink*`
 /// is eyeBlinkLeft and eyeBlinkRight, moved together with a little asymmetry.
@@ -51,6 +62,20 @@ pub struct CompiledAtoms {
     atoms: Vec<Vec<(usize, usize, f32)>>,
     /// Channels that no atom moves.
     pub uncovered: Vec<usize>,
+    /// For a topology of other names: ARKit's atoms, and the map that reads an expression
+    /// of them as this topology's weights. `atoms` is then empty.
+    through: Option<std::sync::Arc<Through>>,
+}
+
+#[derive(Debug)]
+struct Through {
+    arkit: CompiledAtoms,
+    /// Per ARKit channel, the character's weights that make it alone (`Retarget::map` of
+    /// that channel at full weight). An expression is their sum: fitting a whole expression
+    /// at once piles several of a character's whole-face presets on at full weight (VRoid's
+    /// angry, joyful and open mouths together for one open jaw), which no artist would pose
+    /// and which tears such a mesh apart.
+    columns: Vec<Vec<f32>>,
 }
 
 impl CompiledAtoms {
@@ -80,22 +105,66 @@ impl CompiledAtoms {
             }
         }
         let uncovered = (0..names.len()).filter(|&i| !covered[i]).collect();
-        CompiledAtoms { atoms, uncovered }
+        CompiledAtoms { atoms, uncovered, through: None }
+    }
+
+    /// The atoms of a character whose blendshapes do `motions` (measured on its mesh):
+    /// by name when the names cover enough of its channels, else ARKit's atoms read through
+    /// what its blendshapes do to the face. Channels no ARKit shape is made of stay
+    /// uncovered.
+    pub fn through_motions(names: &[String], motions: &Motions) -> CompiledAtoms {
+        let named = CompiledAtoms::compile(names);
+        let covered = names.len() - named.uncovered.len();
+        if covered as f32 >= NAMED_ENOUGH * names.len() as f32 || motions.shapes.len() != names.len() {
+            return named;
+        }
+        let (arkit_names, reference) = crate::synth::character::shapes::arkit_reference_motions();
+        let map = Retarget::between(reference, motions);
+        let picked = map.picked();
+        if !picked.iter().any(|&p| p) {
+            return named;
+        }
+        let uncovered = (0..names.len()).filter(|&i| !picked[i]).collect();
+        let columns = (0..map.sources())
+            .map(|f| {
+                let mut y = vec![0.0; map.sources()];
+                y[f] = 1.0;
+                map.map(&y)
+            })
+            .collect();
+        CompiledAtoms { atoms: Vec::new(), uncovered, through: Some(std::sync::Arc::new(Through { arkit: CompiledAtoms::compile(arkit_names), columns })) }
     }
 
     /// How many atoms this topology has any channel of.
     pub fn len(&self) -> usize {
-        self.atoms.len()
+        self.through.as_ref().map_or(self.atoms.len(), |t| t.arkit.len())
     }
 
     pub fn is_empty(&self) -> bool {
-        self.atoms.is_empty()
+        self.len() == 0
+    }
+
+    /// Whether the atoms reach this topology through its mesh rather than its names.
+    pub fn is_through_motions(&self) -> bool {
+        self.through.is_some()
     }
 
     /// One expression: 1-4 atoms at random intensities, both sides mostly together (one
     /// in eight one-sided: a wink, a half smile), over a dense base where each channel is
     /// slightly active with probability `dense` (real faces at rest are rarely all zeros).
     pub fn sample(&self, out: &mut [f32], dense: f32, rng: &mut Rng) {
+        if let Some(t) = &self.through {
+            let mut y = vec![0.0; t.columns.len()];
+            t.arkit.sample(&mut y, dense, rng);
+            out.iter_mut().for_each(|o| *o = 0.0);
+            for (yf, column) in y.iter().zip(&t.columns).filter(|(yf, _)| **yf > 0.0) {
+                for (o, w) in out.iter_mut().zip(column) {
+                    *o += yf * w;
+                }
+            }
+            out.iter_mut().for_each(|o| *o = o.clamp(0.0, 1.0));
+            return;
+        }
         for v in out.iter_mut() {
             if rng.f32() < dense {
                 *v = rng.range(0.0, 0.15);
@@ -154,6 +223,48 @@ mod tests {
         let names: Vec<String> = ["EyeBlink_L", "eye_blink_R", "Face.jawOpen", "HideHair"].iter().map(|s| s.to_string()).collect();
         let a = CompiledAtoms::compile(&names);
         assert_eq!(a.uncovered, vec![3]);
+    }
+
+    #[test]
+    fn a_topology_of_other_names_gets_the_atoms_through_its_mesh() {
+        // ARKit's shapes under names that say nothing, in another order: read through what
+        // they do to the face, they should co-activate as the named set does
+        let (arkit_names, reference) = crate::synth::character::shapes::arkit_reference_motions();
+        let k = arkit_names.len();
+        let order: Vec<usize> = (0..k).map(|i| (i * 17 + 5) % k).collect();
+        let names: Vec<String> = (0..k).map(|i| format!("shape{i:02}")).collect();
+        let motions = Motions { shapes: order.iter().map(|&a| reference.shapes[a].clone()).collect() };
+        let at = |n: &str| order.iter().position(|&a| arkit_names[a] == n).unwrap();
+        let named = CompiledAtoms::compile(&names);
+        assert!(named.is_empty() && !named.is_through_motions());
+        let a = CompiledAtoms::through_motions(&names, &motions);
+        assert!(a.is_through_motions() && a.len() == ATOMS.len());
+        assert!(a.uncovered.len() < k / 4, "{} of {k} channels no ARKit shape is made of", a.uncovered.len());
+        let (bl, br, sl, cs) = (at("eyeBlinkLeft"), at("eyeBlinkRight"), at("mouthSmileLeft"), at("cheekSquintLeft"));
+        let mut rng = Rng::new(11);
+        let n = 2000;
+        let (mut active, mut blinks, mut both, mut smiles, mut with_cheek) = (0usize, 0, 0, 0, 0);
+        for _ in 0..n {
+            let mut v = vec![0.0f32; k];
+            a.sample(&mut v, 0.3, &mut rng);
+            assert!(v.iter().all(|x| (0.0..=1.0).contains(x)));
+            active += v.iter().filter(|x| **x >= 0.1).count();
+            if v[bl] >= 0.5 {
+                blinks += 1;
+                both += (v[br] >= 0.3) as usize;
+            }
+            if v[sl] >= 0.3 {
+                smiles += 1;
+                with_cheek += (v[cs] >= 0.1) as usize;
+            }
+        }
+        let per = active as f64 / n as f64;
+        assert!((3.0..20.0).contains(&per), "{per} channels >= 0.1 per sample");
+        assert!(blinks > 50 && both * 10 > blinks * 7, "both eyes close together: {both}/{blinks}");
+        assert!(smiles > 50 && with_cheek * 10 > smiles * 6, "a smile raises the cheek: {with_cheek}/{smiles}");
+        // names that cover the channels keep them: the mesh is not needed
+        let arkit_order: Vec<String> = order.iter().map(|&a| arkit_names[a].clone()).collect();
+        assert!(!CompiledAtoms::through_motions(&arkit_order, &motions).is_through_motions());
     }
 
     #[test]

@@ -149,6 +149,17 @@ impl Retarget {
         &self.shown
     }
 
+    /// How many source blendshapes it reads.
+    pub fn sources(&self) -> usize {
+        self.k_from
+    }
+
+    /// Target shapes that some source shape is made of (the others a mapped expression
+    /// never moves).
+    pub fn picked(&self) -> Vec<bool> {
+        (0..self.k_to).map(|j| (0..self.k_from).any(|f| self.picks[f * self.k_to + j])).collect()
+    }
+
     /// Target shapes that move a landmark visibly (the others are never used).
     pub fn usable(&self) -> &[bool] {
         &self.usable

@@ -42,8 +42,16 @@ pub enum Sampler {
     /// blink, surprise, ...) over a dense low-level base where each channel is slightly
     /// active with probability `dense`, for the channels with ARKit-like names; mixed 3:1
     /// with the sparse sampler, which also shows every channel on its own (and is all that
-    /// channels of other names get).
-    Expressions { dense: f32 },
+    /// channels of other names get). With `by_motion` (`expressions-by-motion`), a
+    /// character whose names mostly say nothing (VRoid's `Fcl_*`) and whose mesh is known
+    /// gets the atoms drawn in ARKit's channels and read as its blendshapes by what each
+    /// does to the face (`synth::expressions`); measured, it read other faces no better
+    /// than by the names (README, "Characters of other names"), so it is not the default.
+    Expressions {
+        dense: f32,
+        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+        by_motion: bool,
+    },
 }
 
 impl Default for Sampler {
@@ -51,13 +59,13 @@ impl Default for Sampler {
     /// the off-diagonal ratio to the better trivial predictor from 1.44 (sparse) to 1.27
     /// and the own-face ratio from 0.90 to 0.77 (`byoc transfer`, docs/experiments.md).
     fn default() -> Self {
-        Sampler::Expressions { dense: 0.3 }
+        Sampler::Expressions { dense: 0.3, by_motion: false }
     }
 }
 
 impl Sampler {
     pub fn parse(s: &str) -> Result<Sampler> {
-        let err = || Error::invalid(format!("sampler `{s}`: use default, paper, uniform:MAX, khot:K:LO:HI, sparse:MEAN_ACTIVE or expressions[:DENSE]"));
+        let err = || Error::invalid(format!("sampler `{s}`: use default, paper, uniform:MAX, khot:K:LO:HI, sparse:MEAN_ACTIVE, expressions[:DENSE] or expressions-by-motion[:DENSE]"));
         let parts: Vec<&str> = s.split(':').collect();
         let f = |i: usize| parts.get(i).and_then(|v| v.parse::<f32>().ok()).ok_or_else(err);
         let s = match parts[0] {
@@ -65,12 +73,18 @@ impl Sampler {
             "paper" => Sampler::PaperMix,
             "uniform" => Sampler::Uniform { max: f(1)? },
             "sparse" => Sampler::Sparse { mean_active: f(1)? },
-            "expressions" => Sampler::Expressions { dense: if parts.len() > 1 { f(1)? } else { 0.3 } },
+            "expressions" | "expressions-by-motion" => Sampler::Expressions { dense: if parts.len() > 1 { f(1)? } else { 0.3 }, by_motion: parts[0] == "expressions-by-motion" },
             "khot" => Sampler::KHot { k: f(1)? as usize, lo: f(2)?, hi: f(3)? },
             _ => return Err(err()),
         };
         s.validate()?;
         Ok(s)
+    }
+
+    /// Whether expressions are to be read through the character's mesh where its names do
+    /// not say which shape is which (`expressions-by-motion`).
+    pub fn by_motion(&self) -> bool {
+        matches!(self, Sampler::Expressions { by_motion: true, .. })
     }
 
     fn validate(&self) -> Result<()> {
@@ -79,14 +93,14 @@ impl Sampler {
             Sampler::KHot { k, lo, hi } => k >= 1 && (0.0..=1.0).contains(&lo) && (lo..=1.0).contains(&hi),
             Sampler::PaperMix => true,
             Sampler::Sparse { mean_active } => mean_active > 0.0 && mean_active.is_finite(),
-            Sampler::Expressions { dense } => (0.0..=1.0).contains(&dense),
+            Sampler::Expressions { dense, .. } => (0.0..=1.0).contains(&dense),
         };
         if ok { Ok(()) } else { Err(Error::invalid(format!("sampler settings out of range: {self:?}"))) }
     }
 
     /// Coefficients for sample `index` of `total` for a topology with these channel names.
     pub fn sample_named(&self, names: &[String], atoms: Option<&crate::synth::expressions::CompiledAtoms>, index: usize, total: usize, rng: &mut Rng) -> Vec<f32> {
-        let Sampler::Expressions { dense } = *self else {
+        let Sampler::Expressions { dense, .. } = *self else {
             return self.sample(names.len(), index, total, rng);
         };
         let sparse = Sampler::Sparse { mean_active: 5.0 };
@@ -250,6 +264,20 @@ impl Rules {
 }
 
 impl CompiledRules {
+    /// Draws expressions through what the character's blendshapes do to its face
+    /// (`motions`, measured on its mesh) where its names do not say which are which
+    /// ([`crate::synth::expressions::CompiledAtoms::through_motions`]). Left-out shapes
+    /// are never what an expression is read as making.
+    pub fn read_through(&mut self, names: &[String], motions: &crate::synth::motions::Motions) {
+        let mut m = motions.clone();
+        for &i in &self.left_out {
+            if let Some(s) = m.shapes.get_mut(i) {
+                s.iter_mut().for_each(|v| *v = glam::Vec3::ZERO);
+            }
+        }
+        self.atoms = crate::synth::expressions::CompiledAtoms::through_motions(names, &m);
+    }
+
     pub fn apply(&self, v: &mut [f32], rng: &mut Rng) {
         for &(i, lo, hi) in &self.ranges {
             if v[i] > 0.0 {
@@ -420,6 +448,12 @@ mod tests {
         assert!(mean > 3.0 && mean < 5.5, "mean active {mean}");
         assert!(Sampler::parse("uniform:1.5").is_err());
         assert_eq!(Sampler::parse("khot:2:0.3:1").unwrap(), Sampler::KHot { k: 2, lo: 0.3, hi: 1.0 });
+        assert_eq!(Sampler::parse("expressions-by-motion:0.2").unwrap(), Sampler::Expressions { dense: 0.2, by_motion: true });
+        assert!(!Sampler::default().by_motion() && Sampler::parse("expressions-by-motion").unwrap().by_motion());
+        // recorded only when asked for: older manifests read as before
+        assert_eq!(serde_json::to_string(&Sampler::default()).unwrap(), r#"{"kind":"expressions","dense":0.3}"#);
+        let old: Sampler = serde_json::from_str(r#"{"kind":"expressions","dense":0.3}"#).unwrap();
+        assert_eq!(old, Sampler::default());
     }
 
     #[test]

@@ -477,6 +477,28 @@ pub fn neutralize(rest: &[Vec3]) -> Vec<Vec3> {
     rest.iter().enumerate().map(|(i, &p)| p + f.at(p, Some(i))).collect()
 }
 
+/// ARKit's blendshapes as the sample characters make them, measured on no particular
+/// face: each one's motion at the landmarks of the reference face brought to rest
+/// ([`neutralize`]), in the face frame of [`Motions`]. What an expression written in ARKit
+/// channels does to a face, for reading it as another character's blendshapes
+/// (`synth::expressions`).
+pub fn arkit_reference_motions() -> &'static (Vec<String>, crate::synth::motions::Motions) {
+    static M: std::sync::OnceLock<(Vec<String>, crate::synth::motions::Motions)> = std::sync::OnceLock::new();
+    M.get_or_init(|| {
+        let rest = neutralize(ReferenceFace::builtin().shape());
+        let defs = arkit();
+        let deltas: Vec<Vec<Vec3>> = defs
+            .iter()
+            .map(|d| {
+                let fields: Vec<(Field, f32)> = d.parts.iter().map(|(p, w)| (part_motion(p, &rest).expect("the ARKit set names its motions (checked by tests)").field(&rest), *w)).collect();
+                (0..NUM_LANDMARKS).map(|i| fields.iter().map(|(f, w)| f.at(rest[i], Some(i)) * *w).sum()).collect()
+            })
+            .collect();
+        let motions = crate::synth::motions::Motions::from_points(&rest, &deltas).expect("the reference face spans a face frame");
+        (defs.into_iter().map(|d| d.name).collect(), motions)
+    })
+}
+
 pub fn part_motion(name: &str, rest: &[Vec3]) -> Option<Motion> {
     if let Some(seg) = name.strip_prefix("local:") {
         let (_, i, d, r) = local_segments().into_iter().find(|s| s.0 == seg)?;
