@@ -14,6 +14,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 . tools/ab_faces.sh
 W=${W:-out/retarget_ab}
+# which trainings to compare (VARIANTS="alone lib" for the two that share one dataset)
+VARIANTS=${VARIANTS:-alone lib terms rend}
+# the sampler `byoc adapt` draws the character's own renders with (SAMPLER=expressions-by-motion
+# for the expressions read through the mesh; README, "Characters of other names")
+SAMPLER=${SAMPLER:-default}
 mkdir -p "$W"
 TEST="obama obama2 biden"
 for f in $TEST; do
@@ -21,11 +26,11 @@ for f in $TEST; do
 done
 run() {
   local c=$1; shift
-  [ -f "$W/$c.lib.byoc" ] || $BIN adapt --character "$@" --out "$W/$c.lib.byoc" --dataset-out "$W/own_$c" > "$W/$c.lib.log" 2>&1
-  [ -f "$W/$c.terms.byoc" ] || $BIN adapt --character "$@" --prior-by-motion --out "$W/$c.terms.byoc" > "$W/$c.terms.log" 2>&1
-  [ -f "$W/$c.rend.byoc" ] || $BIN adapt --character "$@" --retarget-by renders --out "$W/$c.rend.byoc" > "$W/$c.rend.log" 2>&1
-  [ -f "$W/$c.alone.byoc" ] || $BIN train --dataset "$W/own_$c" --out "$W/$c.alone.byoc" > "$W/$c.alone.log"
-  for v in alone lib terms rend; do
+  [ -f "$W/$c.lib.byoc" ] || $BIN adapt --sampler "$SAMPLER" --character "$@" --out "$W/$c.lib.byoc" --dataset-out "$W/own_$c" > "$W/$c.lib.log" 2>&1
+  [[ " $VARIANTS " != *" terms "* || -f "$W/$c.terms.byoc" ]] || $BIN adapt --sampler "$SAMPLER" --character "$@" --prior-by-motion --out "$W/$c.terms.byoc" > "$W/$c.terms.log" 2>&1
+  [[ " $VARIANTS " != *" rend "* || -f "$W/$c.rend.byoc" ]] || $BIN adapt --sampler "$SAMPLER" --character "$@" --retarget-by renders --out "$W/$c.rend.byoc" > "$W/$c.rend.log" 2>&1
+  [[ " $VARIANTS " != *" alone "* || -f "$W/$c.alone.byoc" ]] || $BIN train --dataset "$W/own_$c" --out "$W/$c.alone.byoc" > "$W/$c.alone.log"
+  for v in $VARIANTS; do
     own=$($BIN eval --adapter "$W/$c.$v.byoc" --dataset "$W/own_$c")
     case $v in alone) what=alone;; lib) what='with the library';; terms) what='with the library and the prior by motion (0.5)';; rend) what='with the library read by the renders, as a host dataset is';; esac
     echo "$c, trained $what: own renders $(echo "$own" | grep 'test MAE' | sed 's/.*= //; s/ of predicting.*//'), mean r $(echo "$own" | grep 'Pearson r' | awk '{print $4}' | tr -d ,)"
