@@ -728,7 +728,8 @@ impl DatasetBuilder {
         let moving = motions.sizes().iter().filter(|&&s| s > 1e-3).count();
         self.mirror = Some(crate::synth::sides::Sides::from_motions(&self.names, &motions).partners);
         // with `expressions-by-motion`, samples drawn from here on are expressions read
-        // through the mesh, unless some were added already: a dataset's samples are drawn one way (the manifest says which)
+        // through the mesh, unless some were added already: a dataset's samples are drawn
+        // one way (the manifest says which)
         if self.spec.sampler.by_motion() && (self.is_empty() || self.rules.atoms.is_through_motions()) {
             self.rules.read_through(&self.names, &motions);
         }
