@@ -118,7 +118,9 @@ impl CompiledAtoms {
         if covered as f32 >= NAMED_ENOUGH * names.len() as f32 || motions.shapes.len() != names.len() {
             return named;
         }
-        let (arkit_names, reference) = crate::synth::character::shapes::arkit_reference_motions();
+        let Some((arkit_names, reference)) = crate::synth::character::shapes::arkit_reference_motions() else {
+            return named;
+        };
         let map = Retarget::between(reference, motions);
         let picked = map.picked();
         if !picked.iter().any(|&p| p) {
@@ -229,7 +231,7 @@ mod tests {
     fn a_topology_of_other_names_gets_the_atoms_through_its_mesh() {
         // ARKit's shapes under names that say nothing, in another order: read through what
         // they do to the face, they should co-activate as the named set does
-        let (arkit_names, reference) = crate::synth::character::shapes::arkit_reference_motions();
+        let (arkit_names, reference) = crate::synth::character::shapes::arkit_reference_motions().expect("the built-in ARKit set is measured on the reference face");
         let k = arkit_names.len();
         let order: Vec<usize> = (0..k).map(|i| (i * 17 + 5) % k).collect();
         let names: Vec<String> = (0..k).map(|i| format!("shape{i:02}")).collect();

@@ -481,22 +481,23 @@ pub fn neutralize(rest: &[Vec3]) -> Vec<Vec3> {
 /// face: each one's motion at the landmarks of the reference face brought to rest
 /// ([`neutralize`]), in the face frame of [`Motions`]. What an expression written in ARKit
 /// channels does to a face, for reading it as another character's blendshapes
-/// (`synth::expressions`).
-pub fn arkit_reference_motions() -> &'static (Vec<String>, crate::synth::motions::Motions) {
-    static M: std::sync::OnceLock<(Vec<String>, crate::synth::motions::Motions)> = std::sync::OnceLock::new();
+/// (`synth::expressions`). None only if the built-in set could not be measured (a part
+/// without a motion), which the tests rule out: callers then fall back to the names.
+pub fn arkit_reference_motions() -> Option<&'static (Vec<String>, crate::synth::motions::Motions)> {
+    type Measured = Option<(Vec<String>, crate::synth::motions::Motions)>;
+    static M: std::sync::OnceLock<Measured> = std::sync::OnceLock::new();
     M.get_or_init(|| {
         let rest = neutralize(ReferenceFace::builtin().shape());
         let defs = arkit();
-        let deltas: Vec<Vec<Vec3>> = defs
-            .iter()
-            .map(|d| {
-                let fields: Vec<(Field, f32)> = d.parts.iter().map(|(p, w)| (part_motion(p, &rest).expect("the ARKit set names its motions (checked by tests)").field(&rest), *w)).collect();
-                (0..NUM_LANDMARKS).map(|i| fields.iter().map(|(f, w)| f.at(rest[i], Some(i)) * *w).sum()).collect()
-            })
-            .collect();
-        let motions = crate::synth::motions::Motions::from_points(&rest, &deltas).expect("the reference face spans a face frame");
-        (defs.into_iter().map(|d| d.name).collect(), motions)
+        let mut deltas: Vec<Vec<Vec3>> = Vec::with_capacity(defs.len());
+        for d in &defs {
+            let fields = d.parts.iter().map(|(p, w)| part_motion(p, &rest).map(|m| (m.field(&rest), *w))).collect::<Option<Vec<(Field, f32)>>>()?;
+            deltas.push((0..NUM_LANDMARKS).map(|i| fields.iter().map(|(f, w)| f.at(rest[i], Some(i)) * *w).sum()).collect());
+        }
+        let motions = crate::synth::motions::Motions::from_points(&rest, &deltas)?;
+        Some((defs.into_iter().map(|d| d.name).collect(), motions))
     })
+    .as_ref()
 }
 
 pub fn part_motion(name: &str, rest: &[Vec3]) -> Option<Motion> {
