@@ -5,7 +5,7 @@
 
 use glam::{Vec2, Vec3};
 
-use super::shapes::{part_motion, topology};
+use super::shapes::topology;
 use super::{gltf_io::smooth_normals, Bind, Blendshape, Character, Material, MorphTarget, Primitive, Texture};
 use crate::error::{Error, Result};
 use crate::face::frame::RgbImage;
@@ -215,14 +215,9 @@ pub fn make(photo: &RgbImage, face: &TrackedFace, indices: &FaceIndices, topolog
     let n_face = smooth_normals(&pos_m, &face_idx);
     let n_mouth = smooth_normals(&mpos_m, &mouth_idx);
     for d in &defs {
-        let fields: Vec<(super::shapes::Field, f32)> = d
-            .parts
-            .iter()
-            .map(|(p, w)| part_motion(p, &rest).map(|m| (m.field(&rest), *w)).ok_or_else(|| Error::invalid(format!("unknown motion {p}"))))
-            .collect::<Result<_>>()?;
-        let field = |v: Vec3, hint: Option<usize>| fields.iter().map(|(f, w)| f.at(v, hint) * *w).sum::<Vec3>();
+        let shape = d.field(&rest).map_err(|p| Error::invalid(format!("unknown motion {p}")))?;
         let target = |verts: &[Vec3], hints: &[Option<usize>], verts_m: &[Vec3], idx: &[u32], normals: &[Vec3]| {
-            let dpos: Vec<Vec3> = verts.iter().zip(hints).map(|(&v, &h)| to_m(field(v, h))).collect();
+            let dpos: Vec<Vec3> = verts.iter().zip(hints).map(|(&v, &h)| to_m(shape.at(v, h))).collect();
             let moved: Vec<Vec3> = verts_m.iter().zip(&dpos).map(|(a, b)| *a + *b).collect();
             let dnorm: Vec<Vec3> = smooth_normals(&moved, idx).iter().zip(normals).map(|(a, b)| *a - *b).collect();
             MorphTarget::from_dense(&dpos, Some(&dnorm))

@@ -245,6 +245,24 @@ pub struct ShapeDef {
     pub parts: Vec<(String, f32)>,
 }
 
+impl ShapeDef {
+    /// The blendshape as one displacement field on the face at `rest`: its parts' fields,
+    /// weighted. Err: the name of a part no motion is known for.
+    pub fn field(&self, rest: &[Vec3]) -> std::result::Result<ShapeField, String> {
+        let parts = self.parts.iter().map(|(p, w)| part_motion(p, rest).map(|m| (m.field(rest), *w)).ok_or_else(|| p.clone())).collect::<std::result::Result<_, _>>()?;
+        Ok(ShapeField(parts))
+    }
+}
+
+/// A blendshape's displacement field ([`ShapeDef::field`]).
+pub struct ShapeField(Vec<(Field, f32)>);
+
+impl ShapeField {
+    pub fn at(&self, v: Vec3, landmark: Option<usize>) -> Vec3 {
+        self.0.iter().map(|(f, w)| f.at(v, landmark) * *w).sum()
+    }
+}
+
 fn def(name: impl Into<String>, parts: &[(&str, f32)]) -> ShapeDef {
     ShapeDef { name: name.into(), parts: parts.iter().map(|(p, w)| (p.to_string(), *w)).collect() }
 }
@@ -491,8 +509,8 @@ pub fn arkit_reference_motions() -> Option<&'static (Vec<String>, crate::synth::
         let defs = arkit();
         let mut deltas: Vec<Vec<Vec3>> = Vec::with_capacity(defs.len());
         for d in &defs {
-            let fields = d.parts.iter().map(|(p, w)| part_motion(p, &rest).map(|m| (m.field(&rest), *w))).collect::<Option<Vec<(Field, f32)>>>()?;
-            deltas.push((0..NUM_LANDMARKS).map(|i| fields.iter().map(|(f, w)| f.at(rest[i], Some(i)) * *w).sum()).collect());
+            let field = d.field(&rest).ok()?;
+            deltas.push((0..NUM_LANDMARKS).map(|i| field.at(rest[i], Some(i))).collect());
         }
         let motions = crate::synth::motions::Motions::from_points(&rest, &deltas)?;
         Some((defs.into_iter().map(|d| d.name).collect(), motions))
