@@ -359,6 +359,53 @@ fn eval_scores_one_adapter_at_several_prior_weights() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// `byoc eval --predictions-out`: the test split sample by sample, the labels the figures
+/// are scored against beside the adapter's predictions, which average back to the reported
+/// test MAE; two prior weights at once are refused and nothing is written.
+#[test]
+fn eval_writes_the_test_split_predictions_it_scores() {
+    if !common::models() {
+        return;
+    }
+    let dir = common::tmp_dir("eval-predictions");
+    let data_dir = dir.join("data");
+    data().save(&data_dir).unwrap();
+    let ap = dir.join("a.byoc");
+    file::save(trained(), &ap).unwrap();
+    let csv = dir.join("pred.csv");
+    let eval = |extra: &[&str]| std::process::Command::new(common::byoc_bin()).args(["eval", "--json", "--adapter"]).arg(&ap).arg("--dataset").arg(&data_dir).arg("--predictions-out").arg(&csv).args(extra).output().unwrap();
+    let o = eval(&[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary: serde_json::Value = serde_json::from_str(String::from_utf8_lossy(&o.stdout).lines().last().unwrap()).unwrap();
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let names = &trained().meta.topology;
+    let n = names.len();
+    assert_eq!(head.len(), 1 + 2 * n);
+    assert_eq!(head[1], format!("label:{}", names[0]));
+    assert_eq!(head[1 + n], format!("predicted:{}", names[0]));
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    let (labels, pred) = train::test_predictions(trained(), data()).unwrap();
+    assert_eq!(rows.len(), labels.nrows(), "one row per test sample");
+    assert_eq!(rows.len(), summary["metrics"]["test_samples"].as_u64().unwrap() as usize);
+    let mut sum = 0.0;
+    for (i, r) in rows.iter().enumerate() {
+        assert_eq!(r[0] as usize, i);
+        for j in 0..n {
+            assert!((r[1 + j] - labels[[i, j]] as f64).abs() < 1e-5 && (r[1 + n + j] - pred[[i, j]] as f64).abs() < 1e-5, "sample {i}, {}", names[j]);
+            sum += (r[1 + j] - r[1 + n + j]).abs();
+        }
+    }
+    let mae = summary["metrics"]["test_mae"].as_f64().unwrap();
+    assert!((sum / (rows.len() * n) as f64 - mae).abs() < 1e-4, "the rows average to the reported MAE {mae}");
+    std::fs::remove_file(&csv).unwrap();
+    let o = eval(&["--mediapipe-prior", "0,1"]);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("at most one"), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!csv.exists(), "nothing written");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// Transfer to a real person: the captured take (provisioned `samples/performance`) played
 /// on the take's own head, a face the adapter never saw, read by the astronaut's adapter
 /// and scored against the weights captured from the performer. It must beat doing nothing.

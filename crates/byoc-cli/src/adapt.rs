@@ -1,6 +1,6 @@
 //! `byoc adapt`, `byoc eval`, `byoc predict`: train, test and use adapters.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use byoc_core::adapter::{file, train, Activation, Adapter, Inputs, NormalizationKind};
@@ -383,6 +383,12 @@ pub struct EvalArgs {
     /// with --prior-in-loss is meant to be read at the weight it was trained at)
     #[arg(long, value_delimiter = ',', value_name = "W,...", allow_negative_numbers = true)]
     mediapipe_prior: Vec<f32>,
+    /// Write the test split's labels and the adapter's predictions, one row per sample,
+    /// to this CSV file (columns `sample`, `label:NAME`..., `predicted:NAME`...), for a
+    /// look at what the figures average over; needs --dataset of the adapter's own
+    /// topology and at most one --mediapipe-prior weight
+    #[arg(long, requires = "dataset", conflicts_with = "character_dataset", value_name = "FILE.csv")]
+    predictions_out: Option<PathBuf>,
     #[arg(long)]
     json: bool,
 }
@@ -400,6 +406,27 @@ fn prior_variants(adapter: &Adapter, weights: &[f32]) -> crate::Result<Vec<(Opti
     Ok(weights.iter().map(|&w| (Some(w), crate::transfer::with_prior(adapter, w))).collect())
 }
 
+/// Labels and predictions side by side, one row per test sample, written atomically.
+fn write_predictions_csv(path: &Path, names: &[String], labels: &ndarray::Array2<f32>, pred: &ndarray::Array2<f32>) -> crate::Result<()> {
+    use std::fmt::Write as _;
+    let quote = |n: &str| if n.contains([',', '"', '\n']) { format!("\"{}\"", n.replace('"', "\"\"")) } else { n.to_string() };
+    let mut out = String::from("sample");
+    for kind in ["label", "predicted"] {
+        for n in names {
+            let _ = write!(out, ",{}", quote(&format!("{kind}:{n}")));
+        }
+    }
+    out.push('\n');
+    for (i, (y, p)) in labels.rows().into_iter().zip(pred.rows()).enumerate() {
+        let _ = write!(out, "{i}");
+        for v in y.iter().chain(p.iter()) {
+            let _ = write!(out, ",{v:.5}");
+        }
+        out.push('\n');
+    }
+    Ok(byoc_core::util::fsutil::write_atomic(path, out.as_bytes())?)
+}
+
 pub fn eval(common: &crate::Common, a: EvalArgs) -> crate::Result<()> {
     let t0 = Instant::now();
     let adapter = file::load(&a.adapter)?;
@@ -414,8 +441,16 @@ pub fn eval(common: &crate::Common, a: EvalArgs) -> crate::Result<()> {
         m
     }).collect();
     let own = a.character_dataset.as_ref().map(|p| Dataset::load(p)).transpose()?;
+    if a.predictions_out.is_some() && variants.len() > 1 {
+        return Err(crate::Error::invalid("--predictions-out writes one adapter's predictions: give at most one --mediapipe-prior weight"));
+    }
     if let Some(dir) = &a.dataset {
         let d = Dataset::load(dir)?;
+        if let (Some(path), Some((_, ad))) = (&a.predictions_out, variants.first()) {
+            let (labels, pred) = train::test_predictions(ad, &d)?;
+            write_predictions_csv(path, &ad.meta.topology, &labels, &pred)?;
+            eprintln!("wrote {} ({} test samples)", path.display(), labels.nrows());
+        }
         for ((w, ad), part) in variants.iter().zip(&mut parts) {
             let (m, motion) = match &own {
                 Some(own) => train::evaluate_across(ad, &d, own).map(|(m, e)| (m, Some(e)))?,

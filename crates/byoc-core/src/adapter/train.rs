@@ -623,15 +623,30 @@ impl Trainer {
     }
 }
 
-/// Test-split figures of an adapter on a dataset of the same topology.
-pub fn evaluate(a: &Adapter, d: &Dataset) -> Result<Metrics> {
+/// Whether `a` can be tested on `d`: the same topology and feature layout.
+fn check_testable(a: &Adapter, d: &Dataset) -> Result<()> {
     if d.manifest.topology != a.meta.topology {
         return Err(Error::invalid(format!("dataset topology ({} blendshapes of {}) differs from the adapter's ({} of {})", d.n_outputs(), d.manifest.character, a.outputs(), a.meta.character)));
     }
-    a.check_features(d.manifest.feature_version, &d.manifest.reference)?;
+    a.check_features(d.manifest.feature_version, &d.manifest.reference)
+}
+
+/// Test-split figures of an adapter on a dataset of the same topology.
+pub fn evaluate(a: &Adapter, d: &Dataset) -> Result<Metrics> {
+    check_testable(a, d)?;
     let y_train = split_arrays(d, Split::Train).y;
     let mean = y_train.mean_axis(Axis(0)).unwrap_or_else(|| Array1::zeros(d.n_outputs()));
     Ok(score_split(a, &split_arrays(d, Split::Test), &mean))
+}
+
+/// What [`evaluate`] scores, sample by sample: the labels of the dataset's test split and
+/// the adapter's predictions of them (rows: test samples in dataset order; columns: the
+/// topology's blendshapes).
+pub fn test_predictions(a: &Adapter, d: &Dataset) -> Result<(Array2<f32>, Array2<f32>)> {
+    check_testable(a, d)?;
+    let split = split_arrays(d, Split::Test);
+    let pred = a.predict_batch(split.x.view(), split.pose.view());
+    Ok((split.y, pred))
 }
 
 /// An adapter tested on another face's renders, whatever that face's blendshapes are
