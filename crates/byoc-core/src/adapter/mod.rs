@@ -105,11 +105,8 @@ impl Inputs {
                 (1.0, if vs > 1e-12 { (vo / vs).sqrt() as f32 } else { 0.0 })
             }
         };
-        // experiment switch (tools/strength_ab.sh; removed in the next commit): the weight of
-        // the landmarks' depth, which the landmark model guesses from appearance
-        let zw: f32 = std::env::var("BYOC_EXP_ZW").ok().and_then(|v| v.parse().ok()).unwrap_or(1.0);
         for (j, wj) in w.iter_mut().enumerate() {
-            *wj = if j < SHAPE_LEN { offsets * if j % 3 == 2 { zw } else { 1.0 } } else { scores };
+            *wj = if j < SHAPE_LEN { offsets } else { scores };
         }
         w
     }

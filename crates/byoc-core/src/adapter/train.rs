@@ -580,19 +580,7 @@ impl Trainer {
             k
         });
         if self.train[0].raw.is_none() {
-            let mut x = gather(&|t| &t.x);
-            // experiment switch (tools/strength_ab.sh; removed in the next commit): Gaussian
-            // noise on the normalised inputs, sigma times each input's RMS in the batch
-            if let Some(sigma) = std::env::var("BYOC_EXP_NOISE").ok().and_then(|v| v.parse::<f32>().ok()) {
-                let k = x.ncols() - if self.normalizer.uses_pose() { 3 } else { 0 };
-                let rms: Vec<f32> = (0..k).map(|j| (x.column(j).iter().map(|v| v * v).sum::<f32>() / x.nrows().max(1) as f32).sqrt()).collect();
-                for mut row in x.rows_mut() {
-                    for j in 0..k {
-                        row[j] += sigma * rms[j] * self.rng.normal();
-                    }
-                }
-            }
-            return Batch { x, y, prior, known };
+            return Batch { x: gather(&|t| &t.x), y, prior, known };
         }
         let mut x = gather(&|t| &t.raw.as_ref().expect("with jitter").0);
         let pose = gather(&|t| &t.raw.as_ref().expect("with jitter").1);

@@ -175,34 +175,7 @@ impl CompiledAtoms {
         if self.atoms.is_empty() {
             return;
         }
-        let mut k = 1 + (rng.f32() * rng.f32() * 4.0) as usize; // mostly 1-2 atoms, sometimes 3-4
-        // experiment switch (tools/strength_ab.sh; removed in the next commit): BYOC_EXP_BUSY=P:A:E
-        // makes a share P of the samples "busy", a resting tone on most channels (up to A)
-        // and up to E more atoms, as a real take's frames hold about 23 channels above 0.1
-        if let Some((p, amax, extra)) = std::env::var("BYOC_EXP_BUSY").ok().and_then(|v| {
-            let f: Vec<f32> = v.split(':').filter_map(|x| x.parse().ok()).collect();
-            (f.len() == 3).then(|| (f[0], f[1], f[2]))
-        }) {
-            if rng.f32() < p {
-                let a = rng.range(0.05, amax);
-                let mut seen = vec![false; out.len()];
-                for atom in &self.atoms {
-                    for &(l, r, _) in atom {
-                        if seen[l] {
-                            continue;
-                        }
-                        seen[l] = true;
-                        seen[r] = true;
-                        if rng.f32() < 0.6 {
-                            let v = a * rng.range(0.2, 1.0);
-                            out[l] = out[l].max(v * rng.range(0.85, 1.15));
-                            out[r] = out[r].max(v * rng.range(0.85, 1.15));
-                        }
-                    }
-                }
-                k += rng.below(extra as usize + 1);
-            }
-        }
+        let k = 1 + (rng.f32() * rng.f32() * 4.0) as usize; // mostly 1-2 atoms, sometimes 3-4
         for _ in 0..k {
             let atom = &self.atoms[rng.below(self.atoms.len())];
             let intensity = rng.range(0.15, 1.0).sqrt();

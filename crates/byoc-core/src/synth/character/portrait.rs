@@ -214,14 +214,10 @@ pub fn make(photo: &RgbImage, face: &TrackedFace, indices: &FaceIndices, topolog
     let mpos_m: Vec<Vec3> = mpos.iter().map(|&p| to_m(p)).collect();
     let n_face = smooth_normals(&pos_m, &face_idx);
     let n_mouth = smooth_normals(&mpos_m, &mouth_idx);
-    // experiment switch (tools/strength_ab.sh; removed in the next commit): a JSON file of
-    // per-blendshape gains on the displacement, to make the shapes as strong as another head's
-    let exp_gains: std::collections::HashMap<String, f32> = std::env::var("BYOC_EXP_GAINS").ok().and_then(|p| std::fs::read_to_string(p).ok()).and_then(|t| serde_json::from_str(&t).ok()).unwrap_or_default();
     for d in &defs {
         let shape = d.field(&rest).map_err(|p| Error::invalid(format!("unknown motion {p}")))?;
-        let gain = exp_gains.get(&d.name).copied().unwrap_or(1.0);
         let target = |verts: &[Vec3], hints: &[Option<usize>], verts_m: &[Vec3], idx: &[u32], normals: &[Vec3]| {
-            let dpos: Vec<Vec3> = verts.iter().zip(hints).map(|(&v, &h)| to_m(shape.at(v, h) * gain)).collect();
+            let dpos: Vec<Vec3> = verts.iter().zip(hints).map(|(&v, &h)| to_m(shape.at(v, h))).collect();
             let moved: Vec<Vec3> = verts_m.iter().zip(&dpos).map(|(a, b)| *a + *b).collect();
             let dnorm: Vec<Vec3> = smooth_normals(&moved, idx).iter().zip(normals).map(|(a, b)| *a - *b).collect();
             MorphTarget::from_dense(&dpos, Some(&dnorm))
