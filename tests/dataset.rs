@@ -565,6 +565,51 @@ fn transfer_reads_adapters_without_their_prior_only_when_it_was_mixed_in_when_pr
     assert!(stdout.contains("trained through the MediaPipe prior") && !stdout.contains("without the MediaPipe prior"), "{stdout}");
 }
 
+/// `byoc transfer --performance` plays the captured take on every character and reads
+/// each play with the other characters' adapters too: the cross-face matrix on a real
+/// performance, with nothing on its diagonal (the own-character reading is the row above
+/// it) and FaceLandmarker on the same frames, the very figures of the take's own rows.
+#[test]
+fn transfer_reads_the_take_played_on_each_face_with_the_other_faces_adapters() {
+    if !common::models() {
+        return;
+    }
+    let take = common::home().join("samples/performance/facecap.glb");
+    assert!(take.is_file(), "run `make models`");
+    let dir = common::tmp_dir("transfer-take-matrix");
+    let names = r#"["jawOpen","eyeBlinkLeft","eyeBlinkRight","mouthSmileLeft","mouthSmileRight"]"#;
+    let run = cli()
+        .args(["transfer", "--n", "40", "--max-epochs", "2", "--json", "--topology", names, "--work"])
+        .arg(dir.join("work"))
+        .arg("--performance")
+        .arg(&take)
+        .arg(sample("astronaut_arkit52"))
+        .arg(sample("obama_arkit52"))
+        .output()
+        .unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let stdout = String::from_utf8_lossy(&run.stdout).into_owned();
+    assert!(stdout.contains("the take on other faces:"), "{stdout}");
+    let v: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    let m = &v["take_matrix"];
+    assert_eq!(m["faces"], serde_json::json!(["astronaut_arkit52", "obama_arkit52"]), "{m}");
+    let frames = v["performance"]["frames"].as_u64().unwrap();
+    let rows = v["performance"]["rows"].as_array().unwrap();
+    for i in 0..2 {
+        assert!(m["cells"][i][i].is_null(), "the diagonal is the take's own rows");
+        let cell = &m["cells"][i][1 - i];
+        assert_eq!(cell["test_samples"].as_u64(), Some(frames), "{cell}");
+        assert!(cell["ratio"].as_f64().unwrap().is_finite() && cell["zero_mae"].as_f64().unwrap() > 0.0, "{cell}");
+        let face = m["faces"][i].as_str().unwrap();
+        let fl = rows.iter().find(|r| r["reader"] == "MediaPipe FaceLandmarker" && r["frames"] == format!("on {face}")).expect("FaceLandmarker's row");
+        assert_eq!(m["facelandmarker"][i]["test_mae"], fl["metrics"]["test_mae"], "the same frames, the same figures");
+        let own = rows.iter().find(|r| r["frames"] == format!("on {face}") && r["reader"].as_str().unwrap().ends_with("adapter")).expect("the own adapter's row");
+        assert_eq!(own["reader"], format!("{face} adapter"));
+        assert_ne!(own["metrics"]["test_mae"], m["cells"][1 - i][i]["test_mae"], "another adapter reads the same frames otherwise");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// The face library: `byoc faces` renders a face once; `byoc adapt --faces` trains with
 /// it, never with the character's own face, and never with more renders than the
 /// character's own. A corrupt entry is refused, naming it, before anything is rendered.

@@ -108,6 +108,18 @@ pub struct PerformanceResult {
     pub rows: Vec<PerformanceRow>,
 }
 
+/// The take played on every character and read by the adapters of the others: cell
+/// (i, j) is adapter i on the take played on character j (None on the diagonal), the
+/// cross-face matrix on a real performance; beside it FaceLandmarker on the same frames.
+pub struct TakeMatrix {
+    pub faces: Vec<String>,
+    pub cells: Vec<Vec<Option<Metrics>>>,
+    /// The same adapters with the MediaPipe prior off (None for adapters trained through it).
+    pub without_prior: Option<Vec<Vec<Option<Metrics>>>>,
+    /// Per character, FaceLandmarker's scores on the take played on it (None where it did not run).
+    pub facelandmarker: Vec<Option<Metrics>>,
+}
+
 fn score_take(pred: &[Option<Vec<f32>>], topology: &[String], perf: &Performance) -> crate::Result<(Metrics, Vec<String>)> {
     let (s, names) = byoc_core::synth::performance::score(pred, topology, perf)?;
     Ok((Metrics::from_scores(&s), names))
@@ -185,14 +197,27 @@ fn facelandmarker_scores(home: &Path, dir: &Path, n: usize) -> crate::Result<Vec
 /// A real person's captured take, played on each character (read by that character's
 /// adapter in each set of adapters, one per character) and on the take's own head, beside
 /// MediaPipe FaceLandmarker on the same frames, scored against the captured weights. The
-/// take is played on each face once for all the sets: one result per set.
-pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[PathBuf], topology: Option<&character::TopologyChoice>, sets: &[&[byoc_core::adapter::Adapter]]) -> crate::Result<Vec<PerformanceResult>> {
+/// take is played on each face once for all the sets: one result per set. With `cross`
+/// (n × n: `cross[i][j]` the adapter of character i to read character j with), the same
+/// plays also give the [`TakeMatrix`].
+pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[PathBuf], topology: Option<&character::TopologyChoice>, sets: &[&[byoc_core::adapter::Adapter]], cross: &[Vec<byoc_core::adapter::Adapter>]) -> crate::Result<(Vec<PerformanceResult>, Option<TakeMatrix>)> {
+    if !cross.is_empty() && (cross.len() != characters.len() || cross.iter().any(|r| r.len() != characters.len())) {
+        return Err(crate::Error::invalid("the take's cross matrix needs one adapter per pair of characters"));
+    }
     let perf = Performance::load(path)?;
     let take = path.file_stem().unwrap_or_default().to_string_lossy().into_owned();
     let home = byoc_core::onnx::runtime::find_home(common.home.as_deref())?;
     let mut tracker = byoc_core::face::tracker::FaceTracker::open(Some(&home), common.tracker_options(byoc_core::face::tracker::Mode::Video, 1))?;
     let mut rows: Vec<Vec<PerformanceRow>> = sets.iter().map(|_| Vec::new()).collect();
     let mut channels = Vec::new();
+    let n = characters.len();
+    let through_prior = cross.iter().flatten().any(|a| a.meta.training.prior_in_loss);
+    let mut matrix = (!cross.is_empty()).then(|| TakeMatrix {
+        faces: Vec::new(),
+        cells: vec![vec![None; n]; n],
+        without_prior: (!through_prior).then(|| vec![vec![None; n]; n]),
+        facelandmarker: vec![None; n],
+    });
     let read_by = |a: &byoc_core::adapter::Adapter, pb: &Playback| -> crate::Result<Vec<Option<Vec<f32>>>> {
         pb.features.iter().map(|f| f.as_ref().map(|(x, pose)| a.predict(x, *pose)).transpose()).collect::<byoc_core::Result<_>>().map_err(Into::into)
     };
@@ -241,7 +266,7 @@ pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[P
             let pred = read_by(a, &on_own)?;
             let (m, ch) = score_take(&pred, &a.meta.topology, &perf)?;
             channels = ch;
-            let (reader, frames) = (format!("{} adapter", c.name), format!("on {}", c.name));
+            let (reader, frames) = (format!("{} adapter", a.meta.character), format!("on {}", c.name));
             rows.push(PerformanceRow { reader: reader.clone(), frames: frames.clone(), found: found_own, scored: perf.len(), metrics: m });
             rows.extend(range_rows(&a.meta.topology, &adapter_rest(a)?, &pred, &perf, &reader, &frames)?);
             if let Some(p) = &own_peer {
@@ -250,7 +275,20 @@ pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[P
                 rows.extend(range_rows(&a.meta.topology, &vec![0.0; a.outputs()], &fl, &perf, "MediaPipe FaceLandmarker", &frames)?);
             }
             rows.push(PerformanceRow { reader: "our copy of its scores (raw)".into(), frames: format!("on {}", c.name), found: found_own, scored: perf.len(), metrics: score_take(&by_name(&a.meta.topology, &raw), &a.meta.topology, &perf)?.0 });
-            rows.extend(head_rows(a, format!("{} adapter", c.name))?.0);
+            rows.extend(head_rows(a, format!("{} adapter", a.meta.character))?.0);
+        }
+        if let Some(m) = matrix.as_mut() {
+            m.faces.push(c.name.clone());
+            for (r, row) in cross.iter().enumerate().filter(|(r, _)| *r != i) {
+                let a = &row[i];
+                m.cells[r][i] = Some(score_take(&read_by(a, &on_own)?, &a.meta.topology, &perf)?.0);
+                if let Some(w) = m.without_prior.as_mut() {
+                    let a0 = with_prior(a, 0.0);
+                    w[r][i] = Some(score_take(&read_by(&a0, &on_own)?, &a0.meta.topology, &perf)?.0);
+                }
+            }
+            let names = &cross[i][i].meta.topology;
+            m.facelandmarker[i] = own_peer.as_ref().map(|p| score_take(&by_name(names, p), names, &perf)).transpose()?.map(|(m, _)| m);
         }
     }
     // with no character to play it on, every adapter reads the take's own head alone
@@ -274,7 +312,48 @@ pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[P
             rows.push(PerformanceRow { reader: "our copy of its scores (raw)".into(), frames: format!("on {take}'s head"), found: found_head, scored: perf.len(), metrics: score_take(&by_name(&a.meta.topology, &raw), &a.meta.topology, &perf)?.0 });
         }
     }
-    Ok(rows.into_iter().map(|rows| PerformanceResult { take: take.clone(), frames: perf.len(), channels: channels.clone(), rows }).collect())
+    Ok((rows.into_iter().map(|rows| PerformanceResult { take: take.clone(), frames: perf.len(), channels: channels.clone(), rows }).collect(), matrix))
+}
+
+/// Off-diagonal cells of a take matrix in one line: mean ratio (worst), mean r, key r.
+fn take_cells_summary(cells: &[Vec<Option<Metrics>>]) -> String {
+    let off: Vec<&Metrics> = cells.iter().flatten().flatten().collect();
+    let avg = |f: &dyn Fn(&Metrics) -> Option<f64>| off.iter().filter_map(|s| f(s)).sum::<f64>() / off.len().max(1) as f64;
+    format!(
+        "mean ratio {:.2} (worst {:.2}), mean r {:.2}, key r {:.2}",
+        avg(&|s| Some(s.ratio)),
+        off.iter().map(|s| s.ratio).fold(0.0, f64::max),
+        avg(&|s| s.mean_r),
+        avg(&|s| s.key_r)
+    )
+}
+
+pub fn print_take_matrix(m: &TakeMatrix, who: &str) {
+    let wc = m.faces.iter().map(|n| n.len()).max().unwrap_or(0).max(12) + 2;
+    let wr = wc.max(28);
+    println!();
+    println!("the take played on every other face, read by {who}; each cell: ratio to the better trivial predictor, mean r");
+    println!("{:<wr$}{}", "adapter \\ take played on", m.faces.iter().map(|n| format!("{n:>wc$}")).collect::<String>());
+    for (i, row) in m.cells.iter().enumerate() {
+        println!("{:<wr$}{}", m.faces[i], row.iter().map(|c| format!("{:>wc$}", c.as_ref().map_or("-".into(), cell))).collect::<String>());
+    }
+    println!("{:<wr$}{}", "FaceLandmarker (no adapter)", m.facelandmarker.iter().map(|c| format!("{:>wc$}", c.as_ref().map_or("-".into(), cell))).collect::<String>());
+    println!("the take on other faces: {}", take_cells_summary(&m.cells));
+    if let Some(w) = &m.without_prior {
+        println!("the same adapters without the MediaPipe prior: {}", take_cells_summary(w));
+    }
+    let fl: Vec<Vec<Option<Metrics>>> = vec![m.facelandmarker.clone()];
+    println!("FaceLandmarker on the same frames: {}", take_cells_summary(&fl));
+}
+
+pub fn take_matrix_json(m: &TakeMatrix, topology: &[String]) -> serde_json::Value {
+    let cells = |c: &Vec<Vec<Option<Metrics>>>| c.iter().map(|r| r.iter().map(|m| m.as_ref().map(|m| crate::adapt::metrics_json(m, topology))).collect::<Vec<_>>()).collect::<Vec<_>>();
+    json!({
+        "faces": m.faces,
+        "cells": cells(&m.cells),
+        "without_prior": m.without_prior.as_ref().map(cells),
+        "facelandmarker": m.facelandmarker.iter().map(|m| m.as_ref().map(|m| crate::adapt::metrics_json(m, topology))).collect::<Vec<_>>(),
+    })
 }
 
 pub fn print_performance(r: &PerformanceResult) {
@@ -334,6 +413,8 @@ pub(crate) struct LibraryMatrix {
     pub(crate) own_adapters: Vec<byoc_core::adapter::Adapter>,
     /// Per weight asked for, the matrix with the prior at that weight.
     pub(crate) by_prior: Vec<(f32, Vec<Vec<Metrics>>)>,
+    /// `cells[i][j]`: the adapter of cell (i, j), which saw neither face.
+    pub(crate) cell_adapters: Vec<Vec<byoc_core::adapter::Adapter>>,
 }
 
 /// Refuses a prior weight outside [0, 1] (NaN included), naming the option it came from.
@@ -366,9 +447,11 @@ pub(crate) fn library_matrix(dir: &Path, train_data: &[Dataset], data: &[Dataset
     let mut matrix = vec![vec![Metrics::default(); n]; n];
     let mut without_prior = (!cfg.prior_in_loss).then(|| vec![vec![Metrics::default(); n]; n]);
     let mut own_adapters = Vec::new();
+    let mut cell_adapters = Vec::new();
     let mut by_prior: Vec<(f32, Vec<Vec<Metrics>>)> = priors.iter().map(|&w| (w, vec![vec![Metrics::default(); n]; n])).collect();
     for (i, own) in train_data.iter().enumerate() {
         let mut trained: Vec<(Vec<String>, byoc_core::adapter::Adapter)> = Vec::new();
+        let mut cells: Vec<Option<byoc_core::adapter::Adapter>> = vec![None; n];
         for j in std::iter::once(i).chain((0..n).filter(|&j| j != i)) {
             let mut left_out: Vec<String> = [&names[i], &names[j]].into_iter().filter(|x| faces.contains(x)).cloned().collect();
             left_out.sort();
@@ -381,6 +464,7 @@ pub(crate) fn library_matrix(dir: &Path, train_data: &[Dataset], data: &[Dataset
                 trained.push((left_out.clone(), t.finish()?));
             }
             let adapter = &trained.iter().find(|(k, _)| *k == left_out).expect("trained above").1;
+            cells[j] = Some(adapter.clone());
             matrix[i][j] = train::evaluate(adapter, &data[j])?;
             if let Some(m) = without_prior.as_mut() {
                 m[i][j] = train::evaluate(&with_prior(adapter, 0.0), &data[j])?;
@@ -389,10 +473,11 @@ pub(crate) fn library_matrix(dir: &Path, train_data: &[Dataset], data: &[Dataset
                 m[i][j] = train::evaluate(&with_prior(adapter, *w), &data[j])?;
             }
         }
+        cell_adapters.push(cells.into_iter().map(|c| c.expect("every cell trained")).collect());
         // the first one trained leaves out only the character's own face
         own_adapters.push(trained.swap_remove(0).1);
     }
-    Ok(LibraryMatrix { faces, matrix, without_prior, own_adapters, by_prior })
+    Ok(LibraryMatrix { faces, matrix, without_prior, own_adapters, by_prior, cell_adapters })
 }
 
 pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
@@ -484,6 +569,7 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
         Some(l) => a.priors.iter().map(|&w| l.own_adapters.iter().map(|ad| with_prior(ad, w)).collect()).collect(),
         None => Vec::new(),
     };
+    let mut take_matrix = None;
     let (real, real_with_companions, real_with_library, real_by_prior) = match &a.performance {
         Some(p) => {
             let mut sets: Vec<&[byoc_core::adapter::Adapter]> = vec![&adapters];
@@ -494,7 +580,14 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
                 sets.push(&l.own_adapters);
             }
             sets.extend(swept.iter().map(|v| v.as_slice()));
-            let mut results = performance_sections(common, p, &a.characters, topology, &sets)?.into_iter();
+            // the take on other faces: with the library, each cell's adapter saw neither face
+            let cross: Vec<Vec<byoc_core::adapter::Adapter>> = match &library {
+                Some(l) => l.cell_adapters.clone(),
+                None => adapters.iter().map(|ad| vec![ad.clone(); adapters.len()]).collect(),
+            };
+            let (results, m) = performance_sections(common, p, &a.characters, topology, &sets, &cross)?;
+            take_matrix = m;
+            let mut results = results.into_iter();
             let first = results.next();
             let second = if companion_adapters.is_empty() { None } else { results.next() };
             let third = if library.is_some() { results.next() } else { None };
@@ -571,12 +664,16 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
         println!("the same adapters with the MediaPipe prior at {w}:");
         print_performance(r);
     }
+    if let Some(m) = &take_matrix {
+        print_take_matrix(m, if library.is_some() { "adapters trained with the face library that saw neither face" } else { "adapters trained on their character alone" });
+    }
     if a.json {
         println!(
             "{}",
             json!({
                 "characters": names,
                 "performance": real.as_ref().map(performance_json),
+                "take_matrix": take_matrix.as_ref().map(|m| take_matrix_json(m, &data[0].manifest.topology)),
                 "matrix": matrix.iter().map(|r| r.iter().map(|m| crate::adapt::metrics_json(m, &data[0].manifest.topology)).collect::<Vec<_>>()).collect::<Vec<_>>(),
                 "mediapipe": peer.iter().map(|m| crate::adapt::metrics_json(m, &data[0].manifest.topology)).collect::<Vec<_>>(),
                 "pooled": pooled.iter().map(|m| crate::adapt::metrics_json(m, &data[0].manifest.topology)).collect::<Vec<_>>(),
