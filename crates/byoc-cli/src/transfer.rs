@@ -162,6 +162,12 @@ fn range_rows(topology: &[String], rest: &[f32], pred: &[Option<Vec<f32>>], perf
     ])
 }
 
+/// "X adapter", X the character the adapter was made for (trained with companions or the
+/// face library, its record lists them after a `+`).
+fn adapter_label(a: &byoc_core::adapter::Adapter) -> String {
+    format!("{} adapter", a.meta.character.split('+').next().unwrap_or_default())
+}
+
 /// An adapter's outputs at the neutral itself (features all 0, head straight).
 fn adapter_rest(a: &byoc_core::adapter::Adapter) -> crate::Result<Vec<f32>> {
     Ok(a.predict(&vec![0.0; byoc_core::face::features::FEATURE_LEN], [0.0; 3])?)
@@ -266,7 +272,7 @@ pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[P
             let pred = read_by(a, &on_own)?;
             let (m, ch) = score_take(&pred, &a.meta.topology, &perf)?;
             channels = ch;
-            let (reader, frames) = (format!("{} adapter", a.meta.character), format!("on {}", c.name));
+            let (reader, frames) = (adapter_label(a), format!("on {}", c.name));
             rows.push(PerformanceRow { reader: reader.clone(), frames: frames.clone(), found: found_own, scored: perf.len(), metrics: m });
             rows.extend(range_rows(&a.meta.topology, &adapter_rest(a)?, &pred, &perf, &reader, &frames)?);
             if let Some(p) = &own_peer {
@@ -275,7 +281,7 @@ pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[P
                 rows.extend(range_rows(&a.meta.topology, &vec![0.0; a.outputs()], &fl, &perf, "MediaPipe FaceLandmarker", &frames)?);
             }
             rows.push(PerformanceRow { reader: "our copy of its scores (raw)".into(), frames: format!("on {}", c.name), found: found_own, scored: perf.len(), metrics: score_take(&by_name(&a.meta.topology, &raw), &a.meta.topology, &perf)?.0 });
-            rows.extend(head_rows(a, format!("{} adapter", a.meta.character))?.0);
+            rows.extend(head_rows(a, adapter_label(a))?.0);
         }
         if let Some(m) = matrix.as_mut() {
             m.faces.push(c.name.clone());
