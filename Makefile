@@ -159,9 +159,10 @@ experiments: models build $(LIBRARY)
 # The cross-face matrix over every ARKit-52 face we have: the three sample characters, four
 # more made from other portraits (biden.jpg and the three faces cut from the group photo,
 # the library's) and the VRoid's ARKit set, each adapter trained as `byoc adapt` trains it (TRANSFER_N
-# renders, default 10,000), then the captured take played on each and on its own head;
-# then the same with the face library (every cell leaves out the two faces it is about),
-# whose adapters are also scored with the MediaPipe prior at 0, 0.25 and 0.75.
+# renders, default 10,000), then the captured take played on each and on its own head, read
+# by its own adapter and by every other face's; then the same with the face library (every
+# cell leaves out the two faces it is about); both sets of adapters are also scored with the
+# MediaPipe prior at 0, 0.25 and 0.75.
 # Datasets are cached in out/transfer; the run's JSON goes to out/transfer/run.json and its
 # plot to docs/experiments/face_library.png (the README's).
 TRANSFER_N ?= 10000

@@ -568,7 +568,8 @@ fn transfer_reads_adapters_without_their_prior_only_when_it_was_mixed_in_when_pr
 /// `byoc transfer --performance` plays the captured take on every character and reads
 /// each play with the other characters' adapters too: the cross-face matrix on a real
 /// performance, with nothing on its diagonal (the own-character reading is the row above
-/// it) and FaceLandmarker on the same frames, the very figures of the take's own rows.
+/// it) and FaceLandmarker on the same frames, the very figures of the take's own rows;
+/// `--priors` scores the adapters trained alone at other weights of the prior too.
 #[test]
 fn transfer_reads_the_take_played_on_each_face_with_the_other_faces_adapters() {
     if !common::models() {
@@ -579,7 +580,7 @@ fn transfer_reads_the_take_played_on_each_face_with_the_other_faces_adapters() {
     let dir = common::tmp_dir("transfer-take-matrix");
     let names = r#"["jawOpen","eyeBlinkLeft","eyeBlinkRight","mouthSmileLeft","mouthSmileRight"]"#;
     let run = cli()
-        .args(["transfer", "--n", "40", "--max-epochs", "2", "--json", "--topology", names, "--work"])
+        .args(["transfer", "--n", "40", "--max-epochs", "2", "--json", "--priors", "0,0.5", "--topology", names, "--work"])
         .arg(dir.join("work"))
         .arg("--performance")
         .arg(&take)
@@ -606,6 +607,12 @@ fn transfer_reads_the_take_played_on_each_face_with_the_other_faces_adapters() {
         let own = rows.iter().find(|r| r["frames"] == format!("on {face}") && r["reader"].as_str().unwrap().ends_with("adapter")).expect("the own adapter's row");
         assert_eq!(own["reader"], format!("{face} adapter"));
         assert_ne!(own["metrics"]["test_mae"], m["cells"][1 - i][i]["test_mae"], "another adapter reads the same frames otherwise");
+        // --priors reads the same adapters again: at their own weight (0.5) as they are
+        for j in 0..2 {
+            let at = |k: usize| v["by_prior"][k]["matrix"][i][j]["test_mae"].as_f64().unwrap();
+            assert_eq!(v["by_prior"][1]["matrix"][i][j]["test_mae"], v["matrix"][i][j]["test_mae"], "{}", v["by_prior"]);
+            assert_ne!(at(0), at(1), "the prior's weight changes the reading");
+        }
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }

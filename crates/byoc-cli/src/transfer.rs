@@ -58,10 +58,11 @@ pub struct Args {
     /// the two faces of the cell, so that no adapter is tested on a face it has seen
     #[arg(long)]
     faces: Option<PathBuf>,
-    /// With --faces: also score the face library's adapters with the MediaPipe prior at each
-    /// of these weights (0,0.5,0.75,1; it is mixed in when predicting, so these are the
-    /// same adapters), on the matrix and on the captured take
-    #[arg(long, value_delimiter = ',', value_name = "W,...", requires = "faces", allow_negative_numbers = true)]
+    /// Also score the adapters with the MediaPipe prior at each of these weights
+    /// (0,0.5,0.75,1; it is mixed in when predicting, so these are the same adapters): those
+    /// trained on their character alone on the matrix, and with --faces the face library's
+    /// on its matrix and on the captured take
+    #[arg(long, value_delimiter = ',', value_name = "W,...", allow_negative_numbers = true)]
     priors: Vec<f32>,
     /// Datasets are cached here between runs
     #[arg(long, default_value = "out/transfer")]
@@ -525,6 +526,12 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
         }
         adapters.push(adapter);
     }
+    // the same adapters at each --priors weight (the prior is mixed in when predicting)
+    let alone_by_prior: Vec<(f32, Vec<Vec<Metrics>>)> = a
+        .priors
+        .iter()
+        .map(|&w| Ok((w, adapters.iter().map(|ad| data.iter().map(|e| Ok(train::evaluate(&with_prior(ad, w), e)?)).collect::<crate::Result<Vec<_>>>()).collect::<crate::Result<Vec<_>>>()?)))
+        .collect::<crate::Result<_>>()?;
     // leave one out: every other face's renders at once, tested on this one's
     let pooled: Vec<Metrics> = if a.pool {
         (0..data.len())
@@ -624,6 +631,9 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
         avg(&peer.iter().collect::<Vec<_>>(), &|s| Some(s.ratio)),
         avg(&peer.iter().collect::<Vec<_>>(), &|s| s.key_r),
     );
+    for (w, m) in &alone_by_prior {
+        println!("the same adapters with the MediaPipe prior at {w}: {}", matrix_summary(m));
+    }
     if !pooled.is_empty() {
         let p: Vec<&Metrics> = pooled.iter().collect();
         println!(
@@ -681,6 +691,10 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
                 "performance": real.as_ref().map(performance_json),
                 "take_matrix": take_matrix.as_ref().map(|m| take_matrix_json(m, &data[0].manifest.topology)),
                 "matrix": matrix.iter().map(|r| r.iter().map(|m| crate::adapt::metrics_json(m, &data[0].manifest.topology)).collect::<Vec<_>>()).collect::<Vec<_>>(),
+                "by_prior": alone_by_prior.iter().map(|(w, m)| json!({
+                    "weight": w,
+                    "matrix": m.iter().map(|r| r.iter().map(|m| crate::adapt::metrics_json(m, &data[0].manifest.topology)).collect::<Vec<_>>()).collect::<Vec<_>>(),
+                })).collect::<Vec<_>>(),
                 "mediapipe": peer.iter().map(|m| crate::adapt::metrics_json(m, &data[0].manifest.topology)).collect::<Vec<_>>(),
                 "pooled": pooled.iter().map(|m| crate::adapt::metrics_json(m, &data[0].manifest.topology)).collect::<Vec<_>>(),
                 "performance_with_companions": real_with_companions.as_ref().map(performance_json),
