@@ -322,6 +322,12 @@ pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[P
     Ok((rows.into_iter().map(|rows| PerformanceResult { take: take.clone(), frames: perf.len(), channels: channels.clone(), rows }).collect(), matrix))
 }
 
+/// A matrix's (column, row-label) widths: columns as wide as the longest face name, with a gap.
+fn column_widths(faces: &[String]) -> (usize, usize) {
+    let wc = faces.iter().map(|n| n.len()).max().unwrap_or(0).max(12) + 2;
+    (wc, wc.max(28))
+}
+
 /// Off-diagonal cells of a take matrix in one line: mean ratio (worst), mean r, key r.
 fn take_cells_summary(cells: &[Vec<Option<Metrics>>]) -> String {
     let off: Vec<&Metrics> = cells.iter().flatten().flatten().collect();
@@ -336,8 +342,7 @@ fn take_cells_summary(cells: &[Vec<Option<Metrics>>]) -> String {
 }
 
 pub fn print_take_matrix(m: &TakeMatrix, who: &str) {
-    let wc = m.faces.iter().map(|n| n.len()).max().unwrap_or(0).max(12) + 2;
-    let wr = wc.max(28);
+    let (wc, wr) = column_widths(&m.faces);
     println!();
     println!("the take played on every other face, read by {who}; each cell: ratio to the better trivial predictor, mean r");
     println!("{:<wr$}{}", "adapter \\ take played on", m.faces.iter().map(|n| format!("{n:>wc$}")).collect::<String>());
@@ -613,9 +618,7 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
         "cross-face transfer ({} samples per character, sampler {}, inputs {:?}, MediaPipe prior {}, trained with identity warp {}); each cell: ratio to the better trivial predictor, mean r",
         a.n, a.sampler, cfg.inputs, cfg.mediapipe_prior, a.identity_warp
     );
-    // columns as wide as the longest name, with a gap
-    let wc = names.iter().map(|n| n.len()).max().unwrap_or(0).max(12) + 2;
-    let wr = wc.max(28);
+    let (wc, wr) = column_widths(&names);
     println!("{:<wr$}{}", "trained on \\ tested on", names.iter().map(|n| format!("{n:>wc$}")).collect::<String>());
     for (i, row) in matrix.iter().enumerate() {
         println!("{:<wr$}{}", names[i], row.iter().map(|s| format!("{:>wc$}", cell(s))).collect::<String>());
