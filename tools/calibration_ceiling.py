@@ -7,6 +7,11 @@ test face's own labels, which no performer calibration has. It bounds what fitti
 channel's range to a face can do; what is left is in how the features are read.
 
   python tools/calibration_ceiling.py PRED.csv [PRED.csv ...]
+  python tools/calibration_ceiling.py --regions PRED.csv [PRED.csv ...]
+
+With --regions it says instead where the error is: for each group of channels (gaze,
+lids, brows, jaw, mouth, cheeks and nose, tongue), its share of the MAE and its MAE over
+that of predicting 0 on the same channels (above 1: the group reads worse than no reading).
 """
 
 import csv
@@ -18,7 +23,18 @@ GAINS = np.linspace(0.3, 2.5, 23)
 OFFSETS = np.linspace(-0.1, 0.2, 16)
 
 
-def load(path):
+REGIONS = [
+    ("gaze", ("eyeLook",)),
+    ("lids", ("eyeBlink", "eyeSquint", "eyeWide")),
+    ("brows", ("brow",)),
+    ("jaw", ("jaw",)),
+    ("mouth", ("mouth",)),
+    ("cheeks, nose", ("cheek", "nose")),
+    ("tongue", ("tongue",)),
+]
+
+
+def load(path, names=False):
     with open(path, newline="") as f:
         rows = list(csv.reader(f))
     head = rows[0]
@@ -27,6 +43,8 @@ def load(path):
     if not labels or len(labels) != len(preds) or len(rows) < 5:
         sys.exit(f"{path}: not a `byoc eval --predictions-out` file with a few samples")
     data = np.array([[float(v) for v in r] for r in rows[1:]], dtype=np.float64)
+    if names:
+        return data[:, labels], data[:, preds], [head[i].split(":", 1)[1] for i in labels]
     return data[:, labels], data[:, preds]
 
 
@@ -51,9 +69,24 @@ def calibrated_mae(p, y, with_offset):
     return np.abs(out - y).mean()
 
 
+def regions(paths):
+    print("file: per group of channels, its share of the MAE and its MAE over predicting 0 on those channels")
+    for path in paths:
+        y, p, names = load(path, names=True)
+        err, zero = np.abs(p - y).mean(axis=0), np.abs(y).mean(axis=0)
+        parts = []
+        for region, prefixes in REGIONS:
+            cols = [j for j, n in enumerate(names) if n.startswith(prefixes)]
+            if cols and zero[cols].sum() > 0:
+                parts.append(f"{region} {err[cols].sum() / err.sum():.0%} at {err[cols].sum() / zero[cols].sum():.2f}")
+        print(f"{path}: " + ", ".join(parts))
+
+
 def main(paths):
     if not paths:
         sys.exit(__doc__)
+    if paths[0] == "--regions":
+        return regions(paths[1:])
     print("file: MAE over the better trivial predictor (0 or the labels' mean), as is / gain per channel / gain and offset per channel")
     for path in paths:
         y, p = load(path)

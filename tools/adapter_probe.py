@@ -1,0 +1,194 @@
+"""Fast what-if runs of the adapter's training on kept datasets, in seconds instead of a
+`make transfer` run: how far the adapter's own-face and cross-face figures move with the
+number of renders, the training length, the depth of the network or the PCA size.
+
+It re-implements the adapter as `byoc train` builds it (landmark offsets through PCA with
+one shared scale, the head pose / 20 degrees as three more inputs, Linear -> LeakyReLU ->
+Linear, the clamp to [0, 1] passed straight through, L1 loss, Adam with decoupled weight
+decay, cosine decay to 5%, the best validation epoch kept), without the mirror images and
+without the MediaPipe prior (its figures are those of prior 0). Use it to decide what is
+worth a run of the real trainer, never as a result in itself: `byoc transfer` and `byoc
+eval` measure the product.
+
+  python tools/adapter_probe.py curve  [--data out/transfer]
+  python tools/adapter_probe.py epochs [--data out/transfer]
+  python tools/adapter_probe.py depth  [--data out/transfer]
+  python tools/adapter_probe.py pca    [--data out/transfer]
+
+Needs the datasets `make transfer` keeps (out/transfer/<face>_arkit52_10000_*). Every figure
+is the MAE over the better trivial predictor of that test set (predicting 0 on these) and
+the mean per-channel Pearson r; "other faces" are obama, obama2 and biden (the first 3,000
+renders of each, faces neither arm trains on).
+"""
+
+import argparse
+import json
+import os
+import sys
+
+import numpy as np
+
+import jax
+import jax.numpy as jnp
+
+POSE_DEGREES = 20.0
+OTHER_FACES = ["obama", "obama2", "biden"]
+LIBRARY = ["group_man", "group_woman_left", "group_woman_right"]
+
+
+def load(data, face):
+    """One kept dataset: features, labels, poses and its train/val/test rows with a face."""
+    dirs = sorted(d for d in os.listdir(data) if d.startswith(face + "_arkit52_"))
+    if not dirs:
+        sys.exit(f"no dataset of {face} in {data}: run `make transfer` first")
+    p = os.path.join(data, dirs[0])
+    m = json.load(open(os.path.join(p, "manifest.json")))
+    n = m["spec"]["n"]
+    x = np.fromfile(os.path.join(p, "features.f32"), np.float32).reshape(n, -1)
+    y = np.fromfile(os.path.join(p, "coefficients.f32"), np.float32).reshape(n, -1)
+    pose = np.fromfile(os.path.join(p, "pose.f32"), np.float32).reshape(n, 3)
+    found = np.fromfile(os.path.join(p, "found.u8"), np.uint8).astype(bool)
+    a, b, c = m["spec"]["split"]
+    split = {"train": np.arange(0, a), "val": np.arange(a, a + b), "test": np.arange(a + b, a + b + c)}
+    split = {k: v[found[v]] for k, v in split.items()}
+    shape_len = 468 * 3
+    inputs = np.concatenate([x[:, :shape_len], pose / POSE_DEGREES], 1)
+    return {"x": inputs, "y": y, "split": split, "shape_len": shape_len}
+
+
+class Pca:
+    """PCA of the offsets with one shared scale (the first component's spread)."""
+
+    def __init__(self, x, k, shape_len):
+        self.s = shape_len
+        self.mean = x[:, :shape_len].mean(0)
+        xc = x[:, :shape_len] - self.mean
+        sub = xc[np.random.RandomState(0).permutation(len(xc))[:6000]]
+        _, _, vt = np.linalg.svd(sub, full_matrices=False)
+        v = vt[:k].T
+        self.proj = (v / (xc @ v)[:, 0].std()).astype(np.float32)
+
+    def __call__(self, x):
+        return np.concatenate([(x[:, : self.s] - self.mean) @ self.proj, x[:, self.s :]], 1).astype(np.float32)
+
+
+def init(key, sizes):
+    layers = []
+    for i, (a, b) in enumerate(zip(sizes[:-1], sizes[1:])):
+        key, k = jax.random.split(key)
+        last = i == len(sizes) - 2
+        w = jax.random.normal(k, (a, b)) * np.sqrt((1.0 if last else 2.0) / a)
+        layers.append((w, jnp.full(b, 0.1 if last else 0.0)))
+    return layers
+
+
+def raw_output(layers, x):
+    for w, b in layers[:-1]:
+        x = jax.nn.leaky_relu(x @ w + b, 0.01)
+    w, b = layers[-1]
+    return x @ w + b
+
+
+def surrogate_loss(layers, x, y):
+    # L1 on the clamped output with the clamp passed straight through, as the trainer does
+    out = raw_output(layers, x)
+    return (jax.lax.stop_gradient(jnp.sign(jnp.clip(out, 0, 1) - y)) * out).mean()
+
+
+def train(x, y, xv, yv, hidden=(256,), epochs=120, lr=2e-3, wd=1e-4, batch=128, seed=1, on_epoch=None):
+    layers = init(jax.random.PRNGKey(seed), [x.shape[1], *hidden, y.shape[1]])
+    zeros = lambda: jax.tree_util.tree_map(jnp.zeros_like, layers)
+    m, v = zeros(), zeros()
+
+    @jax.jit
+    def step(layers, m, v, xb, yb, t, rate):
+        g = jax.grad(surrogate_loss)(layers, xb, yb)
+        m = jax.tree_util.tree_map(lambda a, b: 0.9 * a + 0.1 * b, m, g)
+        v = jax.tree_util.tree_map(lambda a, b: 0.999 * a + 0.001 * b * b, v, g)
+        c1, c2 = 1 - 0.9**t, 1 - 0.999**t
+        upd = lambda p, a, b: p - rate * ((a / c1) / (jnp.sqrt(b / c2) + 1e-8) + wd * p)
+        return jax.tree_util.tree_map(upd, layers, m, v), m, v
+
+    val = jax.jit(lambda l, a, b: jnp.abs(jnp.clip(raw_output(l, a), 0, 1) - b).mean())
+    rng = np.random.RandomState(seed)
+    t, best = 0, (np.inf, layers)
+    for e in range(epochs):
+        rate = lr * (0.05 + 0.95 * 0.5 * (1 + np.cos(np.pi * e / epochs)))
+        order = rng.permutation(len(x))
+        for i in range(0, len(order) - batch + 1, batch):
+            t += 1
+            rows = order[i : i + batch]
+            layers, m, v = step(layers, m, v, x[rows], y[rows], t, rate)
+        score = float(val(layers, xv, yv))
+        if on_epoch:
+            on_epoch(e, layers)
+        if score < best[0]:
+            best = (score, layers)
+    return best[1]
+
+
+def figures(layers, x, y):
+    p = np.clip(np.asarray(raw_output(layers, x)), 0, 1)
+    trivial = min(np.abs(y).mean(), np.abs(y - y.mean(0)).mean())
+    rs = [np.corrcoef(p[:, j], y[:, j])[0, 1] for j in range(y.shape[1]) if p[:, j].std() > 1e-6 and y[:, j].std() > 1e-6]
+    return np.abs(p - y).mean() / trivial, float(np.mean(rs))
+
+
+class Setup:
+    """The astronaut's renders (and with `library`, the library faces'), the other faces to test on."""
+
+    def __init__(self, data, library, k=160, rows=None):
+        faces = ["astronaut"] + (LIBRARY if library else [])
+        self.sets = {f: load(data, f) for f in faces + OTHER_FACES}
+        own = self.sets["astronaut"]
+        take = lambda f: self.sets[f]["split"]["train"][:rows] if f == "astronaut" else self.sets[f]["split"]["train"]
+        x = np.concatenate([self.sets[f]["x"][take(f)] for f in faces])
+        self.pca = Pca(x, k, own["shape_len"])
+        self.x = self.pca(x)
+        self.y = np.concatenate([self.sets[f]["y"][take(f)] for f in faces])
+        self.xv, self.yv = self.read("astronaut", "val")
+        self.tests = {"own": self.read("astronaut", "test")}
+        for f in OTHER_FACES:
+            self.tests[f] = self.read(f, "train", 3000)
+
+    def read(self, face, split, cap=None):
+        d = self.sets[face]
+        rows = d["split"][split][:cap]
+        return self.pca(d["x"][rows]), d["y"][rows]
+
+    def line(self, layers):
+        out = {name: figures(layers, *xy) for name, xy in self.tests.items()}
+        other = [out[f] for f in OTHER_FACES]
+        return f"own {out['own'][0]:.2f} r {out['own'][1]:.2f} | other faces {np.mean([o[0] for o in other]):.2f} (" + ", ".join(f"{o[0]:.2f}" for o in other) + f") r {np.mean([o[1] for o in other]):.2f}"
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("experiment", choices=["curve", "epochs", "depth", "pca"])
+    ap.add_argument("--data", default="out/transfer")
+    a = ap.parse_args()
+    if a.experiment == "curve":
+        print("the astronaut alone: own and other faces against the number of its training renders (equal steps)")
+        full = None
+        for rows in [1000, 2000, 4000, None]:
+            s = Setup(a.data, library=False, rows=rows)
+            full = full or len(s.sets["astronaut"]["split"]["train"])
+            epochs = min(240, 60 * full // len(s.x))
+            print(f"{len(s.x):5} renders, {epochs:3} epochs: {s.line(train(s.x, s.y, s.xv, s.yv, epochs=epochs))}", flush=True)
+    elif a.experiment == "epochs":
+        s = Setup(a.data, library=True)
+        print("the astronaut and the three library faces (10,000 renders each, no identity warp), 60 epochs: the figures after each")
+        train(s.x, s.y, s.xv, s.yv, epochs=60, on_epoch=lambda e, l: (e < 3 or e % 5 == 4) and print(f"epoch {e + 1:2}: {s.line(l)}", flush=True))
+    elif a.experiment == "depth":
+        for library in [False, True]:
+            s = Setup(a.data, library=library)
+            for hidden in [(256,), (256, 256), (512, 256)]:
+                print(f"{'with the library' if library else 'alone':16} hidden {str(hidden):10}: {s.line(train(s.x, s.y, s.xv, s.yv, hidden=hidden, epochs=60 if not library else 40))}", flush=True)
+    else:
+        for k in [40, 80, 160, 320]:
+            s = Setup(a.data, library=False, k=k)
+            print(f"alone, PCA {k:3}: {s.line(train(s.x, s.y, s.xv, s.yv, epochs=60))}", flush=True)
+
+
+if __name__ == "__main__":
+    main()
