@@ -5,11 +5,13 @@ number of renders, the training length, the depth of the network or the PCA size
 It re-implements the adapter as `byoc train` builds it (landmark offsets through PCA with
 one shared scale, the head pose / 20 degrees as three more inputs, Linear -> LeakyReLU ->
 Linear, the clamp to [0, 1] passed straight through, L1 loss, Adam with decoupled weight
-decay, cosine decay to 5%, the best validation epoch kept), without the mirror images and
-without the MediaPipe prior (its figures are those of prior 0). Use it to decide what is
+decay, cosine decay to 5%, the best validation epoch kept), without the mirror images;
+`--prior W` mixes MediaPipe's scores in when scoring as the adapter does (`(1 - W) *
+network + W * score` on the channels of the scores' names; default 0). Use it to decide what is
 worth a run of the real trainer, never as a result in itself: `byoc transfer` and `byoc
 eval` measure the product.
 
+  python tools/adapter_probe.py base   [--data out/transfer]
   python tools/adapter_probe.py curve  [--data out/transfer]
   python tools/adapter_probe.py epochs [--data out/transfer]
   python tools/adapter_probe.py depth  [--data out/transfer]
@@ -32,6 +34,15 @@ import jax
 import jax.numpy as jnp
 
 POSE_DEGREES = 20.0
+# MediaPipe's blendshape names after `_neutral`, in the order of the features' score block
+MEDIAPIPE_NAMES = """browDownLeft browDownRight browInnerUp browOuterUpLeft browOuterUpRight cheekPuff cheekSquintLeft
+cheekSquintRight eyeBlinkLeft eyeBlinkRight eyeLookDownLeft eyeLookDownRight eyeLookInLeft eyeLookInRight eyeLookOutLeft
+eyeLookOutRight eyeLookUpLeft eyeLookUpRight eyeSquintLeft eyeSquintRight eyeWideLeft eyeWideRight jawForward jawLeft
+jawOpen jawRight mouthClose mouthDimpleLeft mouthDimpleRight mouthFrownLeft mouthFrownRight mouthFunnel mouthLeft
+mouthLowerDownLeft mouthLowerDownRight mouthPressLeft mouthPressRight mouthPucker mouthRight mouthRollLower mouthRollUpper
+mouthShrugLower mouthShrugUpper mouthSmileLeft mouthSmileRight mouthStretchLeft mouthStretchRight mouthUpperUpLeft
+mouthUpperUpRight noseSneerLeft noseSneerRight""".split()
+PRIOR = 0.0
 OTHER_FACES = ["obama", "obama2", "biden"]
 LIBRARY = ["group_man", "group_woman_left", "group_woman_right"]
 
@@ -53,7 +64,13 @@ def load(data, face):
     split = {k: v[found[v]] for k, v in split.items()}
     shape_len = 468 * 3
     inputs = np.concatenate([x[:, :shape_len], pose / POSE_DEGREES], 1)
-    return {"x": inputs, "y": y, "split": split, "shape_len": shape_len}
+    # MediaPipe's score of each output's name, relative to the rest pose (the prior's input)
+    names = ["_neutral"] + MEDIAPIPE_NAMES
+    scores = np.full(y.shape, np.nan, np.float32)
+    for j, t in enumerate(m["topology"]):
+        if t in names:
+            scores[:, j] = np.clip(x[:, shape_len + names.index(t)], 0, 1)
+    return {"x": inputs, "y": y, "split": split, "shape_len": shape_len, "topology": m["topology"], "scores": scores}
 
 
 class Pca:
@@ -127,8 +144,16 @@ def train(x, y, xv, yv, hidden=(256,), epochs=120, lr=2e-3, wd=1e-4, batch=128, 
     return best[1]
 
 
-def figures(layers, x, y):
+def predict(layers, x, scores=None):
     p = np.clip(np.asarray(raw_output(layers, x)), 0, 1)
+    if scores is not None and PRIOR > 0:
+        has = ~np.isnan(scores)
+        p[has] = (1 - PRIOR) * p[has] + PRIOR * scores[has]
+    return p
+
+
+def figures(layers, x, y, scores=None):
+    p = predict(layers, x, scores)
     trivial = min(np.abs(y).mean(), np.abs(y - y.mean(0)).mean())
     rs = [np.corrcoef(p[:, j], y[:, j])[0, 1] for j in range(y.shape[1]) if p[:, j].std() > 1e-6 and y[:, j].std() > 1e-6]
     return np.abs(p - y).mean() / trivial, float(np.mean(rs))
@@ -146,7 +171,7 @@ class Setup:
         self.pca = Pca(x, k, own["shape_len"])
         self.x = self.pca(x)
         self.y = np.concatenate([self.sets[f]["y"][take(f)] for f in faces])
-        self.xv, self.yv = self.read("astronaut", "val")
+        self.xv, self.yv, _ = self.read("astronaut", "val")
         self.tests = {"own": self.read("astronaut", "test")}
         for f in OTHER_FACES:
             self.tests[f] = self.read(f, "train", 3000)
@@ -154,20 +179,39 @@ class Setup:
     def read(self, face, split, cap=None):
         d = self.sets[face]
         rows = d["split"][split][:cap]
-        return self.pca(d["x"][rows]), d["y"][rows]
+        return self.pca(d["x"][rows]), d["y"][rows], d["scores"][rows]
+
+    def gaze(self, layers):
+        """The gaze channels' MAE over predicting 0 on them, on the other faces together."""
+        err = zero = 0.0
+        for f in OTHER_FACES:
+            x, y, scores = self.tests[f]
+            cols = [j for j, n in enumerate(self.sets[f]["topology"]) if n.startswith("eyeLook")]
+            p = predict(layers, x, scores)
+            err += np.abs(p - y)[:, cols].sum()
+            zero += np.abs(y)[:, cols].sum()
+        return err / zero
 
     def line(self, layers):
-        out = {name: figures(layers, *xy) for name, xy in self.tests.items()}
+        out = {name: figures(layers, *xys) for name, xys in self.tests.items()}
         other = [out[f] for f in OTHER_FACES]
         return f"own {out['own'][0]:.2f} r {out['own'][1]:.2f} | other faces {np.mean([o[0] for o in other]):.2f} (" + ", ".join(f"{o[0]:.2f}" for o in other) + f") r {np.mean([o[1] for o in other]):.2f}"
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("experiment", choices=["curve", "epochs", "depth", "pca"])
+    ap.add_argument("experiment", choices=["base", "curve", "epochs", "depth", "pca"])
     ap.add_argument("--data", default="out/transfer")
+    ap.add_argument("--prior", type=float, default=0.0)
     a = ap.parse_args()
-    if a.experiment == "curve":
+    global PRIOR
+    PRIOR = a.prior
+    if a.experiment == "base":
+        for library in [False, True]:
+            s = Setup(a.data, library=library)
+            layers = train(s.x, s.y, s.xv, s.yv, epochs=60 if not library else 40)
+            print(f"{'with the library' if library else 'alone':16}: {s.line(layers)} | gaze on other faces {s.gaze(layers):.2f}", flush=True)
+    elif a.experiment == "curve":
         print("the astronaut alone: own and other faces against the number of its training renders (equal steps)")
         full = None
         for rows in [1000, 2000, 4000, None]:

@@ -76,9 +76,12 @@ fn dataset_for(common: &crate::Common, work: &Path, glb: &Path, topology: Option
     let sampler: String = serde_json::to_string(&spec.sampler).unwrap_or_default().chars().filter(|c| c.is_alphanumeric() || *c == '.').collect();
     let warp = if spec.identity_warp > 0.0 { format!("_warp{}", spec.identity_warp) } else { String::new() };
     let dir = work.join(format!("{stem}_{}_{sampler}{warp}", spec.n));
+    // a dataset is kept only for the very file it was rendered from: a character made
+    // again (or by a newer build) under the same name is rendered again
+    let source = byoc_core::synth::library::source_fingerprint(glb)?;
     if let Ok(d) = Dataset::load(&dir) {
         let names = character::load_with(glb, topology)?.topology();
-        if d.manifest.made_like(spec, &names) {
+        if d.manifest.made_like(spec, &names) && d.manifest.source.as_ref() == Some(&source) {
             eprintln!("transfer: dataset {stem} (cached in {})", dir.display());
             return Ok(d);
         }
@@ -86,8 +89,9 @@ fn dataset_for(common: &crate::Common, work: &Path, glb: &Path, topology: Option
     let c = character::load_with(glb, topology)?;
     let mut trackers = common.dataset_trackers()?;
     let pb = crate::progress::bar(spec.n, &stem);
-    let d = dataset::generate_with(&c, &mut trackers, spec, |i, _| pb.set_position(i as u64))?;
+    let mut d = dataset::generate_with(&c, &mut trackers, spec, |i, _| pb.set_position(i as u64))?;
     pb.finish_and_clear();
+    d.manifest.source = Some(source);
     d.save(&dir)?;
     Ok(d)
 }

@@ -118,6 +118,18 @@ pub fn make(photo: &RgbImage, face: &TrackedFace, indices: &FaceIndices, topolog
             }
         }
     }
+    // the eyes' whites, painted in a corner of the texture no face vertex maps to: the
+    // sockets behind the eye openings are lined with it (see `eye` below)
+    let eyes: Vec<Eye> = ["right_eye", "left_eye"].iter().map(|set| Eye::read(photo, face, indices, set, head)).collect::<Result<_>>()?;
+    let white = eyes.iter().fold(Vec3::ZERO, |a, e| a + e.white) / eyes.len() as f32;
+    for y in 0..SCLERA_PATCH * (std::env::var("BYOC_EXP_FLAT_EYES").is_err() as usize) {
+        for x in 0..SCLERA_PATCH {
+            let i = (y * n + x) * 3;
+            for c in 0..3 {
+                rgb[i + c] = white[c].round().clamp(0.0, 255.0) as u8;
+            }
+        }
+    }
     let mut jpeg = Vec::new();
     image::codecs::jpeg::JpegEncoder::new_with_quality(&mut jpeg, 90)
         .encode(&rgb, TEXTURE_SIZE, TEXTURE_SIZE, image::ExtendedColorType::Rgb8)
@@ -130,6 +142,7 @@ pub fn make(photo: &RgbImage, face: &TrackedFace, indices: &FaceIndices, topolog
     let mut pos: Vec<Vec3> = head.to_vec();
     let mut uvs: Vec<Vec2> = img_pts.iter().map(|&p| uv_of(p)).collect();
     let mut tris: Vec<[usize; 3]> = face_triangles(&indices.set("tesselation")?.edges);
+    let mut colors: Vec<[f32; 4]> = vec![[1.0; 4]; pos.len()];
     let c_head = oval.iter().map(|&i| head[i]).sum::<Vec3>() / oval.len() as f32;
     let mut prev_ring: Vec<usize> = oval.clone();
     for (scale, back) in [(1.15f32, 0.1f32), (1.4, 0.3), (1.75, 0.55), (2.25, 0.8)] {
@@ -139,6 +152,7 @@ pub fn make(photo: &RgbImage, face: &TrackedFace, indices: &FaceIndices, topolog
                 let d = head[i] - c_head;
                 pos.push(Vec3::new(c_head.x + d.x * scale, c_head.y + d.y * scale, head[i].z - back));
                 uvs.push(uv_of(c_img + (img_pts[i] - c_img) * scale));
+                colors.push([1.0; 4]);
                 pos.len() - 1
             })
             .collect();
@@ -149,19 +163,50 @@ pub fn make(photo: &RgbImage, face: &TrackedFace, indices: &FaceIndices, topolog
         }
         prev_ring = ring;
     }
-    // the eye openings are holes in the landmark mesh: close each with a fan
-    for set in ["left_eye", "right_eye"] {
-        let lp = ordered_loop(&indices.set(set)?.edges)?;
-        let c3 = lp.iter().map(|&i| head[i]).sum::<Vec3>() / lp.len() as f32;
-        let c2 = lp.iter().map(|&i| img_pts[i]).sum::<Vec2>() / lp.len() as f32;
-        pos.push(c3);
-        uvs.push(uv_of(c2));
-        let centre = pos.len() - 1;
-        for k in 0..lp.len() {
-            tris.push([lp[k], lp[(k + 1) % lp.len()], centre]);
+    let mut face_hints: Vec<Option<usize>> = (0..pos.len()).map(|i| (i < NUM_LANDMARKS).then_some(i)).collect();
+    orient_towards_viewer(&pos, &mut tris);
+    // The eye openings are holes in the landmark mesh. Behind each, a socket lined with
+    // the eye's white (its rim a copy of the lids' vertices, which it moves with; shaded
+    // towards the lids), in which the iris disc below turns: a photo has no eyeball, and
+    // a gaze that only moved the lids would drag the photo's iris a little with them.
+    let sclera_uv = Vec2::splat(SCLERA_PATCH as f32 * 0.5 / n as f32);
+    // EXPERIMENT (removed in the next commit): BYOC_EXP_FLAT_EYES=1 closes each opening
+    // with a fan of the photo's own eye, as before, and makes no iris discs
+    let flat_eyes = std::env::var("BYOC_EXP_FLAT_EYES").is_ok();
+    if flat_eyes {
+        for e in &eyes {
+            let c3 = e.rim.iter().map(|&i| head[i]).sum::<Vec3>() / e.rim.len() as f32;
+            let c2 = e.rim.iter().map(|&i| img_pts[i]).sum::<Vec2>() / e.rim.len() as f32;
+            pos.push(c3);
+            uvs.push(uv_of(c2));
+            colors.push([1.0; 4]);
+            face_hints.push(None);
+            let centre = pos.len() - 1;
+            let mut fan: Vec<[usize; 3]> = (0..e.rim.len()).map(|k| [e.rim[k], e.rim[(k + 1) % e.rim.len()], centre]).collect();
+            orient_towards_viewer(&pos, &mut fan);
+            tris.extend(fan);
         }
     }
-    orient_towards_viewer(&pos, &mut tris);
+    for e in eyes.iter().filter(|_| !flat_eyes) {
+        let first = pos.len();
+        for &i in &e.rim {
+            pos.push(head[i]);
+            uvs.push(sclera_uv);
+            colors.push([0.72, 0.72, 0.72, 1.0]);
+            face_hints.push(Some(i));
+        }
+        pos.push(e.socket);
+        uvs.push(sclera_uv);
+        colors.push([1.0; 4]);
+        face_hints.push(None);
+        let centre = pos.len() - 1;
+        let m = e.rim.len();
+        // wound to face the camera (the socket's centre lies behind its rim)
+        let mut fan: Vec<[usize; 3]> = (0..m).map(|k| [first + k, first + (k + 1) % m, centre]).collect();
+        let flat: Vec<Vec3> = pos.iter().map(|p| Vec3::new(p.x, p.y, 0.0)).collect();
+        orient_towards_viewer(&flat, &mut fan);
+        tris.extend(fan);
+    }
 
     // mouth interior, behind the lips: the inner lip loop pushed back, a smaller and
     // deeper loop, a centre. Textured with the photo where it lies (so the rest pose
@@ -203,7 +248,6 @@ pub fn make(photo: &RgbImage, face: &TrackedFace, indices: &FaceIndices, topolog
     // blendshapes: every vertex of both parts follows the motion fields; vertices made
     // from a landmark (the mesh's first 468, the mouth interior's loops) carry it
     let rest: Vec<Vec3> = head.to_vec();
-    let face_hints: Vec<Option<usize>> = (0..pos.len()).map(|i| (i < NUM_LANDMARKS).then_some(i)).collect();
     let mouth_hints: Vec<Option<usize>> = (0..mpos.len()).map(|i| inner.get(i % inner.len()).copied().filter(|_| i < 2 * inner.len())).collect();
     let mut face_targets = Vec::new();
     let mut mouth_targets = Vec::new();
@@ -214,8 +258,25 @@ pub fn make(photo: &RgbImage, face: &TrackedFace, indices: &FaceIndices, topolog
     let mpos_m: Vec<Vec3> = mpos.iter().map(|&p| to_m(p)).collect();
     let n_face = smooth_normals(&pos_m, &face_idx);
     let n_mouth = smooth_normals(&mpos_m, &mouth_idx);
+    let (ipos, iuv, iidx) = if flat_eyes { (Vec::new(), Vec::new(), Vec::new()) } else { iris_discs(&eyes, &uv_of) };
+    let ipos_m: Vec<Vec3> = ipos.iter().map(|&p| to_m(p)).collect();
+    let n_iris = smooth_normals(&ipos_m, &iidx);
+    let mut iris_targets = Vec::new();
     for d in &defs {
         let shape = d.field(&rest).map_err(|p| Error::invalid(format!("unknown motion {p}")))?;
+        // each iris moves with its eye's corners, and turns with the gaze
+        let turn = d.iris_shift();
+        let dpos: Vec<Vec3> = eyes
+            .iter()
+            .enumerate()
+            .flat_map(|(k, e)| {
+                let with_corners = e.corners.iter().map(|&c| shape.at(head[c], Some(c))).sum::<Vec3>() / e.corners.len() as f32;
+                std::iter::repeat(to_m(with_corners + turn[k])).take(IRIS_VERTICES)
+            })
+            .collect();
+        let dpos = if flat_eyes { Vec::new() } else { dpos };
+        // a disc turns without bending: its normals stay
+        iris_targets.push(MorphTarget::from_dense(&dpos, Some(&vec![Vec3::ZERO; dpos.len()])));
         let target = |verts: &[Vec3], hints: &[Option<usize>], verts_m: &[Vec3], idx: &[u32], normals: &[Vec3]| {
             let dpos: Vec<Vec3> = verts.iter().zip(hints).map(|(&v, &h)| to_m(shape.at(v, h))).collect();
             let moved: Vec<Vec3> = verts_m.iter().zip(&dpos).map(|(a, b)| *a + *b).collect();
@@ -228,7 +289,7 @@ pub fn make(photo: &RgbImage, face: &TrackedFace, indices: &FaceIndices, topolog
 
     let face_prim = Primitive {
         mesh: 0,
-        colors: vec![[1.0; 4]; pos_m.len()],
+        colors,
         uvs,
         normals: n_face,
         positions: pos_m,
@@ -246,10 +307,20 @@ pub fn make(photo: &RgbImage, face: &TrackedFace, indices: &FaceIndices, topolog
         material: 1,
         targets: mouth_targets,
     };
+    let iris_prim = Primitive {
+        mesh: 0,
+        colors: vec![[1.0; 4]; ipos_m.len()],
+        uvs: iuv,
+        normals: n_iris,
+        positions: ipos_m,
+        indices: iidx,
+        material: 0,
+        targets: iris_targets,
+    };
     let names: Vec<String> = defs.iter().map(|d| d.name.clone()).collect();
     let c = Character {
         name: name.to_string(),
-        primitives: vec![face_prim, mouth_prim],
+        primitives: if flat_eyes { vec![face_prim, mouth_prim] } else { vec![face_prim, mouth_prim, iris_prim] },
         materials: vec![
             Material { name: "skin".into(), base_color: [1.0; 4], texture: Some(0), ..Default::default() },
             Material { name: "mouth".into(), base_color: [1.0; 4], texture: photo_mouth_open.then_some(0), ..Default::default() },
@@ -262,6 +333,144 @@ pub fn make(photo: &RgbImage, face: &TrackedFace, indices: &FaceIndices, topolog
     };
     c.validate()?;
     Ok((c, jpeg))
+}
+
+/// Side of the texture's corner square that holds the eyes' white.
+const SCLERA_PATCH: usize = 12;
+/// Vertices of an iris disc: its centre and a rim.
+const IRIS_VERTICES: usize = 25;
+/// How far the socket's deepest point lies behind its rim, and the iris behind the rim's
+/// plane (inter-ocular units): deep enough that the socket never shows in front of the
+/// iris, shallow enough that the lids hide the iris where they overlap it.
+const SOCKET_DEPTH: f32 = 0.12;
+const IRIS_BEHIND_RIM: f32 = 0.004;
+
+/// One eye of the portrait: its opening, its iris (head frame) and the colour of its white.
+struct Eye {
+    /// The opening's landmarks, in order around it.
+    rim: Vec<usize>,
+    /// The corner landmarks the eyeball moves with.
+    corners: [usize; 2],
+    socket: Vec3,
+    iris_centre: Vec3,
+    iris_radius: f32,
+    /// The iris in the photo (pixels): centre and radius.
+    iris_img: (Vec2, f32),
+    white: Vec3,
+}
+
+impl Eye {
+    fn read(photo: &RgbImage, face: &TrackedFace, indices: &FaceIndices, set: &str, head: &[Vec3]) -> Result<Eye> {
+        let rim = ordered_loop(&indices.set(set)?.edges)?;
+        let img: Vec<Vec2> = rim.iter().map(|&i| face.landmarks.points[i].truncate()).collect();
+        let c_img = img.iter().sum::<Vec2>() / img.len() as f32;
+        // the iris the landmark model found nearest this opening
+        let irises = [&face.landmarks.iris[..5], &face.landmarks.iris[5..]];
+        let iris = irises.iter().min_by(|a, b| a[0].truncate().distance(c_img).total_cmp(&b[0].truncate().distance(c_img))).expect("two irises");
+        let centre_img = iris[0].truncate();
+        let radius_img = iris[1..].iter().map(|p| p.truncate().distance(centre_img)).sum::<f32>() / 4.0;
+        // photo pixels -> head frame near this eye: the least-squares affine map of its rim
+        let map = affine(&img, &rim.iter().map(|&i| head[i]).collect::<Vec<_>>())
+            .ok_or_else(|| Error::invalid(format!("the {set} of this portrait is degenerate (its landmarks are collinear)")))?;
+        let at = |p: Vec2| map[0] * p.x + map[1] * p.y + map[2];
+        let scale = (map[0].truncate().length() + map[1].truncate().length()) * 0.5;
+        let rim_centre = rim.iter().map(|&i| head[i]).sum::<Vec3>() / rim.len() as f32;
+        let mut iris_centre = at(centre_img);
+        iris_centre.z -= IRIS_BEHIND_RIM;
+        let corners = {
+            let l = super::shapes::LEFT_EYE_CORNERS;
+            let m = &crate::face::reference::ReferenceFace::builtin().mirror;
+            if rim.contains(&l[0]) { l } else { [m[l[0]], m[l[1]]] }
+        };
+        Ok(Eye {
+            socket: rim_centre - Vec3::new(0.0, 0.0, SOCKET_DEPTH),
+            iris_centre,
+            iris_radius: radius_img * scale,
+            iris_img: (centre_img, radius_img),
+            white: sclera_colour(photo, &img, centre_img, radius_img),
+            rim,
+            corners,
+        })
+    }
+}
+
+/// The least-squares affine map `[a, b, c]` with `a x + b y + c` ≈ `to` for each `from`.
+fn affine(from: &[Vec2], to: &[Vec3]) -> Option<[Vec3; 3]> {
+    let mut ata = ndarray::Array2::<f64>::zeros((3, 3));
+    let mut atb = ndarray::Array2::<f64>::zeros((3, 3));
+    for (p, q) in from.iter().zip(to) {
+        let row = [p.x as f64, p.y as f64, 1.0];
+        for i in 0..3 {
+            for j in 0..3 {
+                ata[[i, j]] += row[i] * row[j];
+                atb[[i, j]] += row[i] * q[j] as f64;
+            }
+        }
+    }
+    let x = crate::util::linalg::cholesky_solve(&ata, 1e-9, &atb)?;
+    let v = |i: usize| Vec3::new(x[[i, 0]] as f32, x[[i, 1]] as f32, x[[i, 2]] as f32);
+    Some([v(0), v(1), v(2)])
+}
+
+/// The colour of an eye's white in the photo: the brighter half of the opening's pixels
+/// outside the iris (bytes per channel).
+fn sclera_colour(photo: &RgbImage, rim: &[Vec2], iris: Vec2, radius: f32) -> Vec3 {
+    let frame = photo.frame();
+    let (lo, hi) = rim.iter().fold((Vec2::splat(f32::MAX), Vec2::splat(f32::MIN)), |(a, b), p| (a.min(*p), b.max(*p)));
+    let inside = |p: Vec2| {
+        let mut odd = false;
+        for k in 0..rim.len() {
+            let (a, b) = (rim[k], rim[(k + 1) % rim.len()]);
+            if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x) {
+                odd = !odd;
+            }
+        }
+        odd
+    };
+    let mut px: Vec<Vec3> = Vec::new();
+    for y in lo.y.floor() as i32..=hi.y.ceil() as i32 {
+        for x in lo.x.floor() as i32..=hi.x.ceil() as i32 {
+            let p = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
+            if inside(p) && p.distance(iris) > radius * 1.15 {
+                if let Some(s) = frame.sample(p.x, p.y, true) {
+                    px.push(Vec3::from(s));
+                }
+            }
+        }
+    }
+    if px.len() < 4 {
+        // an opening too narrow to show its white: a shaded off-white
+        return Vec3::new(200.0, 190.0, 185.0);
+    }
+    px.sort_by(|a, b| b.element_sum().total_cmp(&a.element_sum()));
+    let half = &px[..px.len().div_ceil(2)];
+    half.iter().sum::<Vec3>() / half.len() as f32
+}
+
+/// One disc per eye ([`IRIS_VERTICES`] each: centre, then the rim), in the head frame,
+/// textured with the photo's iris. Its upper half is the photo's lower half mirrored:
+/// the lid usually covers the top of a photo's iris, which would show skin when the
+/// eye looks down.
+fn iris_discs(eyes: &[Eye], uv_of: &dyn Fn(Vec2) -> Vec2) -> (Vec<Vec3>, Vec<Vec2>, Vec<u32>) {
+    let (mut pos, mut uv, mut idx) = (Vec::new(), Vec::new(), Vec::new());
+    let rim = IRIS_VERTICES - 1;
+    for e in eyes {
+        let first = pos.len() as u32;
+        pos.push(e.iris_centre);
+        uv.push(uv_of(e.iris_img.0));
+        for k in 0..rim {
+            let a = k as f32 / rim as f32 * std::f32::consts::TAU;
+            let (s, c) = a.sin_cos();
+            pos.push(e.iris_centre + Vec3::new(c, s, 0.0) * e.iris_radius);
+            // image y points down: +|sin| is the photo's lower half
+            uv.push(uv_of(e.iris_img.0 + Vec2::new(c, s.abs()) * e.iris_img.1));
+        }
+        for k in 0..rim as u32 {
+            // counter-clockwise seen from +z, the camera
+            idx.extend([first, first + 1 + k, first + 1 + (k + 1) % rim as u32]);
+        }
+    }
+    (pos, uv, idx)
 }
 
 /// Makes every triangle face +z (the camera) at rest; the mesh is a height field.

@@ -254,6 +254,41 @@ impl ShapeDef {
     }
 }
 
+/// How far a full look turns the iris, in inter-ocular units: an eyeball about 24 mm
+/// across turned some 30 degrees sideways or 25 up or down moves the iris 5-6 mm, on a face
+/// whose outer eye corners are about 95 mm apart.
+const IRIS_TRAVEL: (f32, f32) = (0.062, 0.05);
+
+impl ShapeDef {
+    /// Where the blendshape at full weight moves each iris ([subject's right, left]; head
+    /// frame, inter-ocular units): only the gaze motions turn the eyes.
+    pub fn iris_shift(&self) -> [Vec3; 2] {
+        let mut out = [Vec3::ZERO; 2];
+        for (part, w) in &self.parts {
+            let (base, left) = match (part.strip_suffix("_l"), part.strip_suffix("_r")) {
+                (Some(b), _) => (b, true),
+                (_, Some(b)) => (b, false),
+                _ => continue,
+            };
+            // the left eye's outward direction is +x, the right's -x
+            let out_x = if left { 1.0 } else { -1.0 };
+            let d = match base {
+                "look_up" => Vec3::new(0.0, IRIS_TRAVEL.1, 0.0),
+                "look_down" => Vec3::new(0.0, -IRIS_TRAVEL.1, 0.0),
+                "look_out" => Vec3::new(out_x * IRIS_TRAVEL.0, 0.0, 0.0),
+                "look_in" => Vec3::new(-out_x * IRIS_TRAVEL.0, 0.0, 0.0),
+                _ => continue,
+            };
+            out[left as usize] += d * *w;
+        }
+        out
+    }
+}
+
+/// The outer and inner corner landmarks of the subject's left eye; the right's are their
+/// mirror images.
+pub const LEFT_EYE_CORNERS: [usize; 2] = L_EYE_CORNERS;
+
 /// A blendshape's displacement field ([`ShapeDef::field`]).
 pub struct ShapeField(Vec<(Field, f32)>);
 
