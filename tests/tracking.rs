@@ -157,6 +157,26 @@ fn video_mode_tracks_the_known_camera_roll() {
     assert_eq!(detector_runs, 1, "detector should run only on the first frame");
 }
 
+/// Renders the sample astronaut (a square picture of `size` pixels) with the named
+/// blendshapes at full weight, and tracks the render.
+fn astronaut_reader(size: u32) -> impl FnMut(&[&str]) -> byoc_core::face::tracker::TrackedFace {
+    use byoc_core::synth::render::{Camera, RenderOptions, Renderer};
+    let c = byoc_core::synth::character::load(&common::sample_character("astronaut_arkit52"), None).unwrap();
+    let camera = Camera::front_of_face(&c, 1.35);
+    let options = RenderOptions { width: size, height: size, ..Default::default() };
+    let mut renderer = Renderer::new();
+    let mut t = tracker(Mode::Still, 1);
+    move |names: &[&str]| {
+        let mut w = vec![0.0; c.blendshapes.len()];
+        for n in names {
+            w[c.blendshape_index(n).unwrap()] = 1.0;
+        }
+        let img = renderer.render(&c, &w, &camera, &options).unwrap();
+        t.reset();
+        t.process(&img.frame()).unwrap().remove(0)
+    }
+}
+
 /// MediaPipe's blendshape model reads eyelids: it must be fed the iris model's sharp ones.
 /// With the face mesh's own, a fully closed eye on a render read as eyeBlink +0.04.
 #[test]
@@ -165,25 +185,48 @@ fn a_closed_eye_on_a_render_reads_as_a_blink() {
         return;
     }
     use byoc_core::face::blendshapes::NAMES;
-    use byoc_core::synth::render::{Camera, RenderOptions, Renderer};
-    let c = byoc_core::synth::character::load(&common::sample_character("astronaut_arkit52"), None).unwrap();
-    let camera = Camera::front_of_face(&c, 1.35);
-    let options = RenderOptions { width: 256, height: 256, ..Default::default() };
-    let mut renderer = Renderer::new();
-    let mut t = tracker(Mode::Still, 1);
-    let mut read = |names: &[&str]| {
-        let mut w = vec![0.0; c.blendshapes.len()];
-        for n in names {
-            w[c.blendshape_index(n).unwrap()] = 1.0;
-        }
-        let img = renderer.render(&c, &w, &camera, &options).unwrap();
-        t.reset();
-        t.process(&img.frame()).unwrap().remove(0).scores
-    };
-    let rest = read(&[]);
-    let closed = read(&["eyeBlinkLeft", "eyeBlinkRight"]);
+    let mut read = astronaut_reader(256);
+    let rest = read(&[]).scores;
+    let closed = read(&["eyeBlinkLeft", "eyeBlinkRight"]).scores;
     for side in ["eyeBlinkLeft", "eyeBlinkRight"] {
         let k = NAMES.iter().position(|n| *n == side).unwrap();
         assert!(closed[k] - rest[k] > 0.25, "{side}: rest {:.2}, closed {:.2}", rest[k], closed[k]);
+    }
+}
+
+/// The sample faces' gaze blendshapes turn the eyes, as an eyeball would: the iris the
+/// landmark model finds moves across the opening (the eye corners stay), and MediaPipe's
+/// scores read the look. Their eyes used to be the photo's, painted on the lids, so that a
+/// look moved the lids and dragged the iris only a little.
+#[test]
+fn a_look_on_a_render_turns_the_iris_the_tracker_finds() {
+    if !common::models() {
+        return;
+    }
+    use byoc_core::face::blendshapes::NAMES;
+    let mut track = astronaut_reader(384);
+    let mut read = |names: &[&str]| {
+        let f = track(names);
+        let p = &f.landmarks.points;
+        // per eye in the picture (subject's right first): iris centre and corners, in x
+        let eyes = [(f.landmarks.iris[0].x, p[33].x, p[133].x), (f.landmarks.iris[5].x, p[362].x, p[263].x)];
+        (eyes, f.scores)
+    };
+    let (rest, rest_scores) = read(&[]);
+    // both eyes turn to the subject's left: the left one outwards, the right one inwards
+    let (look, look_scores) = read(&["eyeLookOutLeft", "eyeLookInRight"]);
+    for (k, (a, b)) in rest.iter().zip(&look).enumerate() {
+        let width = (a.1 - a.2).abs();
+        let iris = (b.0 - a.0) / width;
+        let corners = ((b.1 - a.1).abs().max((b.2 - a.2).abs())) / width;
+        // the subject's left is the picture's right
+        eprintln!("eye {k}: the iris moved {iris:.3} of the eye's width, the corners as read {corners:.3}");
+        assert!(iris > 0.12, "eye {k}: the iris moved {iris:.3} of the eye's width, not towards the look");
+        // the mesh holds the corners still; the landmark model reads them a little along
+        assert!(corners < iris / 2.0, "eye {k}: the corners moved {corners:.3} of the eye's width, the iris {iris:.3}");
+    }
+    for name in ["eyeLookOutLeft", "eyeLookInRight"] {
+        let j = NAMES.iter().position(|n| *n == name).unwrap();
+        assert!(look_scores[j] - rest_scores[j] > 0.2, "{name}: rest {:.2}, look {:.2}", rest_scores[j], look_scores[j]);
     }
 }

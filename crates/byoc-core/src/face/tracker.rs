@@ -134,14 +134,7 @@ impl FaceTracker {
         let scores = self.blendshapes.run(&lm.points, &lm.iris)?;
         let camera: Vec<Vec3> = lm.points.iter().map(|&p| to_camera(p)).collect();
         let fit = reference.fit(&camera)?;
-        let mut head_shape = crate::face::features::head_shape(&lm.points, &fit);
-        // EXPERIMENT (removed in the next commit): BYOC_EXP_IRIS=1 puts the two iris
-        // centres in place of two forehead landmarks (10, 151), for tools/eyes_ab.sh
-        if std::env::var("BYOC_EXP_IRIS").is_ok() {
-            let iris = crate::face::features::head_shape(&[lm.iris[0], lm.iris[5]], &fit);
-            head_shape[10] = iris[0];
-            head_shape[151] = iris[1];
-        }
+        let head_shape = crate::face::features::head_shape(&lm.points, &fit);
         Ok(TrackedFace { score: lm.presence, bbox: lm.bounds(), pose: HeadPose::from_fit(&fit), head_shape, scores, landmarks: lm })
     }
 

@@ -1,7 +1,9 @@
 //! Characters made from a frontal portrait (the sample characters are made this way): the
 //! photo's 468 landmarks become a textured 3D face mesh (pose removed, in the head
 //! frame), extended by rings over the hair, ears and neck, with a mouth interior behind
-//! the lips, and procedural blendshapes from [`super::shapes`] written as morph targets.
+//! the lips, eyes that turn (a socket lined with the eye's white behind each opening, and
+//! the photo's iris on a disc in it), and procedural blendshapes from [`super::shapes`]
+//! written as morph targets.
 
 use glam::{Vec2, Vec3};
 
@@ -122,7 +124,7 @@ pub fn make(photo: &RgbImage, face: &TrackedFace, indices: &FaceIndices, topolog
     // sockets behind the eye openings are lined with it (see `eye` below)
     let eyes: Vec<Eye> = ["right_eye", "left_eye"].iter().map(|set| Eye::read(photo, face, indices, set, head)).collect::<Result<_>>()?;
     let white = eyes.iter().fold(Vec3::ZERO, |a, e| a + e.white) / eyes.len() as f32;
-    for y in 0..SCLERA_PATCH * (std::env::var("BYOC_EXP_FLAT_EYES").is_err() as usize) {
+    for y in 0..SCLERA_PATCH {
         for x in 0..SCLERA_PATCH {
             let i = (y * n + x) * 3;
             for c in 0..3 {
@@ -170,24 +172,7 @@ pub fn make(photo: &RgbImage, face: &TrackedFace, indices: &FaceIndices, topolog
     // towards the lids), in which the iris disc below turns: a photo has no eyeball, and
     // a gaze that only moved the lids would drag the photo's iris a little with them.
     let sclera_uv = Vec2::splat(SCLERA_PATCH as f32 * 0.5 / n as f32);
-    // EXPERIMENT (removed in the next commit): BYOC_EXP_FLAT_EYES=1 closes each opening
-    // with a fan of the photo's own eye, as before, and makes no iris discs
-    let flat_eyes = std::env::var("BYOC_EXP_FLAT_EYES").is_ok();
-    if flat_eyes {
-        for e in &eyes {
-            let c3 = e.rim.iter().map(|&i| head[i]).sum::<Vec3>() / e.rim.len() as f32;
-            let c2 = e.rim.iter().map(|&i| img_pts[i]).sum::<Vec2>() / e.rim.len() as f32;
-            pos.push(c3);
-            uvs.push(uv_of(c2));
-            colors.push([1.0; 4]);
-            face_hints.push(None);
-            let centre = pos.len() - 1;
-            let mut fan: Vec<[usize; 3]> = (0..e.rim.len()).map(|k| [e.rim[k], e.rim[(k + 1) % e.rim.len()], centre]).collect();
-            orient_towards_viewer(&pos, &mut fan);
-            tris.extend(fan);
-        }
-    }
-    for e in eyes.iter().filter(|_| !flat_eyes) {
+    for e in &eyes {
         let first = pos.len();
         for &i in &e.rim {
             pos.push(head[i]);
@@ -201,11 +186,12 @@ pub fn make(photo: &RgbImage, face: &TrackedFace, indices: &FaceIndices, topolog
         face_hints.push(None);
         let centre = pos.len() - 1;
         let m = e.rim.len();
-        // wound to face the camera (the socket's centre lies behind its rim)
-        let mut fan: Vec<[usize; 3]> = (0..m).map(|k| [first + k, first + (k + 1) % m, centre]).collect();
-        let flat: Vec<Vec3> = pos.iter().map(|p| Vec3::new(p.x, p.y, 0.0)).collect();
-        orient_towards_viewer(&flat, &mut fan);
-        tris.extend(fan);
+        // wound to face the camera as seen from it (the socket's centre lies behind its rim)
+        for k in 0..m {
+            let t = [first + k, first + (k + 1) % m, centre];
+            let (a, b, c) = (pos[t[0]].truncate(), pos[t[1]].truncate(), pos[t[2]].truncate());
+            tris.push(if (b - a).perp_dot(c - a) < 0.0 { [t[0], t[2], t[1]] } else { t });
+        }
     }
 
     // mouth interior, behind the lips: the inner lip loop pushed back, a smaller and
@@ -258,7 +244,7 @@ pub fn make(photo: &RgbImage, face: &TrackedFace, indices: &FaceIndices, topolog
     let mpos_m: Vec<Vec3> = mpos.iter().map(|&p| to_m(p)).collect();
     let n_face = smooth_normals(&pos_m, &face_idx);
     let n_mouth = smooth_normals(&mpos_m, &mouth_idx);
-    let (ipos, iuv, iidx) = if flat_eyes { (Vec::new(), Vec::new(), Vec::new()) } else { iris_discs(&eyes, &uv_of) };
+    let (ipos, iuv, iidx) = iris_discs(&eyes, &uv_of);
     let ipos_m: Vec<Vec3> = ipos.iter().map(|&p| to_m(p)).collect();
     let n_iris = smooth_normals(&ipos_m, &iidx);
     let mut iris_targets = Vec::new();
@@ -274,7 +260,6 @@ pub fn make(photo: &RgbImage, face: &TrackedFace, indices: &FaceIndices, topolog
                 std::iter::repeat(to_m(with_corners + turn[k])).take(IRIS_VERTICES)
             })
             .collect();
-        let dpos = if flat_eyes { Vec::new() } else { dpos };
         // a disc turns without bending: its normals stay
         iris_targets.push(MorphTarget::from_dense(&dpos, Some(&vec![Vec3::ZERO; dpos.len()])));
         let target = |verts: &[Vec3], hints: &[Option<usize>], verts_m: &[Vec3], idx: &[u32], normals: &[Vec3]| {
@@ -320,7 +305,7 @@ pub fn make(photo: &RgbImage, face: &TrackedFace, indices: &FaceIndices, topolog
     let names: Vec<String> = defs.iter().map(|d| d.name.clone()).collect();
     let c = Character {
         name: name.to_string(),
-        primitives: if flat_eyes { vec![face_prim, mouth_prim] } else { vec![face_prim, mouth_prim, iris_prim] },
+        primitives: vec![face_prim, mouth_prim, iris_prim],
         materials: vec![
             Material { name: "skin".into(), base_color: [1.0; 4], texture: Some(0), ..Default::default() },
             Material { name: "mouth".into(), base_color: [1.0; 4], texture: photo_mouth_open.then_some(0), ..Default::default() },

@@ -568,6 +568,21 @@ mod tests {
     use super::*;
 
     #[test]
+    fn only_the_gaze_shapes_turn_the_eyes_and_each_its_own_eye_its_own_way() {
+        let arkit = topology("arkit52").unwrap();
+        let shift = |n: &str| arkit.iter().find(|d| d.name == n).unwrap().iris_shift();
+        for d in &arkit {
+            let moved = d.iris_shift().iter().any(|v| v.length() > 0.0);
+            assert_eq!(moved, d.name.starts_with("eyeLook"), "{}", d.name);
+        }
+        // [subject's right, left]; the subject's left is +x
+        assert!(shift("eyeLookOutLeft")[1].x > 0.05 && shift("eyeLookOutLeft")[0] == Vec3::ZERO);
+        assert!(shift("eyeLookInRight")[0].x > 0.05 && shift("eyeLookInRight")[1] == Vec3::ZERO);
+        assert!(shift("eyeLookOutRight")[0].x < -0.05);
+        assert!(shift("eyeLookUpLeft")[1].y > 0.04 && shift("eyeLookDownRight")[0].y < -0.04);
+    }
+
+    #[test]
     fn neutralize_closes_an_open_smiling_mouth_and_leaves_the_upper_face() {
         // the reference face is a mean of portraits: lips 0.14 apart, corners raised
         let rest = ReferenceFace::builtin().shape().to_vec();
