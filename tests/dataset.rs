@@ -746,3 +746,32 @@ fn expressions_by_motion_draws_through_the_mesh_where_the_names_say_nothing() {
     let (said, named) = make("astronaut_arkit52", "expressions-by-motion");
     assert!(said.contains("expressions: drawn by the blendshapes' names") && !named.manifest.expressions_by_motion, "{said}");
 }
+
+/// `byoc transfer` keeps each character's dataset between runs, but only for the very file
+/// it was rendered from: a character made again under the same name is rendered again.
+#[test]
+fn transfer_renders_a_character_again_when_its_file_has_changed() {
+    if !common::models() {
+        return;
+    }
+    let dir = common::tmp_dir("transfer-cache");
+    let chars = dir.join("chars");
+    std::fs::create_dir_all(&chars).unwrap();
+    let (a, b) = (chars.join("astronaut_arkit52.glb"), chars.join("face_arkit52.glb"));
+    std::fs::copy(sample("astronaut_arkit52"), &a).unwrap();
+    std::fs::copy(sample("obama_arkit52"), &b).unwrap();
+    let names = r#"["jawOpen","eyeBlinkLeft","eyeBlinkRight"]"#;
+    let transfer = || {
+        let run = cli().args(["transfer", "--n", "40", "--max-epochs", "2", "--topology", names, "--work"]).arg(dir.join("work")).arg(&a).arg(&b).output().unwrap();
+        assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+        String::from_utf8_lossy(&run.stderr).into_owned()
+    };
+    let first = transfer();
+    assert!(!first.contains("cached"), "{first}");
+    let again = transfer();
+    assert!(again.contains("dataset astronaut_arkit52 (cached") && again.contains("dataset face_arkit52 (cached"), "{again}");
+    // another face under the same file name
+    std::fs::copy(sample("obama2_arkit52"), &b).unwrap();
+    let changed = transfer();
+    assert!(changed.contains("dataset astronaut_arkit52 (cached") && !changed.contains("dataset face_arkit52 (cached"), "{changed}");
+}
