@@ -121,7 +121,7 @@ pub fn make(photo: &RgbImage, face: &TrackedFace, indices: &FaceIndices, topolog
         }
     }
     // the eyes' whites, painted in a corner of the texture no face vertex maps to: the
-    // sockets behind the eye openings are lined with it (see `eye` below)
+    // sockets behind the eye openings are lined with it ([`Eye`], below)
     let eyes: Vec<Eye> = ["right_eye", "left_eye"].iter().map(|set| Eye::read(photo, face, indices, set, head)).collect::<Result<_>>()?;
     let white = eyes.iter().fold(Vec3::ZERO, |a, e| a + e.white) / eyes.len() as f32;
     for y in 0..SCLERA_PATCH {
@@ -231,7 +231,8 @@ pub fn make(photo: &RgbImage, face: &TrackedFace, indices: &FaceIndices, topolog
     }
     orient_towards_viewer(&mpos, &mut mtris);
 
-    // blendshapes: every vertex of both parts follows the motion fields; vertices made
+    // blendshapes: every vertex of the face and the mouth follows the motion fields (the
+    // irises move with their eyes, below); vertices made
     // from a landmark (the mesh's first 468, the mouth interior's loops) carry it
     let rest: Vec<Vec3> = head.to_vec();
     let mouth_hints: Vec<Option<usize>> = (0..mpos.len()).map(|i| inner.get(i % inner.len()).copied().filter(|_| i < 2 * inner.len())).collect();
