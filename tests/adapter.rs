@@ -149,6 +149,61 @@ fn the_adapter_file_round_trips_and_refuses_damage() {
     assert!(train::evaluate(a, &d2).is_err());
 }
 
+/// Two hidden layers: trained, saved as format version 3, read back to the same
+/// predictions and fine-tuned; a file whose version or header disagrees with the layers it
+/// holds is refused (an older build would read the layers it knows and predict nonsense).
+#[test]
+fn a_deeper_adapter_round_trips_and_its_file_says_how_deep_it_is() {
+    if !common::models() {
+        return;
+    }
+    let mut t = Trainer::new(data(), TrainConfig { max_epochs: 4, patience: 100, hidden_layers: 2, ..Default::default() }).unwrap();
+    while !t.step(4).done {}
+    let a = t.finish().unwrap();
+    assert_eq!((a.mlp.hidden_layers(), a.meta.training.hidden_layers), (2, 2));
+    let m = &a.meta.metrics;
+    assert!(m.test_mae.is_finite() && m.test_mae < m.zero_mae, "{}", m.summary());
+
+    let bytes = file::to_bytes(&a);
+    assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()), file::FORMAT_VERSION_DEEP);
+    let b = file::from_bytes(&bytes, "t").unwrap();
+    assert_eq!((b.mlp.mid[0].w.clone(), b.mlp.w2.clone()), (a.mlp.mid[0].w.clone(), a.mlp.w2.clone()));
+    let d = data();
+    let i = d.rows(Split::Test)[3];
+    assert_eq!(b.predict(d.feature_row(i), d.pose_row(i)).unwrap(), a.predict(d.feature_row(i), d.pose_row(i)).unwrap());
+    let te = train::split_arrays(d, Split::Test);
+    let batch = a.predict_batch(te.x.view(), te.pose.view());
+    let first = d.rows(Split::Test)[0];
+    let one = a.predict(d.feature_row(first), d.pose_row(first)).unwrap();
+    for (p, q) in one.iter().zip(batch.row(0)) {
+        assert!((p - q).abs() < 1e-4, "the frame and batch paths agree through the middle layer");
+    }
+
+    // the same file stamped as version 2 (with a valid checksum) is refused
+    let mut v2 = bytes.clone();
+    v2[8..12].copy_from_slice(&file::FORMAT_VERSION_PRIOR_TERMS.to_le_bytes());
+    let n = v2.len() - 8;
+    let sum = byoc_core::util::hash::fnv1a(&v2[..n]);
+    v2[n..].copy_from_slice(&sum.to_le_bytes());
+    let e = file::from_bytes(&v2, "t").unwrap_err().to_string();
+    assert!(e.contains("hidden layers"), "{e}");
+    // a header that says one layer over tensors of two is refused
+    let mut lying = a.clone();
+    lying.meta.training.hidden_layers = 1;
+    let e = file::from_bytes(&file::to_bytes(&lying), "t").unwrap_err().to_string();
+    assert!(e.contains("hidden layers"), "{e}");
+    // too deep to train is refused before any work
+    assert!(Trainer::new(d, TrainConfig { hidden_layers: 0, ..Default::default() }).is_err());
+    assert!(Trainer::new(d, TrainConfig { hidden_layers: train::MAX_HIDDEN_LAYERS + 1, ..Default::default() }).is_err());
+
+    // fine-tuning moves the middle layer too
+    let smile: Vec<usize> = a.meta.topology.iter().enumerate().filter(|(_, n)| n.starts_with("mouthSmile")).map(|(i, _)| i).collect();
+    let sim = train::simulate_preference(&a, d, &smile, 0.2, 30, &FinetuneConfig::default()).unwrap();
+    assert!(sim.preferred_after < sim.preferred_before, "{} -> {}", sim.preferred_before, sim.preferred_after);
+    assert_ne!(sim.tuned.mlp.mid[0].w, a.mlp.mid[0].w);
+    assert_eq!(file::from_bytes(&file::to_bytes(&sim.tuned), "t").unwrap().mlp.mid[0].w, sim.tuned.mlp.mid[0].w);
+}
+
 /// The paper's offline human in the loop: a user who consistently wants more smile.
 /// After fine-tuning on 30 adjusted frames, unseen frames get the preferred smile while
 /// the other blendshapes stay as good as they were.

@@ -16,6 +16,9 @@ pub struct ModelArgs {
     /// Hidden units
     #[arg(long, default_value_t = train::TrainConfig::default().hidden)]
     pub hidden: usize,
+    /// Hidden layers of that many units each
+    #[arg(long, default_value_t = train::TrainConfig::default().hidden_layers)]
+    pub hidden_layers: usize,
     /// relu | leaky | leaky:SLOPE
     #[arg(long, default_value_t = activation_arg(train::TrainConfig::default().activation))]
     pub activation: String,
@@ -120,6 +123,7 @@ impl ModelArgs {
             learning_rate: self.lr,
             weight_decay: self.weight_decay,
             hidden: self.hidden,
+            hidden_layers: self.hidden_layers,
             activation,
             clamp: !self.no_clamp,
             normalization,
@@ -612,7 +616,7 @@ pub fn bench_adapter(a: BenchAdapterArgs) -> crate::Result<()> {
         sink += y[0];
     }
     let (p50, p95, mean) = (byoc_core::util::stats::median(&us), byoc_core::util::stats::quantile(&us, 0.95), byoc_core::util::stats::mean(&us));
-    println!("adapter inference ({} inputs -> {} outputs, {} hidden): p50 {:.1} µs, p95 {:.1} µs, mean {:.1} µs over {} calls", adapter.normalizer.output_len(), adapter.outputs(), adapter.mlp.b1.len(), p50, p95, mean, a.calls);
+    println!("adapter inference ({} inputs -> {} outputs, {} hidden x {}): p50 {:.1} µs, p95 {:.1} µs, mean {:.1} µs over {} calls", adapter.normalizer.output_len(), adapter.outputs(), adapter.mlp.b1.len(), adapter.mlp.hidden_layers(), p50, p95, mean, a.calls);
     if a.json {
         println!("{}", json!({"p50_us": p50, "p95_us": p95, "mean_us": mean, "calls": a.calls, "check": sink.is_finite()}));
     }

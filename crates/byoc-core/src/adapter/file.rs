@@ -28,6 +28,10 @@ pub const FORMAT_VERSION: u32 = 1;
 /// a build that reads only version 1 would ignore them and predict otherwise, so it is
 /// told to update instead. Adapters without terms stay version 1.
 pub const FORMAT_VERSION_PRIOR_TERMS: u32 = 2;
+/// Files with more than one hidden layer (`Mlp::mid`, with or without prior terms): a
+/// build that reads only versions 1 and 2 would skip the layers between and, the widths
+/// being equal, predict nonsense without a word, so it is told to update instead.
+pub const FORMAT_VERSION_DEEP: u32 = 3;
 
 #[derive(Serialize, Deserialize)]
 struct Header {
@@ -50,6 +54,10 @@ pub fn to_bytes(a: &Adapter) -> Vec<u8> {
     let m = &a.mlp;
     tensors.push(("w1".into(), m.w1.shape().to_vec(), m.w1.iter().copied().collect()));
     tensors.push(("b1".into(), vec![m.b1.len()], m.b1.to_vec()));
+    for (i, l) in m.mid.iter().enumerate() {
+        tensors.push((format!("mid{i}.w"), l.w.shape().to_vec(), l.w.iter().copied().collect()));
+        tensors.push((format!("mid{i}.b"), vec![l.b.len()], l.b.to_vec()));
+    }
     tensors.push(("w2".into(), m.w2.shape().to_vec(), m.w2.iter().copied().collect()));
     tensors.push(("b2".into(), vec![m.b2.len()], m.b2.to_vec()));
     let header = Header {
@@ -63,7 +71,13 @@ pub fn to_bytes(a: &Adapter) -> Vec<u8> {
     let json = serde_json::to_vec(&header).expect("header serialises");
     let mut out = Vec::new();
     out.extend_from_slice(MAGIC);
-    let version = if a.meta.prior_terms.is_some() { FORMAT_VERSION_PRIOR_TERMS } else { FORMAT_VERSION };
+    let version = if !m.mid.is_empty() {
+        FORMAT_VERSION_DEEP
+    } else if a.meta.prior_terms.is_some() {
+        FORMAT_VERSION_PRIOR_TERMS
+    } else {
+        FORMAT_VERSION
+    };
     out.extend_from_slice(&version.to_le_bytes());
     out.extend_from_slice(&(json.len() as u32).to_le_bytes());
     out.extend_from_slice(&json);
@@ -83,8 +97,8 @@ pub fn from_bytes(b: &[u8], name: &str) -> Result<Adapter> {
         return Err(err("not a BYOC adapter file".into()));
     }
     let version = u32::from_le_bytes(b[8..12].try_into().expect("4 bytes"));
-    if version != FORMAT_VERSION && version != FORMAT_VERSION_PRIOR_TERMS {
-        return Err(err(format!("file format version {version}, this build reads {FORMAT_VERSION} and {FORMAT_VERSION_PRIOR_TERMS}")));
+    if !(FORMAT_VERSION..=FORMAT_VERSION_DEEP).contains(&version) {
+        return Err(err(format!("file format version {version}, this build reads {FORMAT_VERSION} to {FORMAT_VERSION_DEEP}: a newer build wrote it")));
     }
     let body = &b[..b.len() - 8];
     let sum = u64::from_le_bytes(b[b.len() - 8..].try_into().expect("8 bytes"));
@@ -142,15 +156,23 @@ pub fn from_bytes(b: &[u8], name: &str) -> Result<Adapter> {
         return Err(err("pose scale is not a number".into()));
     }
     let normalizer = Normalizer { kind: header.normalization, mean: get1("norm.mean")?, projection, scale: get1("norm.scale")?, pose_scale: header.pose_scale, active: Vec::new() };
-    let mlp = Mlp { w1: get2("w1")?, b1: get1("b1")?, w2: get2("w2")?, b2: get1("b2")?, activation: header.activation, clamp: header.clamp };
-    // shapes must chain: features -> normalised -> hidden -> outputs
+    let layers = (0..).take_while(|i| t.contains_key(&format!("mid{i}.w"))).count();
+    if layers + 1 > super::train::MAX_HIDDEN_LAYERS {
+        return Err(err(format!("{} hidden layers, at most {} are read", layers + 1, super::train::MAX_HIDDEN_LAYERS)));
+    }
+    let mid = (0..layers).map(|i| Ok(super::Dense { w: get2(&format!("mid{i}.w"))?, b: get1(&format!("mid{i}.b"))? })).collect::<Result<Vec<_>>>()?;
+    let mlp = Mlp { w1: get2("w1")?, b1: get1("b1")?, mid, w2: get2("w2")?, b2: get1("b2")?, activation: header.activation, clamp: header.clamp };
+    // shapes must chain: features -> normalised -> hidden (-> hidden ...) -> outputs
     let k = normalizer.output_len();
+    let width = mlp.w1.ncols();
+    let mid_ok = mlp.mid.iter().all(|l| l.w.nrows() == width && l.w.ncols() == width && l.b.len() == width);
     let ok = normalizer.mean.len() == FEATURE_LEN
         && normalizer.projection.as_ref().is_none_or(|p| p.nrows() == FEATURE_LEN)
         && (normalizer.projection.is_some() || normalizer.scale.len() == FEATURE_LEN)
         && mlp.w1.nrows() == k
-        && mlp.b1.len() == mlp.w1.ncols()
-        && mlp.w2.nrows() == mlp.w1.ncols()
+        && mlp.b1.len() == width
+        && mid_ok
+        && mlp.w2.nrows() == width
         && mlp.b2.len() == mlp.w2.ncols()
         && mlp.b2.len() == meta.topology.len()
         && !meta.topology.is_empty();
@@ -167,8 +189,14 @@ pub fn from_bytes(b: &[u8], name: &str) -> Result<Adapter> {
     if !meta.prior_terms.as_deref().is_none_or(|t| super::valid_prior_terms(t, meta.topology.len())) {
         return Err(err("MediaPipe prior terms are not one list per blendshape of scores that exist, with coefficients in [0, 4]".into()));
     }
-    if (version == FORMAT_VERSION_PRIOR_TERMS) != meta.prior_terms.is_some() {
+    if (version == FORMAT_VERSION_DEEP) != !mlp.mid.is_empty() {
+        return Err(err(format!("format version {version} with {} hidden layers", mlp.hidden_layers())));
+    }
+    if version != FORMAT_VERSION_DEEP && (version == FORMAT_VERSION_PRIOR_TERMS) != meta.prior_terms.is_some() {
         return Err(err(format!("format version {version} with{} prior terms", if meta.prior_terms.is_some() { "" } else { "out" })));
+    }
+    if meta.training.hidden_layers != mlp.hidden_layers() {
+        return Err(err(format!("the header says {} hidden layers, the tensors hold {}", meta.training.hidden_layers, mlp.hidden_layers())));
     }
     let prior_map = super::prior_map(&meta.topology, meta.prior_terms.as_deref());
     Ok(Adapter { meta, normalizer: normalizer.with_active(), mlp, prior_map })

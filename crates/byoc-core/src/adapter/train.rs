@@ -34,6 +34,10 @@ pub struct TrainConfig {
     #[serde(default)]
     pub loss: Loss,
     pub hidden: usize,
+    /// Hidden layers of `hidden` units (1: the paper's model). Files that predate the field
+    /// have one.
+    #[serde(default = "one_layer")]
+    pub hidden_layers: usize,
     pub activation: Activation,
     pub clamp: bool,
     pub normalization: NormalizationKind,
@@ -92,6 +96,7 @@ impl Default for TrainConfig {
         TrainConfig {
             loss: Loss::L1,
             hidden: 256,
+            hidden_layers: 1,
             activation: Activation::LeakyRelu { slope: 0.01 },
             clamp: true,
             normalization: NormalizationKind::Pca { components: 160, whiten: false },
@@ -111,6 +116,13 @@ impl Default for TrainConfig {
     }
 }
 
+fn one_layer() -> usize {
+    1
+}
+
+/// The most hidden layers an adapter may have.
+pub const MAX_HIDDEN_LAYERS: usize = 4;
+
 /// The widest hidden layer an adapter may have: far above what helps (256 is the
 /// default), and small enough that the model's allocation can never take down a host
 /// (4096 units x ~1500 inputs, about 25 MB).
@@ -121,6 +133,15 @@ impl TrainConfig {
     pub fn validate(&self) -> Result<()> {
         if !(1..=MAX_HIDDEN).contains(&self.hidden) {
             return Err(Error::invalid(format!("a hidden layer of {} units: it must have 1 to {MAX_HIDDEN}", self.hidden)));
+        }
+        if !(1..=MAX_HIDDEN_LAYERS).contains(&self.hidden_layers) {
+            return Err(Error::invalid(format!("{} hidden layers: there must be 1 to {MAX_HIDDEN_LAYERS}", self.hidden_layers)));
+        }
+        // the layers after the first are hidden x hidden: no more weights in all than the
+        // widest one-layer model has, whatever the depth
+        let weights = (FEATURE_LEN + 3) * self.hidden + (self.hidden_layers - 1) * self.hidden * self.hidden;
+        if weights > (FEATURE_LEN + 3) * MAX_HIDDEN {
+            return Err(Error::invalid(format!("{} hidden layers of {} units: {weights} weights, more than the {} an adapter may have", self.hidden_layers, self.hidden, (FEATURE_LEN + 3) * MAX_HIDDEN)));
         }
         if let NormalizationKind::Pca { components, .. } = self.normalization {
             if components == 0 || components > FEATURE_LEN {
@@ -179,6 +200,8 @@ impl AdamSlot {
 struct Optimizer {
     w1: AdamSlot,
     b1: AdamSlot,
+    /// Per `Mlp::mid` layer: its weights' and its biases'.
+    mid: Vec<(AdamSlot, AdamSlot)>,
     w2: AdamSlot,
     b2: AdamSlot,
     t: i32,
@@ -189,6 +212,7 @@ impl Optimizer {
         Optimizer {
             w1: AdamSlot::new(m.w1.dim()),
             b1: AdamSlot::new((1, m.b1.len())),
+            mid: m.mid.iter().map(|l| (AdamSlot::new(l.w.dim()), AdamSlot::new((1, l.b.len())))).collect(),
             w2: AdamSlot::new(m.w2.dim()),
             b2: AdamSlot::new((1, m.b2.len())),
             t: 0,
@@ -200,6 +224,8 @@ impl Optimizer {
 struct Gradients {
     w1: Array2<f32>,
     b1: Array1<f32>,
+    /// Per `Mlp::mid` layer: (weights, biases).
+    mid: Vec<(Array2<f32>, Array1<f32>)>,
     w2: Array2<f32>,
     b2: Array1<f32>,
 }
@@ -242,14 +268,23 @@ fn loss_and_gradients(m: &Mlp, x: ArrayView2<f32>, y: ArrayView2<f32>, mask: Opt
             *v = if m.clamp && ((raw < 0.0 && *v > 0.0) || (raw > 1.0 && *v < 0.0)) { 0.0 } else { *v * (1.0 - a[j]) };
         }
     }
-    let w2 = f.hidden.t().dot(&d);
+    let last = f.hidden.len() - 1;
+    let w2 = f.hidden[last].t().dot(&d);
     let b2 = d.sum_axis(Axis(0));
     let mut dh = d.dot(&m.w2.t());
     let act = m.activation;
-    ndarray::Zip::from(&mut dh).and(&f.pre).for_each(|g, &p| *g *= act.derivative(p));
+    // back through the mid layers, last first: dh is the loss's gradient at hidden layer l
+    let mut mid = Vec::with_capacity(m.mid.len());
+    for l in (1..=last).rev() {
+        ndarray::Zip::from(&mut dh).and(&f.pre[l]).for_each(|g, &p| *g *= act.derivative(p));
+        mid.push((f.hidden[l - 1].t().dot(&dh), dh.sum_axis(Axis(0))));
+        dh = dh.dot(&m.mid[l - 1].w.t());
+    }
+    mid.reverse();
+    ndarray::Zip::from(&mut dh).and(&f.pre[0]).for_each(|g, &p| *g *= act.derivative(p));
     let w1 = x.t().dot(&dh);
     let b1 = dh.sum_axis(Axis(0));
-    (loss, Gradients { w1, b1, w2, b2 })
+    (loss, Gradients { w1, b1, mid, w2, b2 })
 }
 
 /// One minibatch step: forward, the loss's gradient (see [`loss_and_gradients`]),
@@ -261,6 +296,10 @@ fn sgd_step(m: &mut Mlp, opt: &mut Optimizer, x: ArrayView2<f32>, y: ArrayView2<
     let t = opt.t;
     opt.w1.update(m.w1.as_slice_mut().expect("contiguous"), g.w1.as_slice().expect("contiguous"), lr, wd, t);
     opt.b1.update(m.b1.as_slice_mut().expect("contiguous"), g.b1.as_slice().expect("contiguous"), lr, 0.0, t);
+    for ((layer, (sw, sb)), (gw, gb)) in m.mid.iter_mut().zip(&mut opt.mid).zip(&g.mid) {
+        sw.update(layer.w.as_slice_mut().expect("contiguous"), gw.as_slice().expect("contiguous"), lr, wd, t);
+        sb.update(layer.b.as_slice_mut().expect("contiguous"), gb.as_slice().expect("contiguous"), lr, 0.0, t);
+    }
     opt.w2.update(m.w2.as_slice_mut().expect("contiguous"), g.w2.as_slice().expect("contiguous"), lr, wd, t);
     opt.b2.update(m.b2.as_slice_mut().expect("contiguous"), g.b2.as_slice().expect("contiguous"), lr, 0.0, t);
     loss
@@ -452,7 +491,7 @@ impl Trainer {
         let train: Vec<TrainView> = std::iter::once(rendered).chain(mirrored).collect();
         let y_val = va.y;
         let test = split_arrays(d, Split::Test);
-        let mlp = Mlp::new(normalizer.output_len(), config.hidden, d.n_outputs(), config.activation, config.clamp, config.seed);
+        let mlp = Mlp::new(normalizer.output_len(), config.hidden, config.hidden_layers, d.n_outputs(), config.activation, config.clamp, config.seed);
         let meta = AdapterMeta {
             character: d.manifest.character.clone(),
             topology: d.manifest.topology.clone(),
@@ -986,7 +1025,8 @@ mod tests {
     }
 
     /// Each parameter's gradient against a central difference of the loss, for both
-    /// losses (without the clamp, which the gradient passes straight through on purpose).
+    /// losses and one or two hidden layers (without the clamp, which the gradient passes
+    /// straight through on purpose).
     #[test]
     fn gradients_match_finite_differences_for_both_losses() {
         let mut rng = crate::util::rng::Rng::new(3);
@@ -996,8 +1036,10 @@ mod tests {
         // and the loss taken after the MediaPipe prior's mix, one output without a score
         let scores = Array2::from_shape_fn((5, 3), |_| rng.f32());
         let weights = [0.5f32, 0.0, 0.75];
-        for (loss, prior) in [(Loss::Mse, None), (Loss::L1, None), (Loss::Mse, Some((scores.view(), &weights[..]))), (Loss::L1, Some((scores.view(), &weights[..])))] {
-            let m = Mlp::new(4, 6, 3, Activation::LeakyRelu { slope: 0.1 }, false, 11);
+        let cases = [(Loss::Mse, None), (Loss::L1, None), (Loss::Mse, Some((scores.view(), &weights[..]))), (Loss::L1, Some((scores.view(), &weights[..])))];
+        for ((loss, prior), layers) in cases.into_iter().flat_map(|c| [(c, 1), (c, 2)]) {
+            let m = Mlp::new(4, 6, layers, 3, Activation::LeakyRelu { slope: 0.1 }, false, 11);
+            assert_eq!(m.hidden_layers(), layers);
             let (_, g) = loss_and_gradients(&m, x.view(), y.view(), Some(mask.view()), loss, prior);
             let loss_of = |m: &Mlp| loss_and_gradients(m, x.view(), y.view(), Some(mask.view()), loss, prior).0;
             // small steps for L1: fewer of them cross a kink
@@ -1027,7 +1069,17 @@ mod tests {
             for i in 0..m.b2.len() {
                 check("b2", i, &|m: &mut Mlp| &mut m.b2[i], g.b2[i]);
             }
-            assert!(checked > 45, "{loss:?}: only {checked} of 63 parameters away from a kink");
+            for (l, (gw, gb)) in g.mid.iter().enumerate() {
+                for i in 0..gw.len() {
+                    check("mid.w", i, &|m: &mut Mlp| &mut m.mid[l].w.as_slice_mut().unwrap()[i], gw.as_slice().unwrap()[i]);
+                }
+                for i in 0..gb.len() {
+                    check("mid.b", i, &|m: &mut Mlp| &mut m.mid[l].b[i], gb[i]);
+                }
+            }
+            let total = m.w1.len() + m.b1.len() + m.w2.len() + m.b2.len() + m.mid.iter().map(|l| l.w.len() + l.b.len()).sum::<usize>();
+            assert_eq!(g.mid.len(), layers - 1);
+            assert!(checked * 10 > total * 8, "{loss:?}, {layers} layers: only {checked} of {total} parameters away from a kink");
             // a masked entry has no say: changing its label changes neither loss nor gradient
             let mut y2 = y.clone();
             y2[[0, 0]] += 0.5;
