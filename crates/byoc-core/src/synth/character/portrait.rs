@@ -232,8 +232,8 @@ pub fn make(photo: &RgbImage, face: &TrackedFace, indices: &FaceIndices, topolog
     orient_towards_viewer(&mpos, &mut mtris);
 
     // blendshapes: every vertex of the face and the mouth follows the motion fields (the
-    // irises move with their eyes, below); vertices made
-    // from a landmark (the mesh's first 468, the mouth interior's loops) carry it
+    // irises move with their eyes, below); vertices made from a landmark (the mesh's
+    // first 468, the mouth interior's loops) carry it
     let rest: Vec<Vec3> = head.to_vec();
     let mouth_hints: Vec<Option<usize>> = (0..mpos.len()).map(|i| inner.get(i % inner.len()).copied().filter(|_| i < 2 * inner.len())).collect();
     let mut face_targets = Vec::new();
@@ -364,7 +364,7 @@ impl Eye {
         let mut iris_centre = at(centre_img);
         iris_centre.z -= IRIS_BEHIND_RIM;
         let corners = {
-            let l = super::shapes::LEFT_EYE_CORNERS;
+            let l = super::shapes::L_EYE_CORNERS;
             let m = &crate::face::reference::ReferenceFace::builtin().mirror;
             if rim.contains(&l[0]) { l } else { [m[l[0]], m[l[1]]] }
         };

@@ -106,7 +106,9 @@ impl Field {
 // Landmark groups (MediaPipe indices), subject's left side unless named otherwise.
 const L_UPPER_LID: [usize; 7] = [398, 384, 385, 386, 387, 388, 466];
 const L_LOWER_LID: [usize; 7] = [382, 381, 380, 374, 373, 390, 249];
-const L_EYE_CORNERS: [usize; 2] = [362, 263];
+/// The outer and inner corners of the subject's left eye; the right's are their mirror
+/// images (the portrait's eyeballs move with them).
+pub const L_EYE_CORNERS: [usize; 2] = [362, 263];
 const L_BROW_INNER: [usize; 4] = [336, 296, 285, 295];
 const L_BROW_OUTER: [usize; 6] = [334, 293, 300, 282, 283, 276];
 const UPPER_LIP_OUTER: [usize; 11] = [61, 185, 40, 39, 37, 0, 267, 269, 270, 409, 291];
@@ -284,10 +286,6 @@ impl ShapeDef {
         out
     }
 }
-
-/// The outer and inner corner landmarks of the subject's left eye; the right's are their
-/// mirror images.
-pub const LEFT_EYE_CORNERS: [usize; 2] = L_EYE_CORNERS;
 
 /// A blendshape's displacement field ([`ShapeDef::field`]).
 pub struct ShapeField(Vec<(Field, f32)>);
