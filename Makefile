@@ -164,7 +164,8 @@ experiments: models build $(LIBRARY)
 # cell leaves out the two faces it is about); both sets of adapters are also scored with the
 # MediaPipe prior at 0, 0.25 and 0.75.
 # Datasets are cached in out/transfer; the run's JSON goes to out/transfer/run.json and its
-# plot to docs/experiments/face_library.png (the README's).
+# plot to docs/experiments/face_library.png (the README's); the take as the base model read
+# it on each face to out/transfer/playbacks (tools/adapter_probe.py scores on it).
 TRANSFER_N ?= 10000
 FACES      := out/transfer/faces
 # the VRoid's ARKit set too, where ../shared is beside the checkout (read by the first face's names)
@@ -175,6 +176,7 @@ transfer: models build $(LIBRARY)
 	$(BIN) transfer $(CHARS)/astronaut_arkit52.glb $(CHARS)/obama_arkit52.glb $(CHARS)/obama2_arkit52.glb \
 	  $(FACES)/biden_arkit52.glb $$(ls $(LIBRARY_CHARS)/*_arkit52.glb) $(VROID) --n $(TRANSFER_N) \
 	  --faces $(BYOC_HOME)/faces --priors 0,0.25,0.75 --performance $(BYOC_HOME)/samples/performance/facecap.glb \
+	  --save-playbacks out/transfer/playbacks \
 	  --json > out/transfer/run.log || { cat out/transfer/run.log; exit 1; }
 	@grep -v '^{' out/transfer/run.log
 	@tail -n 1 out/transfer/run.log > out/transfer/run.json

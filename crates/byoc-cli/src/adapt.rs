@@ -495,7 +495,7 @@ pub fn eval(common: &crate::Common, a: EvalArgs) -> crate::Result<()> {
         let characters: Vec<PathBuf> = a.character.iter().cloned().collect();
         let names = character::TopologyChoice::Names(adapter.meta.topology.clone());
         let sets: Vec<&[Adapter]> = variants.iter().map(|(_, ad)| std::slice::from_ref(ad)).collect();
-        let results = crate::transfer::performance_sections(common, take, &characters, Some(&names), &sets, &[])?.0;
+        let results = crate::transfer::performance_sections(common, take, &characters, Some(&names), &sets, &[], None)?.0;
         for (((w, _), r), part) in variants.iter().zip(&results).zip(&mut parts) {
             if w.is_some() {
                 println!("\n{}{}:", a.adapter.display(), label(*w));

@@ -43,6 +43,11 @@ pub struct Args {
     /// captured weights beside MediaPipe's raw scores
     #[arg(long)]
     performance: Option<PathBuf>,
+    /// With --performance, also write what the base model read of the take on each face
+    /// (and on its own head) here, one folder per face (`Playback::save`: features, pose,
+    /// the take's weights), for `tools/adapter_probe.py` to score what-if adapters on
+    #[arg(long, requires = "performance", value_name = "DIR")]
+    save_playbacks: Option<PathBuf>,
     /// Also, for each character, an adapter trained on the renders of all the *other*
     /// characters at once (leave one out) and tested on that one: how much seeing many
     /// faces helps reading a new one
@@ -211,7 +216,7 @@ fn facelandmarker_scores(home: &Path, dir: &Path, n: usize) -> crate::Result<Vec
 /// take is played on each face once for all the sets: one result per set. With `cross`
 /// (n × n: `cross[i][j]` the adapter of character i to read character j with), the same
 /// plays also give the [`TakeMatrix`].
-pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[PathBuf], topology: Option<&character::TopologyChoice>, sets: &[&[byoc_core::adapter::Adapter]], cross: &[Vec<byoc_core::adapter::Adapter>]) -> crate::Result<(Vec<PerformanceResult>, Option<TakeMatrix>)> {
+pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[PathBuf], topology: Option<&character::TopologyChoice>, sets: &[&[byoc_core::adapter::Adapter]], cross: &[Vec<byoc_core::adapter::Adapter>], save: Option<&Path>) -> crate::Result<(Vec<PerformanceResult>, Option<TakeMatrix>)> {
     if !cross.is_empty() && (cross.len() != characters.len() || cross.iter().any(|r| r.len() != characters.len())) {
         return Err(crate::Error::invalid("the take's cross matrix needs one adapter per pair of characters"));
     }
@@ -256,6 +261,13 @@ pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[P
     let head = character::load(path, None)?;
     eprintln!("transfer: playing {take} ({} frames) on its own head ...", perf.len());
     let (on_head, head_peer) = play_and_peer(&head)?;
+    let keep = |pb: &Playback, face: &str| -> crate::Result<()> {
+        match save {
+            Some(dir) => pb.save(&dir.join(face), &perf, &take, face).map_err(Into::into),
+            None => Ok(()),
+        }
+    };
+    keep(&on_head, &format!("{take}_head"))?;
     let found_head = on_head.features.iter().flatten().count();
     // an adapter reading the take on its own head, and the channels scored
     let head_rows = |a: &byoc_core::adapter::Adapter, reader: String| -> crate::Result<(Vec<PerformanceRow>, Vec<String>)> {
@@ -270,6 +282,7 @@ pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[P
         let c = character::load_with(c_path, topology)?;
         eprintln!("transfer: playing {take} on {} ...", c.name);
         let (on_own, own_peer) = play_and_peer(&c)?;
+        keep(&on_own, &c.name)?;
         let found_own = on_own.features.iter().flatten().count();
         let raw: Vec<Option<Vec<f32>>> = on_own.raw_scores.iter().map(|s| s.map(|s| s.to_vec())).collect();
         for (rows, set) in rows.iter_mut().zip(sets) {
@@ -607,7 +620,7 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
                 Some(l) => l.cell_adapters.clone(),
                 None => adapters.iter().map(|ad| vec![ad.clone(); adapters.len()]).collect(),
             };
-            let (results, m) = performance_sections(common, p, &a.characters, topology, &sets, &cross)?;
+            let (results, m) = performance_sections(common, p, &a.characters, topology, &sets, &cross, a.save_playbacks.as_deref())?;
             take_matrix = m;
             let mut results = results.into_iter();
             let first = results.next();

@@ -195,6 +195,63 @@ pub struct Playback {
     pub motions: Option<crate::synth::motions::Motions>,
 }
 
+/// Version of the folder [`Playback::save`] writes.
+pub const PLAYBACK_FORMAT_VERSION: u32 = 1;
+
+impl Playback {
+    /// Writes what the base model read of the take on one face, with the take's weights,
+    /// for analysis outside the program (`tools/adapter_probe.py` scores its what-if
+    /// adapters on it): `features.f32` (frames x [`FEATURE_LEN`], zeros where no face was
+    /// found), `pose.f32` (frames x 3, degrees), `found.u8`, `weights.f32` (frames x the 52
+    /// channels of `blendshapes::NAMES`) and `playback.json` (the format's version, the
+    /// take, the face, the channel names, which ones the take records). The folder appears
+    /// whole or not at all.
+    ///
+    /// [`FEATURE_LEN`]: crate::face::features::FEATURE_LEN
+    pub fn save(&self, dir: &Path, perf: &Performance, take: &str, face: &str) -> Result<()> {
+        use crate::face::features::{FEATURE_LEN, FEATURE_VERSION};
+        use crate::util::fsutil::{write_atomic, Staged};
+        if self.features.len() != perf.len() {
+            return Err(Error::invalid(format!("a playback of {} frames for a take of {}", self.features.len(), perf.len())));
+        }
+        let mut features = Vec::with_capacity(perf.len() * FEATURE_LEN);
+        let mut pose = Vec::with_capacity(perf.len() * 3);
+        for f in &self.features {
+            match f {
+                Some((x, p)) if x.len() == FEATURE_LEN => {
+                    features.extend_from_slice(x);
+                    pose.extend_from_slice(p);
+                }
+                Some((x, _)) => return Err(Error::invalid(format!("a frame of {} features, not {FEATURE_LEN}", x.len()))),
+                None => {
+                    features.extend(std::iter::repeat(0.0).take(FEATURE_LEN));
+                    pose.extend([0.0; 3]);
+                }
+            }
+        }
+        let bytes = |v: &[f32]| v.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>();
+        let weights: Vec<f32> = perf.weights.iter().flatten().copied().collect();
+        let names = crate::face::blendshapes::NAMES;
+        let meta = serde_json::json!({
+            "format_version": PLAYBACK_FORMAT_VERSION,
+            "take": take,
+            "face": face,
+            "frames": perf.len(),
+            "feature_version": FEATURE_VERSION,
+            "feature_len": FEATURE_LEN,
+            "channels": names.to_vec(),
+            "recorded": names.iter().zip(perf.recorded).filter(|(_, r)| *r).map(|(n, _)| *n).collect::<Vec<_>>(),
+        });
+        let staged = Staged::new(dir)?;
+        write_atomic(&staged.path("features.f32"), &bytes(&features))?;
+        write_atomic(&staged.path("pose.f32"), &bytes(&pose))?;
+        write_atomic(&staged.path("found.u8"), &self.features.iter().map(|f| f.is_some() as u8).collect::<Vec<_>>())?;
+        write_atomic(&staged.path("weights.f32"), &bytes(&weights))?;
+        write_atomic(&staged.path("playback.json"), serde_json::to_string_pretty(&meta).map_err(|e| Error::invalid(e.to_string()))?.as_bytes())?;
+        staged.commit()
+    }
+}
+
 /// The character's coefficients for one frame of the take: each blendshape with an ARKit
 /// name gets that channel's weight.
 pub fn coefficients_on(c: &crate::synth::character::Character, weights: &[f32; NUM_SCORES]) -> Vec<f32> {
@@ -241,4 +298,46 @@ pub fn play(c: &crate::synth::character::Character, perf: &Performance, tracker:
         }
     }
     Ok(Playback { features, raw_scores, motions })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::face::features::FEATURE_LEN;
+
+    fn take(frames: usize) -> Performance {
+        let mut recorded = [true; NUM_SCORES];
+        recorded[0] = false;
+        let weights = (0..frames).map(|i| std::array::from_fn(|k| if k == 0 { 0.0 } else { (i * NUM_SCORES + k) as f32 / 1000.0 })).collect();
+        Performance { times: (0..frames).map(|i| i as f32 / 30.0).collect(), weights, recorded, head: vec![Quat::IDENTITY; frames], node: 0 }
+    }
+
+    #[test]
+    fn a_saved_playback_holds_every_frame_with_the_takes_weights_and_a_wrong_length_writes_nothing() {
+        let root = std::env::temp_dir().join(format!("byoc-playback-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        let perf = take(3);
+        let frame = |v: f32| Some(((0..FEATURE_LEN).map(|j| v + j as f32).collect::<Vec<f32>>(), [1.0, 2.0, 3.0]));
+        let pb = Playback { features: vec![frame(0.5), None, frame(7.0)], raw_scores: vec![None; 3], motions: None };
+        pb.save(&root.join("face"), &perf, "take", "face").unwrap();
+        let f32s = |name: &str| std::fs::read(root.join("face").join(name)).unwrap().chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect::<Vec<f32>>();
+        let features = f32s("features.f32");
+        assert_eq!(features.len(), 3 * FEATURE_LEN);
+        assert_eq!((features[1], features[FEATURE_LEN], features[2 * FEATURE_LEN]), (1.5, 0.0, 7.0), "a frame without a face is zeros");
+        assert_eq!(f32s("pose.f32"), vec![1.0, 2.0, 3.0, 0.0, 0.0, 0.0, 1.0, 2.0, 3.0]);
+        assert_eq!(std::fs::read(root.join("face/found.u8")).unwrap(), vec![1, 0, 1]);
+        let weights = f32s("weights.f32");
+        assert_eq!(weights.len(), 3 * NUM_SCORES);
+        assert_eq!(weights[NUM_SCORES + 5], perf.weights[1][5]);
+        let meta: serde_json::Value = serde_json::from_slice(&std::fs::read(root.join("face/playback.json")).unwrap()).unwrap();
+        assert_eq!(meta["format_version"], PLAYBACK_FORMAT_VERSION);
+        assert_eq!((meta["frames"].as_u64(), meta["feature_len"].as_u64()), (Some(3), Some(FEATURE_LEN as u64)));
+        assert_eq!(meta["channels"].as_array().unwrap().len(), NUM_SCORES);
+        assert_eq!(meta["recorded"].as_array().unwrap().len(), NUM_SCORES - 1, "the take does not record _neutral");
+
+        let short = Playback { features: vec![frame(0.0)], raw_scores: vec![None], motions: None };
+        assert!(short.save(&root.join("short"), &perf, "take", "short").is_err());
+        assert!(!root.join("short").exists(), "nothing written");
+        std::fs::remove_dir_all(&root).unwrap();
+    }
 }
