@@ -16,11 +16,16 @@ eval` measure the product.
   python tools/adapter_probe.py epochs [--data out/transfer]
   python tools/adapter_probe.py depth  [--data out/transfer]
   python tools/adapter_probe.py pca    [--data out/transfer]
+  python tools/adapter_probe.py loss   [--data out/transfer]
+  python tools/adapter_probe.py forward [--data out/transfer]
 
 Needs the datasets `make transfer` keeps (out/transfer/<face>_arkit52_10000_*). Every figure
 is the MAE over the better trivial predictor of that test set (predicting 0 on these) and
 the mean per-channel Pearson r; "other faces" are obama, obama2 and biden (the first 3,000
-renders of each, faces neither arm trains on).
+renders of each, faces neither arm trains on). Where `make transfer` also kept the captured
+take as the base model read it (out/transfer/playbacks, `byoc transfer --save-playbacks`),
+every line ends with the adapter on the take played on the astronaut, on the take's own
+head and on the other faces, scored as `byoc transfer` scores it.
 """
 
 import argparse
@@ -73,6 +78,40 @@ def load(data, face):
     return {"x": inputs, "y": y, "split": split, "shape_len": shape_len, "topology": m["topology"], "scores": scores}
 
 
+def load_take(data, face, topology):
+    """The captured take as the base model read it on one face (`byoc transfer
+    --save-playbacks`), its weights under `topology`'s names; None if it was not saved."""
+    p = os.path.join(data, "playbacks", face)
+    if not os.path.exists(os.path.join(p, "playback.json")):
+        return None
+    m = json.load(open(os.path.join(p, "playback.json")))
+    n, flen = m["frames"], m["feature_len"]
+    x = np.fromfile(os.path.join(p, "features.f32"), np.float32).reshape(n, flen)
+    pose = np.fromfile(os.path.join(p, "pose.f32"), np.float32).reshape(n, 3)
+    found = np.fromfile(os.path.join(p, "found.u8"), np.uint8).astype(bool)
+    w = np.fromfile(os.path.join(p, "weights.f32"), np.float32).reshape(n, len(m["channels"]))
+    cols = [(j, m["channels"].index(t)) for j, t in enumerate(topology) if t in m["recorded"]]
+    shape_len = 468 * 3
+    names = ["_neutral"] + MEDIAPIPE_NAMES
+    scores = np.full((n, len(topology)), np.nan, np.float32)
+    for j, t in enumerate(topology):
+        if t in names:
+            scores[:, j] = np.clip(x[:, shape_len + names.index(t)], 0, 1)
+    return {"x": np.concatenate([x[:, :shape_len], pose / POSE_DEGREES], 1), "y": w[:, [c for _, c in cols]], "cols": [j for j, _ in cols], "found": found, "scores": scores}
+
+
+def take_figures(layers, pca, t):
+    """An adapter on a take as `byoc transfer` scores it: frames without a face predict 0,
+    the better trivial predictor is 0 or the take's own mean."""
+    p = np.zeros((len(t["y"]), len(t["cols"])), np.float32)
+    f = t["found"]
+    p[f] = predict(layers, pca(t["x"][f]), t["scores"][f])[:, t["cols"]]
+    y = t["y"]
+    trivial = min(np.abs(y).mean(), np.abs(y - y.mean(0)).mean())
+    rs = [np.corrcoef(p[:, j], y[:, j])[0, 1] for j in range(y.shape[1]) if p[:, j].std() > 1e-6 and y[:, j].std() > 1e-6]
+    return np.abs(p - y).mean() / trivial, float(np.mean(rs))
+
+
 class Pca:
     """PCA of the offsets with one shared scale (the first component's spread)."""
 
@@ -112,14 +151,31 @@ def surrogate_loss(layers, x, y):
     return (jax.lax.stop_gradient(jnp.sign(jnp.clip(out, 0, 1) - y)) * out).mean()
 
 
-def train(x, y, xv, yv, hidden=(256,), epochs=120, lr=2e-3, wd=1e-4, batch=128, seed=1, on_epoch=None):
+def quantile_loss(q):
+    """Pinball loss at quantile q (0.5: L1), the clamp passed straight through: q > 0.5 biases
+    every output upwards."""
+
+    def loss(layers, x, y):
+        out = raw_output(layers, x)
+        g = jnp.where(jnp.clip(out, 0, 1) > y, 1 - q, -q)
+        return (jax.lax.stop_gradient(g) * out).mean()
+
+    return loss
+
+
+def mse_through_clamp(layers, x, y):
+    out = raw_output(layers, x)
+    return (jax.lax.stop_gradient(2 * (jnp.clip(out, 0, 1) - y)) * out).mean()
+
+
+def train(x, y, xv, yv, hidden=(256,), epochs=120, lr=2e-3, wd=1e-4, batch=128, seed=1, on_epoch=None, loss=surrogate_loss):
     layers = init(jax.random.PRNGKey(seed), [x.shape[1], *hidden, y.shape[1]])
     zeros = lambda: jax.tree_util.tree_map(jnp.zeros_like, layers)
     m, v = zeros(), zeros()
 
     @jax.jit
     def step(layers, m, v, xb, yb, t, rate):
-        g = jax.grad(surrogate_loss)(layers, xb, yb)
+        g = jax.grad(loss)(layers, xb, yb)
         m = jax.tree_util.tree_map(lambda a, b: 0.9 * a + 0.1 * b, m, g)
         v = jax.tree_util.tree_map(lambda a, b: 0.999 * a + 0.001 * b * b, v, g)
         c1, c2 = 1 - 0.9**t, 1 - 0.999**t
@@ -159,6 +215,52 @@ def figures(layers, x, y, scores=None):
     return np.abs(p - y).mean() / trivial, float(np.mean(rs))
 
 
+def fit_forward(inputs, targets, epochs=60, seed=0):
+    """The forward map, a face's blendshape weights and head pose -> its PCA coordinates:
+    an MLP (two hidden layers of 512) on MSE. Returns its layers."""
+    layers = init(jax.random.PRNGKey(seed), [inputs.shape[1], 512, 512, targets.shape[1]])
+    zeros = lambda: jax.tree_util.tree_map(jnp.zeros_like, layers)
+    m, v = zeros(), zeros()
+
+    @jax.jit
+    def step(layers, m, v, xb, yb, t, rate):
+        g = jax.grad(lambda l: ((raw_output(l, xb) - yb) ** 2).mean())(layers)
+        m = jax.tree_util.tree_map(lambda a, b: 0.9 * a + 0.1 * b, m, g)
+        v = jax.tree_util.tree_map(lambda a, b: 0.999 * a + 0.001 * b * b, v, g)
+        c1, c2 = 1 - 0.9**t, 1 - 0.999**t
+        return jax.tree_util.tree_map(lambda p, a, b: p - rate * (a / c1) / (jnp.sqrt(b / c2) + 1e-8), layers, m, v), m, v
+
+    rng = np.random.RandomState(seed)
+    t = 0
+    for e in range(epochs):
+        rate = 1e-3 * (0.05 + 0.95 * 0.5 * (1 + np.cos(np.pi * e / epochs)))
+        order = rng.permutation(len(inputs))
+        for i in range(0, len(order) - 127, 128):
+            t += 1
+            rows = order[i : i + 128]
+            layers, m, v = step(layers, m, v, inputs[rows], targets[rows], t, rate)
+    return layers
+
+
+def invert(models, weights, z, pose, l1=0.0, iters=300):
+    """Analysis by synthesis: per frame the weights in [0, 1] whose rendering through the
+    forward maps (mixed by `weights`) comes nearest `z`, plus l1 times their sum (projected
+    Adam from 0.05 everywhere)."""
+
+    def loss(c):
+        pred = sum(w * raw_output(m, jnp.concatenate([c, pose], 1)) for w, m in zip(weights, models))
+        return ((pred - z) ** 2).sum(1).mean() + l1 * jnp.abs(c).sum(1).mean()
+
+    grad = jax.jit(jax.grad(loss))
+    c = jnp.full((len(z), 52), 0.05)
+    m, v = jnp.zeros_like(c), jnp.zeros_like(c)
+    for t in range(1, iters + 1):
+        g = grad(c)
+        m, v = 0.9 * m + 0.1 * g, 0.999 * v + 0.001 * g * g
+        c = jnp.clip(c - 0.05 * (m / (1 - 0.9**t)) / (jnp.sqrt(v / (1 - 0.999**t)) + 1e-8), 0, 1)
+    return np.asarray(c)
+
+
 class Setup:
     """The astronaut's renders (and with `library`, the library faces'), the other faces to test on."""
 
@@ -175,6 +277,10 @@ class Setup:
         self.tests = {"own": self.read("astronaut", "test")}
         for f in OTHER_FACES:
             self.tests[f] = self.read(f, "train", 3000)
+        # the captured take played on the astronaut, on its own head and on the other faces
+        top = own["topology"]
+        self.takes = {k: load_take(data, f, top) for k, f in [("own", "astronaut_arkit52"), ("head", "facecap_head")] + [(f, f + "_arkit52") for f in OTHER_FACES]}
+        self.takes = {k: v for k, v in self.takes.items() if v is not None}
 
     def read(self, face, split, cap=None):
         d = self.sets[face]
@@ -195,12 +301,72 @@ class Setup:
     def line(self, layers):
         out = {name: figures(layers, *xys) for name, xys in self.tests.items()}
         other = [out[f] for f in OTHER_FACES]
-        return f"own {out['own'][0]:.2f} r {out['own'][1]:.2f} | other faces {np.mean([o[0] for o in other]):.2f} (" + ", ".join(f"{o[0]:.2f}" for o in other) + f") r {np.mean([o[1] for o in other]):.2f}"
+        text = f"own {out['own'][0]:.2f} r {out['own'][1]:.2f} | other faces {np.mean([o[0] for o in other]):.2f} (" + ", ".join(f"{o[0]:.2f}" for o in other) + f") r {np.mean([o[1] for o in other]):.2f}"
+        if self.takes:
+            t = {k: take_figures(layers, self.pca, v) for k, v in self.takes.items()}
+            parts = [f"{k} {t[k][0]:.2f} r {t[k][1]:.2f}" for k in ("own", "head") if k in t]
+            others = [t[f] for f in OTHER_FACES if f in t]
+            if others:
+                parts.append(f"other faces {np.mean([o[0] for o in others]):.2f} r {np.mean([o[1] for o in others]):.2f}")
+            text += " || take: " + ", ".join(parts)
+        return text
+
+
+def forward_experiment(data):
+    """Forward maps (weights and pose -> landmarks) of the astronaut and the library faces:
+    how well they explain a face's renders, whether renders made up through them (new
+    weights, pose and landmark residual drawn apart) teach the adapter more, and whether
+    inverting them (analysis by synthesis, a 3DMM fit's way) reads a face at all."""
+    s = Setup(data, library=True)
+    k = s.pca.proj.shape[1]
+    faces = ["astronaut"] + LIBRARY
+    maps = {}
+    for f in faces:
+        d = s.sets[f]
+        rows = d["split"]["train"]
+        z, y = s.pca(d["x"][rows]), d["y"][rows]
+        inputs = np.concatenate([y, z[:, k:]], 1).astype(np.float32)
+        layers = fit_forward(inputs, z[:, :k])
+        made = np.asarray(raw_output(layers, inputs))
+        maps[f] = {"layers": layers, "residual": z[:, :k] - made, "y": y, "pose": z[:, k:]}
+        if f == "astronaut":
+            x, yt, _ = s.tests["own"]
+            pred = np.asarray(raw_output(layers, np.concatenate([yt, x[:, k:]], 1)))
+            lin, *_ = np.linalg.lstsq(np.concatenate([y, z[:, k:], np.ones((len(y), 1))], 1), z[:, :k], rcond=None)
+            r2 = lambda p: 1 - ((p - x[:, :k]) ** 2).sum() / ((x[:, :k] - x[:, :k].mean(0)) ** 2).sum()
+            print(f"the astronaut's landmarks (PCA) from its weights and pose, on its test renders: R^2 {r2(pred):.3f} (a linear map: {r2(np.concatenate([yt, x[:, k:], np.ones((len(yt), 1))], 1) @ lin):.3f})", flush=True)
+    rng = np.random.RandomState(3)
+
+    def made_up(n, blend):
+        xs, ys = [], []
+        for _ in range(n // 2000):
+            face = maps[faces[rng.randint(len(faces))]]
+            c = face["y"][rng.randint(0, len(face["y"]), 2000)]
+            pose = face["pose"][rng.randint(0, len(face["y"]), 2000)]
+            inputs = np.concatenate([c, pose], 1).astype(np.float32)
+            mix = rng.dirichlet(np.ones(len(faces))) if blend else [1.0 if g is face else 0.0 for g in maps.values()]
+            z = sum(w * np.asarray(raw_output(g["layers"], inputs)) for w, g in zip(mix, maps.values()) if w > 0)
+            xs.append(np.concatenate([z + face["residual"][rng.randint(0, len(c), 2000)], pose], 1))
+            ys.append(c)
+        return np.concatenate(xs).astype(np.float32), np.concatenate(ys).astype(np.float32)
+
+    print(f"{'with the library':40}: {s.line(train(s.x, s.y, s.xv, s.yv, epochs=40))}", flush=True)
+    for blend in [False, True]:
+        xs, ys = made_up(32000, blend)
+        name = "+ 32,000 made up, " + ("faces blended" if blend else "each one face")
+        print(f"{name:40}: {s.line(train(np.concatenate([s.x, xs]), np.concatenate([s.y, ys]), s.xv, s.yv, epochs=20))}", flush=True)
+    x, y, _ = s.tests["own"]
+    for l1 in [0.0, 0.02]:
+        c = invert([maps["astronaut"]["layers"]], [1.0], x[:, :k], x[:, k:], l1=l1)
+        print(f"inverting the astronaut's own map on its test renders, l1 {l1}: {np.abs(c - y).mean() / np.abs(y).mean():.2f} of predicting 0", flush=True)
+    x, y, _ = s.tests["obama"]
+    c = invert([maps[f]["layers"] for f in faces], [1 / len(faces)] * len(faces), x[:1000, :k], x[:1000, k:], l1=0.02)
+    print(f"inverting the four faces' mean map on obama's renders, l1 0.02: {np.abs(c - y[:1000]).mean() / np.abs(y[:1000]).mean():.2f} of predicting 0", flush=True)
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("experiment", choices=["base", "curve", "epochs", "depth", "pca"])
+    ap.add_argument("experiment", choices=["base", "curve", "epochs", "depth", "pca", "loss", "forward"])
     ap.add_argument("--data", default="out/transfer")
     ap.add_argument("--prior", type=float, default=0.0)
     a = ap.parse_args()
@@ -228,6 +394,12 @@ def main():
             s = Setup(a.data, library=library)
             for hidden in [(256,), (256, 256), (512, 256)]:
                 print(f"{'with the library' if library else 'alone':16} hidden {str(hidden):10}: {s.line(train(s.x, s.y, s.xv, s.yv, hidden=hidden, epochs=60 if not library else 40))}", flush=True)
+    elif a.experiment == "loss":
+        s = Setup(a.data, library=True)
+        for name, loss in [("L1 (the trainer's)", surrogate_loss), ("MSE", mse_through_clamp), ("quantile 0.6", quantile_loss(0.6)), ("quantile 0.7", quantile_loss(0.7))]:
+            print(f"with the library, {name:18}: {s.line(train(s.x, s.y, s.xv, s.yv, epochs=40, loss=loss))}", flush=True)
+    elif a.experiment == "forward":
+        forward_experiment(a.data)
     else:
         for k in [40, 80, 160, 320]:
             s = Setup(a.data, library=False, k=k)
