@@ -18,6 +18,7 @@ eval` measure the product.
   python tools/adapter_probe.py pca    [--data out/transfer]
   python tools/adapter_probe.py loss   [--data out/transfer]
   python tools/adapter_probe.py forward [--data out/transfer]
+  python tools/adapter_probe.py regions [--data out/transfer]
 
 Needs the datasets `make transfer` keeps (out/transfer/<face>_arkit52_10000_*). Every figure
 is the MAE over the better trivial predictor of that test set (predicting 0 on these) and
@@ -200,11 +201,21 @@ def train(x, y, xv, yv, hidden=(256,), epochs=120, lr=2e-3, wd=1e-4, batch=128, 
     return best[1]
 
 
+# with `regions`: the prior's weight per group of channels (brows, lids, gaze, mouth), else PRIOR
+REGION_PRIOR = None
+TOPOLOGY = None  # the adapter's blendshape names, for REGION_PRIOR
+
+
+def region(name):
+    return "brows" if name.startswith("brow") else "gaze" if name.startswith("eyeLook") else "lids" if name.startswith("eye") else "mouth"
+
+
 def predict(layers, x, scores=None):
     p = np.clip(np.asarray(raw_output(layers, x)), 0, 1)
-    if scores is not None and PRIOR > 0:
-        has = ~np.isnan(scores)
-        p[has] = (1 - PRIOR) * p[has] + PRIOR * scores[has]
+    if scores is not None:
+        w = np.full(p.shape[1], PRIOR, np.float32) if REGION_PRIOR is None else np.array([REGION_PRIOR[region(n)] for n in TOPOLOGY], np.float32)
+        mix = (1 - w) * p + w * np.nan_to_num(scores)
+        p = np.where(np.isnan(scores), p, mix)
     return p
 
 
@@ -366,11 +377,11 @@ def forward_experiment(data):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("experiment", choices=["base", "curve", "epochs", "depth", "pca", "loss", "forward"])
+    ap.add_argument("experiment", choices=["base", "curve", "epochs", "depth", "pca", "loss", "forward", "regions"])
     ap.add_argument("--data", default="out/transfer")
     ap.add_argument("--prior", type=float, default=0.0)
     a = ap.parse_args()
-    global PRIOR
+    global PRIOR, REGION_PRIOR, TOPOLOGY
     PRIOR = a.prior
     if a.experiment == "base":
         for library in [False, True]:
@@ -398,6 +409,14 @@ def main():
         s = Setup(a.data, library=True)
         for name, loss in [("L1 (the trainer's)", surrogate_loss), ("MSE", mse_through_clamp), ("quantile 0.6", quantile_loss(0.6)), ("quantile 0.7", quantile_loss(0.7))]:
             print(f"with the library, {name:18}: {s.line(train(s.x, s.y, s.xv, s.yv, epochs=40, loss=loss))}", flush=True)
+    elif a.experiment == "regions":
+        s = Setup(a.data, library=True)
+        TOPOLOGY = s.sets["astronaut"]["topology"]
+        layers = train(s.x, s.y, s.xv, s.yv, epochs=40)
+        print("one adapter (with the library), the prior's weight per group of channels, 0.5 elsewhere")
+        for group, w in [(None, 0.5), ("mouth", 0.25), ("mouth", 0.75), ("lids", 0.25), ("lids", 0.75), ("gaze", 0.25), ("gaze", 0.75), ("brows", 0.25), ("brows", 0.75)]:
+            REGION_PRIOR = {g: (w if g == group else 0.5) for g in ["brows", "lids", "gaze", "mouth"]}
+            print(f"{(group or 'every group') + f' {w}':16}: {s.line(layers)}", flush=True)
     elif a.experiment == "forward":
         forward_experiment(a.data)
     else:
