@@ -563,6 +563,12 @@ fn render_cli_writes_the_library_picture() {
     let rest = Renderer::new().render(&c, &vec![0.0; c.blendshapes.len()], &Camera::front_of_face(&c, 1.35), &o).unwrap();
     assert!(changed(&lib, &rest, 8) > 100, "the weights did nothing");
 
+    // names as another tool spells them find the same blendshapes
+    let spelled = dir.join("spelled.png");
+    let out = run(&spelled, r#"{"jawopen": 0.8, "eyeBlink_L": 1.0}"#);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(std::fs::read(&spelled).unwrap() == ba, "the same weights spelled another way draw another picture");
+
     let out = run(&dir.join("c.png"), r#"{"jawOpen": 0.5, "mouthGrinWide": 1.0}"#);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
@@ -570,6 +576,22 @@ fn render_cli_writes_the_library_picture() {
     assert!(!dir.join("c.png").exists(), "no picture on error");
     let out = run(&dir.join("d.png"), "{jawOpen: 1}");
     assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("--weights"));
+}
+
+/// A name finds its blendshape exactly, else under the binding's normalisation when only one
+/// blendshape matches that way; two that normalise alike find neither.
+#[test]
+fn a_blendshape_is_found_by_its_name_or_the_one_spelled_alike() {
+    let mut c = character::load(&sample("astronaut_arkit52"), None).unwrap();
+    let (smile, smile_r) = (c.blendshape_index("mouthSmileLeft").unwrap(), c.blendshape_index("mouthSmileRight").unwrap());
+    c.blendshapes[smile].name = "mouthSmile_L".into();
+    assert_eq!(c.blendshape_named("mouthSmileLeft"), Some(smile));
+    assert_eq!(c.blendshape_named("mouthSmile_L"), Some(smile));
+    assert_eq!(c.blendshape_named("mouthSmileRight"), Some(smile_r));
+    assert_eq!(c.blendshape_named("mouthGrinWide"), None);
+    c.blendshapes[smile_r].name = "MOUTH_SMILE_LEFT".into();
+    assert_eq!(c.blendshape_named("mouthSmileLeft"), None, "two blendshapes spelled alike: neither is guessed");
+    assert_eq!(c.blendshape_named("MOUTH_SMILE_LEFT"), Some(smile_r), "an exact name still wins");
 }
 
 /// A GLB from JSON and one binary chunk.

@@ -235,7 +235,7 @@ pub fn render(a: RenderArgs) -> crate::Result<()> {
         serde_json::from_str(&a.weights).map_err(|e| crate::Error::invalid(format!("--weights: {e}")))?;
     let mut coefs = vec![0.0; c.blendshapes.len()];
     for (name, w) in weights {
-        let i = c.blendshape_index(&name).ok_or_else(|| crate::Error::invalid(format!("--weights: {} has no blendshape {name}", c.name)))?;
+        let i = c.blendshape_named(&name).ok_or_else(|| crate::Error::invalid(format!("--weights: {} has no blendshape {name} (`byoc character info` lists them)", c.name)))?;
         coefs[i] = w;
     }
     let mut o = RenderOptions { width: a.size, height: a.size, ..Default::default() };
@@ -292,7 +292,7 @@ pub fn perform(a: PerformArgs) -> crate::Result<()> {
         let mut w = vec![0.0; c.blendshapes.len()];
         for (list, f) in [(a0, 1.0 - s), (a1, s)] {
             for (name, v) in list {
-                let i = c.blendshape_index(name).ok_or_else(|| crate::Error::invalid(format!("{} has no blendshape {name} (needs ARKit names)", c.name)))?;
+                let i = c.blendshape_named(name).ok_or_else(|| crate::Error::invalid(format!("{} has no blendshape {name} (needs ARKit names)", c.name)))?;
                 w[i] += v * f;
             }
         }

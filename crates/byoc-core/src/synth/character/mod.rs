@@ -249,6 +249,22 @@ impl Character {
         self.blendshapes.iter().position(|b| b.name == name)
     }
 
+    /// The blendshape a person means by `name`: the one of that exact name, else the only
+    /// one whose name is the same under the binding's normalisation (case, a `path.`
+    /// prefix, `_L` for `Left`: `mouthSmileLeft` finds a `mouthSmile_L`). None when no
+    /// blendshape, or more than one, matches that way.
+    pub fn blendshape_named(&self, name: &str) -> Option<usize> {
+        if let Some(i) = self.blendshape_index(name) {
+            return Some(i);
+        }
+        let n = crate::anim::binding::normalize(name);
+        let mut alike = self.blendshapes.iter().enumerate().filter(|(_, b)| crate::anim::binding::normalize(&b.name) == n).map(|(i, _)| i);
+        match (alike.next(), alike.next()) {
+            (Some(i), None) => Some(i),
+            _ => None,
+        }
+    }
+
     /// Checks the invariants every consumer relies on.
     pub fn validate(&self) -> Result<()> {
         let err = |m: String| Error::format(format!("character {}", self.name), m);
