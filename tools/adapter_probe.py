@@ -19,6 +19,7 @@ eval` measure the product.
   python tools/adapter_probe.py loss   [--data out/transfer]
   python tools/adapter_probe.py forward [--data out/transfer]
   python tools/adapter_probe.py regions [--data out/transfer]
+  python tools/adapter_probe.py align  [--data out/transfer]
 
 Needs the datasets `make transfer` keeps (out/transfer/<face>_arkit52_10000_*). Every figure
 is the MAE over the better trivial predictor of that test set (predicting 0 on these) and
@@ -375,9 +376,45 @@ def forward_experiment(data):
     print(f"inverting the four faces' mean map on obama's renders, l1 0.02: {np.abs(c - y[:1000]).mean() / np.abs(y[:1000]).mean():.2f} of predicting 0", flush=True)
 
 
+class Aligned:
+    """The PCA, then each test set's components scaled to the training set's spread over that
+    set's own frames (clamped to x0.5-2): unsupervised adaptation to a new face, as a
+    performer's session would allow. `per` is "component" (every component its own gain)
+    or "global" (one gain)."""
+
+    def __init__(self, pca, train_rms, per):
+        self.pca, self.train_rms, self.per, self.proj = pca, train_rms, per, pca.proj
+
+    def scaled(self, z):
+        k = len(self.train_rms)
+        rms = np.sqrt((z[:, :k] ** 2).mean(0))
+        ratio = self.train_rms / np.maximum(rms, 1e-6) if self.per == "component" else np.sqrt((self.train_rms**2).sum() / (rms**2).sum())
+        out = z.copy()
+        out[:, :k] *= np.clip(ratio, 0.5, 2.0)
+        return out
+
+    def __call__(self, x):
+        return self.scaled(self.pca(x))
+
+
+def align_experiment(data):
+    s = Setup(data, library=True)
+    k = s.pca.proj.shape[1]
+    layers = train(s.x, s.y, s.xv, s.yv, epochs=40)
+    projected = dict(s.tests)
+    print(f"{'as trained':22}: {s.line(layers)}", flush=True)
+    for per in ["global", "component"]:
+        aligned = Aligned(s.pca, np.sqrt((s.x[:, :k] ** 2).mean(0)), per)
+        s.tests = {name: (aligned.scaled(x), y, sc) for name, (x, y, sc) in projected.items()}
+        pca, s.pca = s.pca, aligned
+        print(f"{'aligned, ' + per:22}: {s.line(layers)}", flush=True)
+        s.pca = pca
+    s.tests = projected
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("experiment", choices=["base", "curve", "epochs", "depth", "pca", "loss", "forward", "regions"])
+    ap.add_argument("experiment", choices=["base", "curve", "epochs", "depth", "pca", "loss", "forward", "regions", "align"])
     ap.add_argument("--data", default="out/transfer")
     ap.add_argument("--prior", type=float, default=0.0)
     a = ap.parse_args()
@@ -419,6 +456,8 @@ def main():
             print(f"{(group or 'every group') + f' {w}':16}: {s.line(layers)}", flush=True)
     elif a.experiment == "forward":
         forward_experiment(a.data)
+    elif a.experiment == "align":
+        align_experiment(a.data)
     else:
         for k in [40, 80, 160, 320]:
             s = Setup(a.data, library=False, k=k)
