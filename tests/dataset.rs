@@ -569,7 +569,8 @@ fn transfer_reads_adapters_without_their_prior_only_when_it_was_mixed_in_when_pr
 /// each play with the other characters' adapters too: the cross-face matrix on a real
 /// performance, with nothing on its diagonal (the own-character reading is the row above
 /// it) and FaceLandmarker on the same frames, the very figures of the take's own rows;
-/// `--priors` scores the adapters trained alone at other weights of the prior too.
+/// `--priors` scores the adapters trained alone at other weights of the prior too, and
+/// `--save-playbacks` keeps what the base model read of the take on each face.
 #[test]
 fn transfer_reads_the_take_played_on_each_face_with_the_other_faces_adapters() {
     if !common::models() {
@@ -584,6 +585,8 @@ fn transfer_reads_the_take_played_on_each_face_with_the_other_faces_adapters() {
         .arg(dir.join("work"))
         .arg("--performance")
         .arg(&take)
+        .arg("--save-playbacks")
+        .arg(dir.join("playbacks"))
         .arg(sample("astronaut_arkit52"))
         .arg(sample("obama_arkit52"))
         .output()
@@ -591,6 +594,16 @@ fn transfer_reads_the_take_played_on_each_face_with_the_other_faces_adapters() {
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     let stdout = String::from_utf8_lossy(&run.stdout).into_owned();
     assert!(stdout.contains("the take on other faces:"), "{stdout}");
+    // what the base model read of the take on each face and on its head, for the probe
+    for face in ["astronaut_arkit52", "obama_arkit52", "facecap_head"] {
+        let meta: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("playbacks").join(face).join("playback.json")).unwrap()).unwrap();
+        let frames = meta["frames"].as_u64().unwrap() as usize;
+        assert!(frames > 100 && meta["face"] == face, "{meta}");
+        let found = std::fs::read(dir.join("playbacks").join(face).join("found.u8")).unwrap();
+        assert_eq!(found.len(), frames);
+        assert!(found.iter().filter(|&&f| f == 1).count() * 10 >= frames * 9, "{face}: the face found in 90% of the frames");
+        assert_eq!(std::fs::metadata(dir.join("playbacks").join(face).join("features.f32")).unwrap().len() as usize, frames * meta["feature_len"].as_u64().unwrap() as usize * 4);
+    }
     let v: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
     let m = &v["take_matrix"];
     assert_eq!(m["faces"], serde_json::json!(["astronaut_arkit52", "obama_arkit52"]), "{m}");

@@ -261,11 +261,17 @@ pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[P
     let head = character::load(path, None)?;
     eprintln!("transfer: playing {take} ({} frames) on its own head ...", perf.len());
     let (on_head, head_peer) = play_and_peer(&head)?;
-    let keep = |pb: &Playback, face: &str| -> crate::Result<()> {
-        match save {
-            Some(dir) => pb.save(&dir.join(face), &perf, &take, face).map_err(Into::into),
-            None => Ok(()),
+    // one folder per face, named by the face (made safe as a file name, numbered if two
+    // faces share a name)
+    let mut used = std::collections::HashSet::new();
+    let mut keep = |pb: &Playback, face: &str| -> crate::Result<()> {
+        let Some(dir) = save else { return Ok(()) };
+        let safe: String = face.chars().map(|ch| if ch.is_ascii_alphanumeric() || ch == '-' || ch == '_' { ch } else { '_' }).collect();
+        let mut folder = if safe.is_empty() { "face".to_string() } else { safe };
+        if !used.insert(folder.clone()) {
+            folder = (2..).map(|k| format!("{folder}_{k}")).find(|f| used.insert(f.clone())).expect("an unused name");
         }
+        pb.save(&dir.join(&folder), &perf, &take, face).map_err(Into::into)
     };
     keep(&on_head, &format!("{take}_head"))?;
     let found_head = on_head.features.iter().flatten().count();
