@@ -19,6 +19,7 @@ eval` measure the product.
   python tools/adapter_probe.py loss   [--data out/transfer]
   python tools/adapter_probe.py forward [--data out/transfer]
   python tools/adapter_probe.py regions [--data out/transfer]
+  python tools/adapter_probe.py mix    [--data out/transfer]
   python tools/adapter_probe.py align  [--data out/transfer]
 
 Needs the datasets `make transfer` keeps (out/transfer/<face>_arkit52_10000_*). Every figure
@@ -204,6 +205,9 @@ def train(x, y, xv, yv, hidden=(256,), epochs=120, lr=2e-3, wd=1e-4, batch=128, 
 
 # with `regions`: the prior's weight per group of channels (brows, lids, gaze, mouth), else PRIOR
 REGION_PRIOR = None
+# with `mix`: how the adapter's output a and MediaPipe's score s are combined, else the
+# linear (1 - w) a + w s
+MIX = None
 TOPOLOGY = None  # the adapter's blendshape names, for REGION_PRIOR
 
 
@@ -215,7 +219,7 @@ def predict(layers, x, scores=None):
     p = np.clip(np.asarray(raw_output(layers, x)), 0, 1)
     if scores is not None:
         w = np.full(p.shape[1], PRIOR, np.float32) if REGION_PRIOR is None else np.array([REGION_PRIOR[region(n)] for n in TOPOLOGY], np.float32)
-        mix = (1 - w) * p + w * np.nan_to_num(scores)
+        mix = (1 - w) * p + w * np.nan_to_num(scores) if MIX is None else MIX(p, np.nan_to_num(scores))
         p = np.where(np.isnan(scores), p, mix)
     return p
 
@@ -414,11 +418,11 @@ def align_experiment(data):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("experiment", choices=["base", "curve", "epochs", "depth", "pca", "loss", "forward", "regions", "align"])
+    ap.add_argument("experiment", choices=["base", "curve", "epochs", "depth", "pca", "loss", "forward", "regions", "mix", "align"])
     ap.add_argument("--data", default="out/transfer")
     ap.add_argument("--prior", type=float, default=0.0)
     a = ap.parse_args()
-    global PRIOR, REGION_PRIOR, TOPOLOGY
+    global PRIOR, REGION_PRIOR, TOPOLOGY, MIX
     PRIOR = a.prior
     if a.experiment == "base":
         for library in [False, True]:
@@ -456,6 +460,14 @@ def main():
             print(f"{(group or 'every group') + f' {w}':16}: {s.line(layers)}", flush=True)
     elif a.experiment == "forward":
         forward_experiment(a.data)
+    elif a.experiment == "mix":
+        s = Setup(a.data, library=True)
+        layers = train(s.x, s.y, s.xv, s.yv, epochs=40)
+        print("one adapter (with the library); a: its output, s: MediaPipe's score of the same name")
+        for name, rule in [("0.5 a + 0.5 s (now)", lambda p, q: 0.5 * p + 0.5 * q), ("a + 0.5 max(s - a, 0)", lambda p, q: p + 0.5 * np.maximum(q - p, 0)), ("a - 0.5 max(a - s, 0)", lambda p, q: p - 0.5 * np.maximum(p - q, 0)), ("max(a, s)", np.maximum), ("min(a, s)", np.minimum)]:
+            MIX = rule
+            print(f"{name:22}: {s.line(layers)}", flush=True)
+        MIX = None
     elif a.experiment == "align":
         align_experiment(a.data)
     else:
