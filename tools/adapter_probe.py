@@ -467,6 +467,11 @@ def main():
         for name, rule in [("0.5 a + 0.5 s (now)", lambda p, q: 0.5 * p + 0.5 * q), ("a + 0.5 max(s - a, 0)", lambda p, q: p + 0.5 * np.maximum(q - p, 0)), ("a - 0.5 max(a - s, 0)", lambda p, q: p - 0.5 * np.maximum(p - q, 0)), ("max(a, s)", np.maximum), ("min(a, s)", np.minimum)]:
             MIX = rule
             print(f"{name:22}: {s.line(layers)}", flush=True)
+        print("the two halves weighted apart: a + up max(s - a, 0) - down max(a - s, 0)")
+        for up in (0.25, 0.5, 0.75):
+            for down in (0.25, 0.5, 0.75):
+                MIX = lambda p, q, up=up, down=down: p + up * np.maximum(q - p, 0) - down * np.maximum(p - q, 0)
+                print(f"{f'up {up}, down {down}':22}: {s.line(layers)}", flush=True)
         MIX = None
     elif a.experiment == "align":
         align_experiment(a.data)
