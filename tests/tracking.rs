@@ -230,3 +230,42 @@ fn a_look_on_a_render_turns_the_iris_the_tracker_finds() {
         assert!(look_scores[j] - rest_scores[j] > 0.2, "{name}: rest {:.2}, look {:.2}", rest_scores[j], look_scores[j]);
     }
 }
+
+/// A face made from a portrait looks ahead at rest, whatever the photo's gaze: obama2.jpg
+/// looks aside, and the character made from it has its irises, as the landmark model finds
+/// them on a front render, where it finds a person's looking at the camera (astronaut.png's:
+/// not quite midway between the corners it reads). Otherwise a weight of 0 on every gaze
+/// blendshape would be a look aside.
+#[test]
+fn a_face_made_from_a_portrait_looking_aside_looks_ahead_at_rest() {
+    if !common::models() {
+        return;
+    }
+    use byoc_core::synth::render::{Camera, RenderOptions, Renderer};
+    // per eye: where the iris sits between the corners, in eye widths from their middle
+    let off_centre = |f: &byoc_core::face::tracker::TrackedFace| -> [f32; 2] {
+        let p = &f.landmarks.points;
+        let at = |iris: f32, a: f32, b: f32| (iris - (a + b) / 2.0) / (a - b).abs();
+        [at(f.landmarks.iris[0].x, p[33].x, p[133].x), at(f.landmarks.iris[5].x, p[362].x, p[263].x)]
+    };
+    let mut t = tracker(Mode::Still, 1);
+    let mut read = |photo: &str| {
+        let img = RgbImage::load(&common::home().join("samples/photos").join(photo)).unwrap();
+        t.reset();
+        let face = t.process(&img.frame()).unwrap().remove(0);
+        (img, face)
+    };
+    let ahead = off_centre(&read("astronaut.png").1);
+    let (img, face) = read("obama2.jpg");
+    let photo = off_centre(&face);
+    let apart = |d: [f32; 2]| [(d[0] - ahead[0]).abs(), (d[1] - ahead[1]).abs()];
+    eprintln!("looking at the camera {ahead:?}; obama2.jpg {photo:?} (eye widths off the corners' middle)");
+    assert!(apart(photo).iter().any(|d| *d > 0.1), "the photo looks aside: {photo:?} against {ahead:?}");
+    let indices = byoc_core::face::indices::FaceIndices::load(&common::home()).unwrap();
+    let (c, _) = byoc_core::synth::character::portrait::make(&img, &face, &indices, "arkit52", "aside").unwrap();
+    let render = Renderer::new().render(&c, &vec![0.0; c.blendshapes.len()], &Camera::front_of_face(&c, 1.35), &RenderOptions { width: 384, height: 384, ..Default::default() }).unwrap();
+    t.reset();
+    let rest = off_centre(&t.process(&render.frame()).unwrap().remove(0));
+    eprintln!("the character at rest {rest:?}");
+    assert!(apart(rest).iter().all(|d| *d < 0.05), "the character looks aside at rest: {rest:?} against {ahead:?}");
+}

@@ -361,13 +361,18 @@ impl Eye {
         let at = |p: Vec2| map[0] * p.x + map[1] * p.y + map[2];
         let scale = (map[0].truncate().length() + map[1].truncate().length()) * 0.5;
         let rim_centre = rim.iter().map(|&i| head[i]).sum::<Vec3>() / rim.len() as f32;
-        let mut iris_centre = at(centre_img);
-        iris_centre.z -= IRIS_BEHIND_RIM;
         let corners = {
             let l = super::shapes::L_EYE_CORNERS;
             let m = &crate::face::reference::ReferenceFace::builtin().mirror;
             if rim.contains(&l[0]) { l } else { [m[l[0]], m[l[1]]] }
         };
+        // At rest the eye looks ahead, whatever the photo's gaze: the disc (textured with
+        // the photo's iris) sits midway between the corners, at the opening's mean height,
+        // so that a weight of 0 is a neutral gaze, as the neutral mouth is (a portrait
+        // looking aside would otherwise rest so).
+        // (in the head frame, where the pose is removed: the photo's pixels are foreshortened)
+        let mid = (head[corners[0]] + head[corners[1]]) / 2.0;
+        let iris_centre = Vec3::new(mid.x, rim_centre.y, at(centre_img).z - IRIS_BEHIND_RIM);
         Ok(Eye {
             socket: rim_centre - Vec3::new(0.0, 0.0, SOCKET_DEPTH),
             iris_centre,
