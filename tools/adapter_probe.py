@@ -55,6 +55,17 @@ OTHER_FACES = ["obama", "obama2", "biden"]
 LIBRARY = ["group_man", "group_woman_left", "group_woman_right"]
 
 
+def score_block(x, topology, shape_len):
+    """MediaPipe's score of each output's name, relative to the rest pose (the prior's
+    input), NaN where no score has that name."""
+    names = ["_neutral"] + MEDIAPIPE_NAMES
+    scores = np.full((len(x), len(topology)), np.nan, np.float32)
+    for j, t in enumerate(topology):
+        if t in names:
+            scores[:, j] = np.clip(x[:, shape_len + names.index(t)], 0, 1)
+    return scores
+
+
 def load(data, face):
     """One kept dataset: features, labels, poses and its train/val/test rows with a face."""
     dirs = sorted(d for d in os.listdir(data) if d.startswith(face + "_arkit52_"))
@@ -72,12 +83,7 @@ def load(data, face):
     split = {k: v[found[v]] for k, v in split.items()}
     shape_len = 468 * 3
     inputs = np.concatenate([x[:, :shape_len], pose / POSE_DEGREES], 1)
-    # MediaPipe's score of each output's name, relative to the rest pose (the prior's input)
-    names = ["_neutral"] + MEDIAPIPE_NAMES
-    scores = np.full(y.shape, np.nan, np.float32)
-    for j, t in enumerate(m["topology"]):
-        if t in names:
-            scores[:, j] = np.clip(x[:, shape_len + names.index(t)], 0, 1)
+    scores = score_block(x, m["topology"], shape_len)
     return {"x": inputs, "y": y, "split": split, "shape_len": shape_len, "topology": m["topology"], "scores": scores}
 
 
@@ -95,11 +101,7 @@ def load_take(data, face, topology):
     w = np.fromfile(os.path.join(p, "weights.f32"), np.float32).reshape(n, len(m["channels"]))
     cols = [(j, m["channels"].index(t)) for j, t in enumerate(topology) if t in m["recorded"]]
     shape_len = 468 * 3
-    names = ["_neutral"] + MEDIAPIPE_NAMES
-    scores = np.full((n, len(topology)), np.nan, np.float32)
-    for j, t in enumerate(topology):
-        if t in names:
-            scores[:, j] = np.clip(x[:, shape_len + names.index(t)], 0, 1)
+    scores = score_block(x, topology, shape_len)
     return {"x": np.concatenate([x[:, :shape_len], pose / POSE_DEGREES], 1), "y": w[:, [c for _, c in cols]], "cols": [j for j, _ in cols], "found": found, "scores": scores}
 
 
@@ -109,7 +111,12 @@ def take_figures(layers, pca, t):
     p = np.zeros((len(t["y"]), len(t["cols"])), np.float32)
     f = t["found"]
     p[f] = predict(layers, pca(t["x"][f]), t["scores"][f])[:, t["cols"]]
-    y = t["y"]
+    return ratio_and_r(p, t["y"])
+
+
+def ratio_and_r(p, y):
+    """The MAE over the better trivial predictor (0 or the labels' mean) and the mean
+    per-channel Pearson r of predictions `p` against labels `y`."""
     trivial = min(np.abs(y).mean(), np.abs(y - y.mean(0)).mean())
     rs = [np.corrcoef(p[:, j], y[:, j])[0, 1] for j in range(y.shape[1]) if p[:, j].std() > 1e-6 and y[:, j].std() > 1e-6]
     return np.abs(p - y).mean() / trivial, float(np.mean(rs))
@@ -154,6 +161,15 @@ def surrogate_loss(layers, x, y):
     return (jax.lax.stop_gradient(jnp.sign(jnp.clip(out, 0, 1) - y)) * out).mean()
 
 
+def adam(params, m, v, g, t, rate, wd=0.0):
+    """One Adam step (0.9, 0.999) with decoupled weight decay, on any tree of arrays."""
+    m = jax.tree_util.tree_map(lambda a, b: 0.9 * a + 0.1 * b, m, g)
+    v = jax.tree_util.tree_map(lambda a, b: 0.999 * a + 0.001 * b * b, v, g)
+    c1, c2 = 1 - 0.9**t, 1 - 0.999**t
+    step = lambda p, a, b: p - rate * ((a / c1) / (jnp.sqrt(b / c2) + 1e-8) + wd * p)
+    return jax.tree_util.tree_map(step, params, m, v), m, v
+
+
 def quantile_loss(q):
     """Pinball loss at quantile q (0.5: L1), the clamp passed straight through: q > 0.5 biases
     every output upwards."""
@@ -178,12 +194,7 @@ def train(x, y, xv, yv, hidden=(256,), epochs=120, lr=2e-3, wd=1e-4, batch=128, 
 
     @jax.jit
     def step(layers, m, v, xb, yb, t, rate):
-        g = jax.grad(loss)(layers, xb, yb)
-        m = jax.tree_util.tree_map(lambda a, b: 0.9 * a + 0.1 * b, m, g)
-        v = jax.tree_util.tree_map(lambda a, b: 0.999 * a + 0.001 * b * b, v, g)
-        c1, c2 = 1 - 0.9**t, 1 - 0.999**t
-        upd = lambda p, a, b: p - rate * ((a / c1) / (jnp.sqrt(b / c2) + 1e-8) + wd * p)
-        return jax.tree_util.tree_map(upd, layers, m, v), m, v
+        return adam(layers, m, v, jax.grad(loss)(layers, xb, yb), t, rate, wd)
 
     val = jax.jit(lambda l, a, b: jnp.abs(jnp.clip(raw_output(l, a), 0, 1) - b).mean())
     rng = np.random.RandomState(seed)
@@ -203,12 +214,9 @@ def train(x, y, xv, yv, hidden=(256,), epochs=120, lr=2e-3, wd=1e-4, batch=128, 
     return best[1]
 
 
-# with `regions`: the prior's weight per group of channels (brows, lids, gaze, mouth), else PRIOR
-REGION_PRIOR = None
-# with `mix`: how the adapter's output a and MediaPipe's score s are combined, else the
-# linear (1 - w) a + w s
+# how the adapter's output a and MediaPipe's score s are combined (`regions`, `mix`); None:
+# the product's (1 - PRIOR) a + PRIOR s
 MIX = None
-TOPOLOGY = None  # the adapter's blendshape names, for REGION_PRIOR
 
 
 def region(name):
@@ -218,17 +226,14 @@ def region(name):
 def predict(layers, x, scores=None):
     p = np.clip(np.asarray(raw_output(layers, x)), 0, 1)
     if scores is not None:
-        w = np.full(p.shape[1], PRIOR, np.float32) if REGION_PRIOR is None else np.array([REGION_PRIOR[region(n)] for n in TOPOLOGY], np.float32)
-        mix = (1 - w) * p + w * np.nan_to_num(scores) if MIX is None else MIX(p, np.nan_to_num(scores))
+        s = np.nan_to_num(scores)
+        mix = (1 - PRIOR) * p + PRIOR * s if MIX is None else MIX(p, s)
         p = np.where(np.isnan(scores), p, mix)
     return p
 
 
 def figures(layers, x, y, scores=None):
-    p = predict(layers, x, scores)
-    trivial = min(np.abs(y).mean(), np.abs(y - y.mean(0)).mean())
-    rs = [np.corrcoef(p[:, j], y[:, j])[0, 1] for j in range(y.shape[1]) if p[:, j].std() > 1e-6 and y[:, j].std() > 1e-6]
-    return np.abs(p - y).mean() / trivial, float(np.mean(rs))
+    return ratio_and_r(predict(layers, x, scores), y)
 
 
 def fit_forward(inputs, targets, epochs=60, seed=0):
@@ -240,11 +245,7 @@ def fit_forward(inputs, targets, epochs=60, seed=0):
 
     @jax.jit
     def step(layers, m, v, xb, yb, t, rate):
-        g = jax.grad(lambda l: ((raw_output(l, xb) - yb) ** 2).mean())(layers)
-        m = jax.tree_util.tree_map(lambda a, b: 0.9 * a + 0.1 * b, m, g)
-        v = jax.tree_util.tree_map(lambda a, b: 0.999 * a + 0.001 * b * b, v, g)
-        c1, c2 = 1 - 0.9**t, 1 - 0.999**t
-        return jax.tree_util.tree_map(lambda p, a, b: p - rate * (a / c1) / (jnp.sqrt(b / c2) + 1e-8), layers, m, v), m, v
+        return adam(layers, m, v, jax.grad(lambda l: ((raw_output(l, xb) - yb) ** 2).mean())(layers), t, rate)
 
     rng = np.random.RandomState(seed)
     t = 0
@@ -271,9 +272,8 @@ def invert(models, weights, z, pose, l1=0.0, iters=300):
     c = jnp.full((len(z), 52), 0.05)
     m, v = jnp.zeros_like(c), jnp.zeros_like(c)
     for t in range(1, iters + 1):
-        g = grad(c)
-        m, v = 0.9 * m + 0.1 * g, 0.999 * v + 0.001 * g * g
-        c = jnp.clip(c - 0.05 * (m / (1 - 0.9**t)) / (jnp.sqrt(v / (1 - 0.999**t)) + 1e-8), 0, 1)
+        c, m, v = adam(c, m, v, grad(c), t, 0.05)
+        c = jnp.clip(c, 0, 1)
     return np.asarray(c)
 
 
@@ -422,7 +422,7 @@ def main():
     ap.add_argument("--data", default="out/transfer")
     ap.add_argument("--prior", type=float, default=0.0)
     a = ap.parse_args()
-    global PRIOR, REGION_PRIOR, TOPOLOGY, MIX
+    global PRIOR, MIX
     PRIOR = a.prior
     if a.experiment == "base":
         for library in [False, True]:
@@ -452,12 +452,14 @@ def main():
             print(f"with the library, {name:18}: {s.line(train(s.x, s.y, s.xv, s.yv, epochs=40, loss=loss))}", flush=True)
     elif a.experiment == "regions":
         s = Setup(a.data, library=True)
-        TOPOLOGY = s.sets["astronaut"]["topology"]
+        groups = [region(n) for n in s.sets["astronaut"]["topology"]]
         layers = train(s.x, s.y, s.xv, s.yv, epochs=40)
         print("one adapter (with the library), the prior's weight per group of channels, 0.5 elsewhere")
         for group, w in [(None, 0.5), ("mouth", 0.25), ("mouth", 0.75), ("lids", 0.25), ("lids", 0.75), ("gaze", 0.25), ("gaze", 0.75), ("brows", 0.25), ("brows", 0.75)]:
-            REGION_PRIOR = {g: (w if g == group else 0.5) for g in ["brows", "lids", "gaze", "mouth"]}
+            weight = np.array([w if g == group else 0.5 for g in groups], np.float32)
+            MIX = lambda p, q, weight=weight: (1 - weight) * p + weight * q
             print(f"{(group or 'every group') + f' {w}':16}: {s.line(layers)}", flush=True)
+        MIX = None
     elif a.experiment == "forward":
         forward_experiment(a.data)
     elif a.experiment == "mix":
