@@ -17,7 +17,7 @@
 #include <stdint.h>
 
 // Bumped whenever a signature, a struct layout or a meaning changes.
-#define BYOC_ABI_VERSION 11
+#define BYOC_ABI_VERSION 12
 
 // Values in one frame's expression features (feature layout 4: 1404 landmark offsets,
 // then MediaPipe's 52 blendshape scores).
@@ -739,6 +739,16 @@ byoc_status byoc_recording_finish(const struct byoc_recording *recording,
 // clears it. A clip made with a range logs no fine-tuning feedback (its adjustments are
 // of mapped values). A refused file changes nothing.
 byoc_status byoc_recording_set_range(struct byoc_recording *recording, const char *path);
+
+// Frames `first` .. `first + count - 1` (0-based, in push order) show the performer with a
+// relaxed face turning their head (left, right, up, down, a tilt; a few seconds): they fit
+// a head-turn calibration taken out of every frame's features, as the adapters' training
+// renders have theirs taken out. `count` 0 clears it. The frames may be pushed later:
+// they are checked when the clip is made, which fails with what is missing when they do
+// not exist or fewer than 8 of them have a face.
+byoc_status byoc_recording_set_head_turns(struct byoc_recording *recording,
+                                          uint32_t first,
+                                          uint32_t count);
 
 // Defaults: 1 thread, video mode, One Euro smoothing, generic neutral.
 byoc_status byoc_tracker_options_default(struct byoc_tracker_options *out);

@@ -135,3 +135,23 @@ pub extern "C" fn byoc_recording_set_range(recording: *mut byoc_recording, path:
         with(recording, "recording", |s| Ok(s.recording.set_range(r)?))
     })
 }
+
+/// Frames `first` .. `first + count - 1` (0-based, in push order) show the performer with a
+/// relaxed face turning their head (left, right, up, down, a tilt; a few seconds): they fit
+/// a head-turn calibration taken out of every frame's features, as the adapters' training
+/// renders have theirs taken out. `count` 0 clears it. The frames may be pushed later:
+/// they are checked when the clip is made, which fails with what is missing when they do
+/// not exist or fewer than 8 of them have a face.
+#[no_mangle]
+pub extern "C" fn byoc_recording_set_head_turns(recording: *mut byoc_recording, first: u32, count: u32) -> byoc_status {
+    guard(|| {
+        let span = match count {
+            0 => None,
+            n => Some(first as usize..=(first as usize).saturating_add(n as usize - 1)),
+        };
+        with(recording, "recording", |s| {
+            s.recording.set_head_turns(span);
+            Ok(())
+        })
+    })
+}

@@ -148,6 +148,7 @@ const EXPORTS: &[&str] = &[
     "byoc_tracker_range_load",
     "byoc_tracker_range_state",
     "byoc_recording_set_range",
+    "byoc_recording_set_head_turns",
 ];
 
 fn header() -> String {
@@ -442,6 +443,7 @@ fn synthetic_dataset(dir: &Path, names: &[String], n: usize, huge: bool) {
             mirror: None,
             motions: false,
             expressions_by_motion: false,
+            rest_turns: 0,
         },
         features,
         coefficients,
@@ -3008,7 +3010,14 @@ impl<'a> World<'a> {
     fn op_recording(&mut self) {
         let (rec, role) = self.pick(Kind::Recording, false);
         let h = self.meta(Kind::Recording, rec, role);
-        match self.r.below(7) {
+        match self.r.below(8) {
+            7 => {
+                let (first, count) = (self.r.below(40) as u32, if self.r.chance(0.3) { 0 } else { self.r.below(30) as u32 });
+                let (first, count) = if self.r.chance(0.05) { (u32::MAX, u32::MAX) } else { (first, count) };
+                self.desc = format!("byoc_recording_set_head_turns({rec:#x} {role:?}, {first}, {count})");
+                let s = call!(self, byoc_recording_set_head_turns(rec as *mut _, first, count));
+                self.status(s, &[role], None);
+            }
             6 => {
                 let path = self.range_path();
                 self.desc = format!("byoc_recording_set_range({rec:#x} {role:?}, {path:?})");

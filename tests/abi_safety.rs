@@ -153,6 +153,7 @@ fn every_export_survives_null_arguments() {
     st!(byoc_recording_counts(null(), null_mut(), null_mut()));
     st!(byoc_recording_finish(null(), 0, null(), null_mut()));
     st!(byoc_recording_set_range(null_mut(), null()));
+    st!(byoc_recording_set_head_turns(null_mut(), 0, 10));
 
     let header = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/include/byoc.h")).unwrap();
     let mut exported = BTreeSet::new();

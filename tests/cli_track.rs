@@ -66,6 +66,35 @@ fn auto_neutral_cancels_identity_and_pose() {
     assert!(mean_abs(&calibrated[0]["face"]["features"]) < 1e-6);
 }
 
+/// The same sequence (a face at rest, the head turning in the picture): frames 0-9 given as
+/// head turns take what the turn shows out of frames 10-19, which they were not fitted
+/// on; spans that do not exist or hold too few faces are refused with what is needed.
+#[test]
+fn head_turns_take_the_turn_out_of_the_other_frames() {
+    if !common::models() {
+        return;
+    }
+    let seq = common::sequence_dir();
+    let frames: Vec<String> = (0..60).step_by(3).map(|i| seq.join(format!("frame_{i:04}.jpg")).to_string_lossy().into_owned()).collect();
+    let run = |extra: &[&str]| -> Vec<serde_json::Value> {
+        let args: Vec<&str> = ["--neutral", "0"].iter().copied().chain(extra.iter().copied()).chain(frames.iter().map(|s| s.as_str())).collect();
+        track(&args)
+    };
+    let shape_part = |l: &serde_json::Value| serde_json::Value::Array(l["face"]["features"].as_array().unwrap()[..byoc_core::face::features::SHAPE_LEN].to_vec());
+    let later = |lines: &[serde_json::Value]| lines[10..].iter().map(|l| mean_abs(&shape_part(l))).sum::<f64>() / 10.0;
+    let plain = later(&run(&[]));
+    let turned = later(&run(&["--head-turns", "0-9"]));
+    eprintln!("frames 10-19: mean |landmark offset| {plain:.5} with frame 0 alone, {turned:.5} with frames 0-9 as head turns");
+    // measured 0.0052 and 0.0042 (a photo moved under the camera turns less than a head)
+    assert!(turned < 0.9 * plain, "{turned} against {plain}");
+    for (span, says) in [("5-2", "the first comes after the last"), ("15-40", "the input has frames 0-19"), ("0-3", "8 are needed"), ("x", "FIRST-LAST")] {
+        let out = Command::new(common::byoc_bin()).env("BYOC_HOME", common::home()).args(["track", "--head-turns", span]).args(&frames).output().unwrap();
+        assert!(!out.status.success(), "--head-turns {span} was accepted");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(says), "--head-turns {span}: {err}");
+    }
+}
+
 #[test]
 fn neutral_frame_without_a_face_is_an_error_and_overlays_are_written_only_on_success() {
     if !common::models() {

@@ -51,6 +51,8 @@ struct Setting {
     neutral: u32,
     neutral_frame: u32,
     options: byoc_clip_options,
+    /// `byoc_recording_set_head_turns`'s first frame and count (0: none)
+    head_turns: (u32, u32),
 }
 
 fn abi_clip(home: &Path, adapter: *const byoc_adapter, frames: &[PathBuf], s: &Setting, out: &Path) {
@@ -60,6 +62,7 @@ fn abi_clip(home: &Path, adapter: *const byoc_adapter, frames: &[PathBuf], s: &S
     ok(byoc_tracker_new(cpath(home).as_ptr(), null(), &o, &mut tracker));
     let mut rec = null_mut();
     ok(byoc_recording_new(adapter, s.neutral, s.neutral_frame, null(), 0, &s.options, &mut rec));
+    ok(byoc_recording_set_head_turns(rec, s.head_turns.0, s.head_turns.1));
     for (i, p) in frames.iter().enumerate() {
         let img = image::open(p).unwrap().to_rgba8();
         let f = byoc_frame { data: img.as_ptr(), data_len: img.len(), width: img.width(), height: img.height(), stride: img.width() * 4, format: BYOC_PIXEL_RGBA8, bottom_up: 0 };
@@ -94,9 +97,10 @@ fn the_cli_and_the_abi_make_the_same_clip_from_the_same_frames() {
     one_euro.interpolation = BYOC_INTERP_CATMULL_ROM;
     one_euro.smoothing.kind = BYOC_SMOOTHING_ONE_EURO;
     let settings = [
-        Setting { cli: &[], neutral: BYOC_CLIP_NEUTRAL_AUTO, neutral_frame: 0, options: defaults },
-        Setting { cli: &["--neutral", "4", "--smoothing", "one-euro", "--interpolation", "catmull-rom", "--key-every", "3"], neutral: BYOC_CLIP_NEUTRAL_FRAME, neutral_frame: 4, options: one_euro },
-        Setting { cli: &["--neutral", "none"], neutral: BYOC_CLIP_NEUTRAL_GENERIC, neutral_frame: 0, options: defaults },
+        Setting { cli: &[], neutral: BYOC_CLIP_NEUTRAL_AUTO, neutral_frame: 0, options: defaults, head_turns: (0, 0) },
+        Setting { cli: &["--neutral", "4", "--smoothing", "one-euro", "--interpolation", "catmull-rom", "--key-every", "3"], neutral: BYOC_CLIP_NEUTRAL_FRAME, neutral_frame: 4, options: one_euro, head_turns: (0, 0) },
+        Setting { cli: &["--neutral", "none"], neutral: BYOC_CLIP_NEUTRAL_GENERIC, neutral_frame: 0, options: defaults, head_turns: (0, 0) },
+        Setting { cli: &["--neutral", "4", "--head-turns", "10-29"], neutral: BYOC_CLIP_NEUTRAL_FRAME, neutral_frame: 4, options: defaults, head_turns: (10, 20) },
     ];
     for (k, s) in settings.iter().enumerate() {
         let cli_out = dir.join(format!("cli{k}"));
@@ -121,6 +125,17 @@ fn the_cli_and_the_abi_make_the_same_clip_from_the_same_frames() {
     // and the neutral changes the clip: the three are not the same clip
     let clips: Vec<String> = (0..settings.len()).map(|k| std::fs::read_to_string(dir.join(format!("abi{k}.json"))).unwrap()).collect();
     assert!(clips[0] != clips[2], "the clip median and the generic neutral gave the same clip");
+    // the head turns change it too, and a span the recording does not have fails the clip
+    let plain4 = Setting { cli: &[], neutral: BYOC_CLIP_NEUTRAL_FRAME, neutral_frame: 4, options: defaults, head_turns: (0, 0) };
+    abi_clip(&home, adapter, &frames, &plain4, &dir.join("plain4.json"));
+    assert!(std::fs::read_to_string(dir.join("plain4.json")).unwrap() != clips[3], "the head turns changed nothing");
+    let mut rec = null_mut();
+    ok(byoc_recording_new(adapter, BYOC_CLIP_NEUTRAL_AUTO, 0, null(), 0, &defaults, &mut rec));
+    ok(byoc_recording_set_head_turns(rec, 40, 20));
+    let mut clip = null_mut();
+    assert_ne!(byoc_recording_finish(rec, 0, null(), &mut clip), BYOC_OK, "head turns on frames never pushed");
+    assert!(clip.is_null());
+    byoc_recording_free(rec);
     byoc_adapter_free(adapter);
     let _ = std::fs::remove_dir_all(&dir);
 }

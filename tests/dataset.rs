@@ -47,6 +47,7 @@ fn check_character(stem: &str) -> Dataset {
     // what each blendshape does, measured on the mesh: a jaw that opens moves the chin down
     let motions = d.motions.as_ref().unwrap_or_else(|| panic!("{stem}: no motions measured"));
     assert!(m.motions && motions.shapes.len() == names.len(), "{stem}");
+    assert_eq!(m.rest_turns, dataset::REST_TURNS, "{stem}: the head-turn calibration was fitted on fewer rest renders");
     if let Some(jaw) = names.iter().position(|n| n == "jawOpen") {
         assert!(motions.shapes[jaw][152].y < -0.05, "{stem}: jawOpen moves the chin by {}", motions.shapes[jaw][152]);
     }
@@ -787,4 +788,35 @@ fn transfer_renders_a_character_again_when_its_file_has_changed() {
     std::fs::copy(sample("obama2_arkit52"), &b).unwrap();
     let changed = transfer();
     assert!(changed.contains("dataset astronaut_arkit52 (cached") && !changed.contains("dataset face_arkit52 (cached"), "{changed}");
+}
+
+/// A face at rest that turns its head reads nearly as rest once the head-turn calibration
+/// is taken out: fitted on the character's rest sweep (`performance::HEAD_TURNS`), tested
+/// on other poses, a take of the face at rest turning about all three axes.
+#[test]
+fn a_turned_head_at_rest_reads_as_rest_once_the_head_turns_are_calibrated() {
+    use byoc_core::face::blendshapes::NUM_SCORES;
+    use byoc_core::face::features::SHAPE_LEN;
+    use byoc_core::synth::performance::{play, Performance};
+    let c = character::load(&sample("astronaut_arkit52"), None).unwrap();
+    let mut rng = byoc_core::util::rng::Rng::new(5);
+    let head: Vec<glam::Quat> = (0..30)
+        .map(|_| glam::Quat::from_euler(glam::EulerRot::YXZ, rng.range(-0.2, 0.2), rng.range(-0.12, 0.12), rng.range(-0.1, 0.1)))
+        .collect();
+    let perf = Performance { times: (0..30).map(|i| i as f32 / 30.0).collect(), weights: vec![[0.0; NUM_SCORES]; 30], recorded: [true; NUM_SCORES], head, node: 0 };
+    let mut t = FaceTracker::open(Some(&common::home()), TrackerOptions { mode: byoc_core::face::tracker::Mode::Video, ..Default::default() }).unwrap();
+    let mut pb = play(&c, &perf, &mut t, 256, None).unwrap();
+    let rms = |pb: &byoc_core::synth::performance::Playback| {
+        let v: Vec<f32> = pb.features.iter().flatten().flat_map(|(x, _)| x[..SHAPE_LEN].to_vec()).collect();
+        (v.iter().map(|x| x * x).sum::<f32>() / v.len() as f32).sqrt()
+    };
+    let before = rms(&pb);
+    assert!(pb.calibration.is_some() && pb.calibrate().unwrap() && pb.calibrated);
+    let after = rms(&pb);
+    // a second call changes nothing
+    assert!(pb.calibrate().unwrap());
+    assert_eq!(rms(&pb), after);
+    eprintln!("the astronaut at rest, turned: landmark offsets rms {before:.4} with the neutral frame alone, {after:.4} with the head turns taken out");
+    // measured 0.0086 and 0.0048
+    assert!(after < 0.7 * before, "calibrated {after} against {before}");
 }

@@ -86,6 +86,7 @@ fn synthetic(n: usize, found_in_test: bool) -> Dataset {
         mirror: None,
         motions: false,
         expressions_by_motion: false,
+        rest_turns: 0,
     };
     Dataset { manifest, features, coefficients, pose: vec![0.0; n * 3], found, motions: None }
 }

@@ -21,6 +21,7 @@ eval` measure the product.
   python tools/adapter_probe.py regions [--data out/transfer]
   python tools/adapter_probe.py mix    [--data out/transfer]
   python tools/adapter_probe.py align  [--data out/transfer]
+  python tools/adapter_probe.py turns  [--data out/transfer]
 
 Needs the datasets `make transfer` keeps (out/transfer/<face>_arkit52_10000_*). Every figure
 is the MAE over the better trivial predictor of that test set (predicting 0 on these) and
@@ -102,7 +103,7 @@ def load_take(data, face, topology):
     cols = [(j, m["channels"].index(t)) for j, t in enumerate(topology) if t in m["recorded"]]
     shape_len = 468 * 3
     scores = score_block(x, topology, shape_len)
-    return {"x": np.concatenate([x[:, :shape_len], pose / POSE_DEGREES], 1), "y": w[:, [c for _, c in cols]], "cols": [j for j, _ in cols], "found": found, "scores": scores}
+    return {"x": np.concatenate([x[:, :shape_len], pose / POSE_DEGREES], 1), "y": w[:, [c for _, c in cols]], "cols": [j for j, _ in cols], "found": found, "scores": scores, "calibrated": m.get("head_turn_calibrated", False)}
 
 
 def take_figures(layers, pca, t):
@@ -416,9 +417,81 @@ def align_experiment(data):
     s.tests = projected
 
 
+def rest_turns(d):
+    """What a turn alone shows of one face: its rest samples (every label 0, at their random
+    poses) fitted per offset with an intercept and a slope per angle (least squares)."""
+    rows = np.concatenate(list(d["split"].values()))
+    rest = rows[d["y"][rows].max(1) < 1e-6]
+    w, *_ = np.linalg.lstsq(turn_design(d["x"][rest], d["shape_len"]), d["x"][rest, : d["shape_len"]], rcond=None)
+    return w
+
+
+def turn_design(x, shape_len):
+    return np.concatenate([x[:, shape_len : shape_len + 3], np.ones((len(x), 1), np.float32)], 1)
+
+
+def turns_experiment(data):
+    """Each face's head turns at rest taken out of its renders (`face::pose_calibration` in
+    the product, fitted here on the datasets' own rest samples): of every face (a performer
+    who gave head turns; the takes played on the sample faces with that face's fit unless
+    `byoc transfer` took their own out already, the take's head, which has no renders, as
+    it is), or of the training faces only (a
+    performer who gave none). On datasets made before the product took them out (reader
+    version 3) this is the what-if; on this build's, which have them out already, it says
+    how much is left."""
+    global load, load_take
+    plain_load, plain_take = load, load_take
+    fits = {}
+
+    def fit(face):
+        if face not in fits:
+            fits[face] = rest_turns(plain_load(data, face))
+        return fits[face]
+
+    for face in ["astronaut"] + LIBRARY + OTHER_FACES:
+        d = plain_load(data, face)
+        rows = np.concatenate(list(d["split"].values()))
+        rest, busy = rows[d["y"][rows].max(1) < 1e-6], rows[d["y"][rows].max(1) > 0.3]
+        size = lambda r: np.sqrt((d["x"][r, : d["shape_len"]] ** 2).sum(1))
+        turn = np.abs(d["x"][rest, d["shape_len"] : d["shape_len"] + 3] * POSE_DEGREES).sum(1)
+        print(f"{face:18}: {len(rest)} rest samples, their offsets' size {np.sqrt((size(rest) ** 2).mean()):.2f} (of their mean {np.linalg.norm(d['x'][rest, : d['shape_len']].mean(0)):.2f}), correlation with the turn {np.corrcoef(size(rest), turn)[0, 1]:.2f}; samples with an expression {np.sqrt((size(busy) ** 2).mean()):.2f}", flush=True)
+    for arm in ["as read", "every face's turns out", "the training faces' only"]:
+        def turned_load(d_, face):
+            d = plain_load(d_, face)
+            if arm != "as read" and (arm == "every face's turns out" or face in ["astronaut"] + LIBRARY):
+                d["x"] = d["x"].copy()
+                d["x"][:, : d["shape_len"]] -= turn_design(d["x"], d["shape_len"]) @ fit(face)
+            return d
+
+        def turned_take(d_, face, topology):
+            t = plain_take(d_, face, topology)
+            name = face.replace("_arkit52", "")
+            if t is not None and arm == "every face's turns out" and name in ["astronaut"] + LIBRARY + OTHER_FACES and not t["calibrated"]:
+                t["x"] = t["x"].copy()
+                t["x"][:, : 468 * 3] -= turn_design(t["x"], 468 * 3) @ fit(name)
+            return t
+
+        load, load_take = turned_load, turned_take
+        try:
+            s = Setup(data, library=True)
+        finally:
+            load, load_take = plain_load, plain_take
+        layers = train(s.x, s.y, s.xv, s.yv, epochs=40)
+        print(f"{arm:26}: {s.line(layers)}", flush=True)
+        # false activation (the mean output where the label is 0) on the faces' rest samples
+        # and on those with an expression
+        top = s.sets["astronaut"]["topology"]
+        for f in ["own"] + OTHER_FACES:
+            x, y, sc = s.tests[f]
+            pr = predict(layers, x, sc)
+            rest = y.max(1) < 1e-6
+            worst = np.argmax(pr[rest].mean(0))
+            print(f"    {f:8} false activation at rest {pr[rest][y[rest] == 0].mean():.3f} ({rest.sum()} samples; most {top[worst]} {pr[rest][:, worst].mean():.2f}), with an expression {pr[~rest][y[~rest] == 0].mean():.3f}", flush=True)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("experiment", choices=["base", "curve", "epochs", "depth", "pca", "loss", "forward", "regions", "mix", "align"])
+    ap.add_argument("experiment", choices=["base", "curve", "epochs", "depth", "pca", "loss", "forward", "regions", "mix", "align", "turns"])
     ap.add_argument("--data", default="out/transfer")
     ap.add_argument("--prior", type=float, default=0.0)
     a = ap.parse_args()
@@ -477,6 +550,8 @@ def main():
         MIX = None
     elif a.experiment == "align":
         align_experiment(a.data)
+    elif a.experiment == "turns":
+        turns_experiment(a.data)
     else:
         for k in [40, 80, 160, 320]:
             s = Setup(a.data, library=False, k=k)

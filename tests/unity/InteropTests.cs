@@ -504,6 +504,17 @@ namespace Byoc.Tests
                     Assert.True(v.All(x => Math.Abs(x) < 0.5f), "values of a still face against its own median");
                 }
                 Assert.Throws<ByocException>(() => rec.FinishPicture(), "a picture clip from four frames");
+                // head turns: four frames are too few to fit them, frames past the last do not
+                // exist; either fails the clip with what is missing, and clearing them mends it
+                rec.SetHeadTurns(0, 4);
+                var few = Assert.Throws<ByocException>(() => rec.Finish(), "head turns on four frames");
+                Assert.True(few.NativeMessage.Contains("8 are needed"), "head turns on four frames: " + few.NativeMessage);
+                rec.SetHeadTurns(2, 10);
+                Assert.Throws<ByocException>(() => rec.Finish(), "head turns past the last frame");
+                Assert.Throws<ArgumentOutOfRangeException>(() => rec.SetHeadTurns(-1, 3), "a negative frame");
+                rec.SetHeadTurns(0, 0);
+                using (var clip = rec.Finish())
+                    Assert.Equal(4, clip.FrameCount, "without head turns again");
             }
             using (var adapter = Adapter.Load(AdapterPath))
             using (var tracker = Tracker.Open(Home, null, StillOptions()))

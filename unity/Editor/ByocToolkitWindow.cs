@@ -24,6 +24,10 @@ namespace Byoc.EditorTools
         [SerializeField] Texture2D inputImage;
         [SerializeField] VideoClip inputVideo;
         [SerializeField] int maxVideoFrames = 0;
+        // frames of the video where the performer holds a relaxed face and turns their head
+        // (0 frames: none): what a turn alone shows of their face is taken out of every frame
+        [SerializeField] int headTurnsFirst = 0;
+        [SerializeField] int headTurnsFrames = 0;
         [SerializeField] string targetName = "jawOpen";
 
         // native session (freed in OnDisable / on re-initialize)
@@ -98,6 +102,18 @@ namespace Byoc.EditorTools
                 setup.Add(f);
             }
             root.Add(setup);
+
+            // a video's head-turn calibration: the frames where the performer holds a relaxed face
+            // and turns their head (left, right, up, down, a tilt; at least 8 with a face), taken
+            // out of every frame's reading as the adapters' training renders have theirs taken out
+            var turns = Row();
+            var turnsFirst = new IntegerField("Head turns from frame") { value = headTurnsFirst };
+            turnsFirst.RegisterValueChangedCallback(e => headTurnsFirst = Math.Max(0, e.newValue));
+            var turnsFrames = new IntegerField("frames (0: none)") { value = headTurnsFrames };
+            turnsFrames.RegisterValueChangedCallback(e => headTurnsFrames = Math.Max(0, e.newValue));
+            turns.Add(turnsFirst);
+            turns.Add(turnsFrames);
+            root.Add(turns);
 
             // the input and the character side by side
             var views = Row();
@@ -229,6 +245,7 @@ namespace Byoc.EditorTools
                 {
                     // the clip's own median face as the neutral, as `byoc animate` does by default
                     _recording = Recording.Create(_adapter, ClipNeutral.Auto);
+                    _recording.SetHeadTurns(headTurnsFirst, headTurnsFrames);
                     _video = new VideoReader(inputVideo, 640);
                     SetStatus("Reading " + inputVideo.name + " frame by frame...");
                 }

@@ -495,7 +495,7 @@ pub fn eval(common: &crate::Common, a: EvalArgs) -> crate::Result<()> {
         let characters: Vec<PathBuf> = a.character.iter().cloned().collect();
         let names = character::TopologyChoice::Names(adapter.meta.topology.clone());
         let sets: Vec<&[Adapter]> = variants.iter().map(|(_, ad)| std::slice::from_ref(ad)).collect();
-        let results = crate::transfer::performance_sections(common, take, &characters, Some(&names), &sets, &[], None)?.0;
+        let results = crate::transfer::performance_sections(common, take, &characters, Some(&names), &sets, &[], None, true)?.0;
         for (((w, _), r), part) in variants.iter().zip(&results).zip(&mut parts) {
             if w.is_some() {
                 println!("\n{}{}:", a.adapter.display(), label(*w));
@@ -527,6 +527,8 @@ pub struct PredictArgs {
     /// auto (clip median), none (generic) or a frame number
     #[arg(long, default_value = "auto")]
     neutral: NeutralChoice,
+    #[arg(long, value_name = "FIRST-LAST", help = crate::input::HEAD_TURNS_HELP)]
+    head_turns: Option<crate::input::FrameSpan>,
     #[arg(long)]
     still: bool,
     #[arg(long, default_value_t = 30.0)]
@@ -538,6 +540,7 @@ pub fn predict(common: &crate::Common, a: PredictArgs) -> crate::Result<()> {
     let mode = if a.still { Mode::Still } else { Mode::Video };
     let mut tracker = FaceTracker::open(common.home.as_deref(), common.tracker_options(mode, 1))?;
     let mut recording = byoc_core::anim::recording::Recording::new(&adapter, a.neutral, Default::default())?;
+    recording.set_head_turns(a.head_turns.clone().map(|f| f.0));
     let mut sources = Vec::new();
     for (i, f) in FrameSource::open(&a.inputs, a.fps)?.enumerate() {
         let f = f?;

@@ -32,6 +32,8 @@ pub struct Args {
     /// auto (clip median), none (generic) or a frame number
     #[arg(long, default_value = "auto")]
     neutral: NeutralChoice,
+    #[arg(long, value_name = "FIRST-LAST", help = crate::input::HEAD_TURNS_HELP)]
+    head_turns: Option<crate::input::FrameSpan>,
     /// Unrelated pictures rather than a clip
     #[arg(long)]
     still: bool,
@@ -128,6 +130,7 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
     let settings = ClipSettings { key_every: a.key_every, interpolation: parse_interpolation(&a.interpolation)?, smoothing: parse_smoothing(&a.smoothing)? };
     // unrelated pictures are not a clip: their times only order them
     let mut recording = Recording::new(&adapter, a.neutral, settings)?;
+    recording.set_head_turns(a.head_turns.clone().map(|f| f.0));
     if let Some(p) = &a.range {
         recording.set_range(Some(byoc_core::anim::range::Range::load(p)?))?;
     }

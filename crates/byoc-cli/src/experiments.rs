@@ -267,7 +267,7 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
     eprintln!("experiments: the captured take ...");
     let take = byoc_core::onnx::runtime::find_home(common.home.as_deref())?.join("samples/performance/facecap.glb");
     let face_paths: Vec<PathBuf> = faces.iter().map(|f| chars.join(format!("{f}.glb"))).collect();
-    let perf = crate::transfer::performance_sections(common, &take, &face_paths, None, &[&library.own_adapters, &default_faces], &[], None)?.0;
+    let perf = crate::transfer::performance_sections(common, &take, &face_paths, None, &[&library.own_adapters, &default_faces], &[], None, true)?.0;
     app.push_str(&format!(
         "\n## A real person's performance\n\nA take captured from a real person with a face-capture app ({} frames at 30 fps, {} ARKit channels with their weights; provisioned from PyPI, never committed: `samples/performance/facecap.glb`). \
          It is played on each sample face (the performance rendered on the character itself) and on the take's own head, an artist-made head no adapter saw (the performance coming from another face), \

@@ -233,3 +233,24 @@ mod tests {
         assert_eq!(v, vec!["Frame1.png", "frame2.png", "frame9b.png", "frame10.png"]);
     }
 }
+
+/// Frames `A-B` of a clip (both included, 0-based), as `--head-turns` names them.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct FrameSpan(pub std::ops::RangeInclusive<usize>);
+
+impl std::str::FromStr for FrameSpan {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        let bad = || format!("expected frames as FIRST-LAST (0-based, both included, e.g. 0-90), got `{s}`");
+        let (a, b) = s.split_once('-').ok_or_else(bad)?;
+        let (a, b): (usize, usize) = (a.trim().parse().map_err(|_| bad())?, b.trim().parse().map_err(|_| bad())?);
+        if a > b {
+            return Err(format!("frames {a}-{b}: the first comes after the last"));
+        }
+        Ok(FrameSpan(a..=b))
+    }
+}
+
+/// The `--head-turns` help, shared by the commands that read a clip.
+pub const HEAD_TURNS_HELP: &str = "Frames FIRST-LAST where the performer holds a relaxed face and turns their head (left, right, up, down, a tilt; a few seconds): \
+    what a turn alone shows of their face is taken out of every frame, as the adapters' training renders have it taken out";

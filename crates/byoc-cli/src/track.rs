@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use byoc_core::face::features::NeutralChoice;
 use byoc_core::face::frame::RgbImage;
 use byoc_core::face::indices::FaceIndices;
+use byoc_core::face::pose_calibration::PoseCalibration;
 use crate::input::FrameSource;
 use byoc_core::face::tracker::{FaceTracker, Mode, Timings, TrackedFace};
 use byoc_core::util::fsutil::Staged;
@@ -25,6 +26,8 @@ pub struct Args {
     /// Neutral face for the expression features: auto, none (generic) or a frame number
     #[arg(long, default_value = "auto")]
     neutral: NeutralChoice,
+    #[arg(long, value_name = "FIRST-LAST", help = crate::input::HEAD_TURNS_HELP)]
+    head_turns: Option<crate::input::FrameSpan>,
     /// Treat frames as unrelated stills (always run the detector)
     #[arg(long)]
     still: bool,
@@ -60,6 +63,20 @@ fn face_json(f: &TrackedFace, features: Option<Vec<f32>>) -> Value {
     })
 }
 
+/// The head-turn calibration of frames `span` (their largest faces), against `neutral`.
+fn head_turn_calibration(records: &[Record], neutral: &byoc_core::face::features::Neutral, span: &crate::input::FrameSpan) -> crate::Result<PoseCalibration> {
+    let (first, last) = (*span.0.start(), *span.0.end());
+    let frames = records.get(first..=last).ok_or_else(|| crate::Error::invalid(format!("--head-turns {first}-{last}: the input has frames 0-{}", records.len().saturating_sub(1))))?;
+    let mut rest = Vec::new();
+    for f in frames.iter().filter_map(|r| r.faces.first()) {
+        rest.push((neutral.features(f.into())?, [f.pose.yaw, f.pose.pitch, f.pose.roll]));
+    }
+    if rest.len() < byoc_core::face::pose_calibration::MIN_FRAMES {
+        return Err(crate::Error::invalid(format!("--head-turns {first}-{last}: {} of those frames have a face, {} are needed", rest.len(), byoc_core::face::pose_calibration::MIN_FRAMES)));
+    }
+    Ok(PoseCalibration::fit(&rest)?)
+}
+
 pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
     let mode = if a.still { Mode::Still } else { Mode::Video };
     let mut tracker = FaceTracker::open(common.home.as_deref(), common.tracker_options(mode, a.max_faces))?;
@@ -84,6 +101,10 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
 
     // The neutral: needs the whole clip for `auto`, a given frame for calibration.
     let neutral = a.neutral.resolve(records.iter().map(|r| r.faces.first().map(Into::into)))?;
+    let calibration = match &a.head_turns {
+        Some(span) => Some(head_turn_calibration(&records, &neutral, span)?),
+        None => None,
+    };
 
     // Pass 2: write.
     let mut buf = Vec::new();
@@ -91,7 +112,11 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
     for r in &records {
         let mut faces = Vec::new();
         for f in &r.faces {
-            faces.push(face_json(f, Some(neutral.features(f.into())?)));
+            let mut x = neutral.features(f.into())?;
+            if let Some(c) = &calibration {
+                c.correct(&mut x, [f.pose.yaw, f.pose.pitch, f.pose.roll])?;
+            }
+            faces.push(face_json(f, Some(x)));
         }
         let mut obj = json!({
             "frame": r.frame,
@@ -118,10 +143,11 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
         None => std::io::stdout().write_all(&buf).map_err(|e| crate::Error::io("stdout", e))?,
     }
     eprintln!(
-        "tracked {} frames, face found in {} ({:?} neutral){}{}",
+        "tracked {} frames, face found in {} ({:?} neutral{}){}{}",
         records.len(),
         found,
         neutral.source,
+        calibration.as_ref().map(|c| format!(", head turns of {} frames", c.frames())).unwrap_or_default(),
         a.out.as_ref().map(|p| format!(", JSON: {}", p.display())).unwrap_or_default(),
         a.overlay.as_ref().map(|p| format!(", overlays: {}", p.display())).unwrap_or_default(),
     );

@@ -48,6 +48,11 @@ pub struct Args {
     /// the take's weights), for `tools/adapter_probe.py` to score what-if adapters on
     #[arg(long, requires = "performance", value_name = "DIR")]
     save_playbacks: Option<PathBuf>,
+    /// With --performance, read the take with its neutral frame alone, as a performer who
+    /// skipped the head-turn calibration (by default each face's rest is also read turning
+    /// its head, `face::pose_calibration`, as the datasets' renders are)
+    #[arg(long, requires = "performance")]
+    no_head_turns: bool,
     /// Also, for each character, an adapter trained on the renders of all the *other*
     /// characters at once (leave one out) and tested on that one: how much seeing many
     /// faces helps reading a new one
@@ -178,6 +183,16 @@ fn adapter_label(a: &byoc_core::adapter::Adapter) -> String {
     format!("{} adapter", a.meta.character.split('+').next().unwrap_or_default())
 }
 
+/// The playback's frames read as a performer who also gave a head-turn calibration reads
+/// (`head_turns`), else with the neutral frame alone; says so when a face's rest was read
+/// turning too seldom to fit one.
+fn calibrated(mut pb: Playback, face: &str, head_turns: bool) -> crate::Result<Playback> {
+    if head_turns && !pb.calibrate()? {
+        eprintln!("transfer: {face}'s rest had a face in too few of its head-turn frames: its take is read with the neutral frame alone");
+    }
+    Ok(pb)
+}
+
 /// An adapter's outputs at the neutral itself (features all 0, head straight).
 fn adapter_rest(a: &byoc_core::adapter::Adapter) -> crate::Result<Vec<f32>> {
     Ok(a.predict(&vec![0.0; byoc_core::face::features::FEATURE_LEN], [0.0; 3])?)
@@ -216,7 +231,7 @@ fn facelandmarker_scores(home: &Path, dir: &Path, n: usize) -> crate::Result<Vec
 /// take is played on each face once for all the sets: one result per set. With `cross`
 /// (n × n: `cross[i][j]` the adapter of character i to read character j with), the same
 /// plays also give the [`TakeMatrix`].
-pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[PathBuf], topology: Option<&character::TopologyChoice>, sets: &[&[byoc_core::adapter::Adapter]], cross: &[Vec<byoc_core::adapter::Adapter>], save: Option<&Path>) -> crate::Result<(Vec<PerformanceResult>, Option<TakeMatrix>)> {
+pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[PathBuf], topology: Option<&character::TopologyChoice>, sets: &[&[byoc_core::adapter::Adapter]], cross: &[Vec<byoc_core::adapter::Adapter>], save: Option<&Path>, head_turns: bool) -> crate::Result<(Vec<PerformanceResult>, Option<TakeMatrix>)> {
     if !cross.is_empty() && (cross.len() != characters.len() || cross.iter().any(|r| r.len() != characters.len())) {
         return Err(crate::Error::invalid("the take's cross matrix needs one adapter per pair of characters"));
     }
@@ -248,6 +263,7 @@ pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[P
         let pb = play(c, &perf, &mut tracker, 256, Some(&dir));
         let peer = pb.as_ref().ok().map(|_| facelandmarker_scores(&home, &dir, perf.len()));
         let _ = std::fs::remove_dir_all(&dir);
+        let pb = calibrated(pb?, &c.name, head_turns)?;
         let peer = match peer {
             Some(Ok(s)) => Some(s),
             Some(Err(e)) => {
@@ -256,7 +272,7 @@ pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[P
             }
             None => None,
         };
-        Ok((pb?, peer))
+        Ok((pb, peer))
     };
     let head = character::load(path, None)?;
     eprintln!("transfer: playing {take} ({} frames) on its own head ...", perf.len());
@@ -626,7 +642,7 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
                 Some(l) => l.cell_adapters.clone(),
                 None => adapters.iter().map(|ad| vec![ad.clone(); adapters.len()]).collect(),
             };
-            let (results, m) = performance_sections(common, p, &a.characters, topology, &sets, &cross, a.save_playbacks.as_deref())?;
+            let (results, m) = performance_sections(common, p, &a.characters, topology, &sets, &cross, a.save_playbacks.as_deref(), !a.no_head_turns)?;
             take_matrix = m;
             let mut results = results.into_iter();
             let first = results.next();
@@ -779,7 +795,7 @@ pub fn take_on_any_character(common: &crate::Common, path: &Path, adapters: &[&b
     let pb = play(&head, &perf, &mut tracker, 256, Some(&dir));
     let peer = pb.as_ref().ok().map(|_| facelandmarker_scores(&home, &dir, perf.len()));
     let _ = std::fs::remove_dir_all(&dir);
-    let pb = pb?;
+    let pb = calibrated(pb?, &head.name, true)?;
     let from = pb.motions.as_ref().ok_or_else(|| crate::Error::invalid("the take's head: its landmarks could not be pinned to its mesh"))?;
     let map = Retarget::between(from, to);
     let on_head = |w: &[f32]| -> Vec<f32> {

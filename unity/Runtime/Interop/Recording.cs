@@ -75,6 +75,17 @@ namespace Byoc.Interop
             ByocLibrary.Check(ByocNative.byoc_recording_set_range(_handle, Utf8.Z(path)), "byoc_recording_set_range");
         }
 
+        /// <summary>Frames first .. first + count - 1 (push order) show the performer with a relaxed
+        /// face turning their head: what a turn alone shows of their face is taken out of every frame,
+        /// as the adapters' training renders have it taken out. count 0 clears it. Checked when the
+        /// clip is made (Finish throws if the frames do not exist or fewer than 8 have a face).</summary>
+        public void SetHeadTurns(int first, int count)
+        {
+            if (first < 0 || count < 0)
+                throw new ArgumentOutOfRangeException(first < 0 ? "first" : "count", "frame numbers are 0 or more");
+            ByocLibrary.Check(ByocNative.byoc_recording_set_head_turns(_handle, (uint)first, (uint)count), "byoc_recording_set_head_turns");
+        }
+
         public int FrameCount { get { UIntPtr n, f; Counts(out n, out f); return Sizes.ToInt(n); } }
         public int FaceCount { get { UIntPtr n, f; Counts(out n, out f); return Sizes.ToInt(f); } }
 

@@ -10,6 +10,11 @@
 //! - `Frame(k)`: the face of frame `k`, a calibration frame the user picked;
 //! - a stored neutral (`Recording::with_neutral`), e.g. one calibrated earlier.
 //!
+//! Frames where the performer held a relaxed face and turned their head
+//! ([`Recording::set_head_turns`]) also fit a head-turn calibration
+//! (`face::pose_calibration`), taken out of every frame's features: the adapters are
+//! trained on renders read that way, and a turn no longer reads as expression.
+//!
 //! A clip frame's **raw** values are the adapter's coefficients for that frame's features
 //! relative to the neutral, and its head rotation as tracked: nothing smoothed. The clip's
 //! own smoothing ([`ClipSettings::smoothing`]) is applied after, when the clip is made;
@@ -24,6 +29,7 @@ use crate::anim::range::Range;
 use crate::error::{Error, Result};
 use crate::face::features::{Neutral, NeutralChoice, Reading, FEATURE_VERSION};
 use crate::face::pose::HeadPose;
+use crate::face::pose_calibration::PoseCalibration;
 use crate::face::reference::ReferenceFace;
 use crate::face::tracker::TrackedFace;
 
@@ -61,6 +67,7 @@ pub struct Recording {
     settings: ClipSettings,
     frames: Vec<(f64, Option<RecordedFace>)>,
     range: Option<Range>,
+    head_turns: Option<std::ops::RangeInclusive<usize>>,
 }
 
 impl Recording {
@@ -79,7 +86,7 @@ impl Recording {
         adapter.check_features(FEATURE_VERSION, &ReferenceFace::builtin().fingerprint())?;
         // the settings are checked now, not after a whole video was tracked
         Clip::new(adapter.meta.topology.clone(), settings.clone())?;
-        Ok(Recording { topology: adapter.meta.topology.clone(), neutral, settings, frames: Vec::new(), range: None })
+        Ok(Recording { topology: adapter.meta.topology.clone(), neutral, settings, frames: Vec::new(), range: None, head_turns: None })
     }
 
     /// Appends the frame taken at `time` seconds (not before the previous one) and its
@@ -116,6 +123,37 @@ impl Recording {
         Ok(())
     }
 
+    /// Frames `first..=last` show the performer at rest turning their head: they fit the
+    /// head-turn calibration (None: no calibration). Checked when the clip is made, since
+    /// the frames may not have been pushed yet.
+    pub fn set_head_turns(&mut self, frames: Option<std::ops::RangeInclusive<usize>>) {
+        self.head_turns = frames;
+    }
+
+    /// The head-turn calibration of the frames [`Recording::set_head_turns`] named, relative
+    /// to `neutral`; a clear error when they do not exist or too few of them have a face.
+    pub fn head_turn_calibration(&self, neutral: &Neutral) -> Result<Option<PoseCalibration>> {
+        let Some(r) = &self.head_turns else { return Ok(None) };
+        let (first, last) = (*r.start(), *r.end());
+        if first > last || last >= self.frames.len() {
+            return Err(Error::invalid(format!("head turns at frames {first}-{last}: the recording has frames 0-{}", self.frames.len().saturating_sub(1))));
+        }
+        let mut frames = Vec::new();
+        for (_, f) in self.frames[first..=last].iter() {
+            if let Some(f) = f {
+                frames.push((neutral.features(f.reading())?, [f.pose.yaw, f.pose.pitch, f.pose.roll]));
+            }
+        }
+        if frames.len() < crate::face::pose_calibration::MIN_FRAMES {
+            return Err(Error::invalid(format!(
+                "head turns at frames {first}-{last}: {} of them have a face, {} are needed (a few seconds of turning the head at rest)",
+                frames.len(),
+                crate::face::pose_calibration::MIN_FRAMES
+            )));
+        }
+        PoseCalibration::fit(&frames).map(Some)
+    }
+
     pub fn len(&self) -> usize {
         self.frames.len()
     }
@@ -143,13 +181,17 @@ impl Recording {
             return Err(Error::invalid("the adapter is not the one this recording was made for"));
         }
         let neutral = self.neutral()?;
+        let calibration = self.head_turn_calibration(&neutral)?;
         self.frames
             .iter()
             .map(|(t, face)| {
                 let e = match face {
                     Some(f) => {
-                        let features = neutral.features(f.reading())?;
+                        let mut features = neutral.features(f.reading())?;
                         let pose = [f.pose.yaw, f.pose.pitch, f.pose.roll];
+                        if let Some(c) = &calibration {
+                            c.correct(&mut features, pose)?;
+                        }
                         let mut coefficients = adapter.predict(&features, pose)?;
                         let features = match &self.range {
                             Some(r) => {
@@ -261,6 +303,43 @@ mod tests {
         }
         r.set_range(None).unwrap();
         assert_eq!(r.estimates(&a).unwrap()[1].1.as_ref().unwrap().coefficients, plain[1].1.as_ref().unwrap().coefficients);
+    }
+
+    /// The generic face at rest as a turned head reads it: every point moved by `yaw`
+    /// times a small drift (the residue the pose fit leaves), the head at that yaw.
+    fn turned(yaw: f32, open: f32) -> RecordedFace {
+        let mut f = face(open);
+        for p in f.shape.iter_mut() {
+            p.x += 0.002 * yaw;
+        }
+        f.pose.yaw = yaw;
+        f
+    }
+
+    #[test]
+    fn head_turns_at_rest_are_taken_out_of_every_frame() {
+        let a = adapter();
+        let mut r = Recording::new(&a, NeutralChoice::Frame(0), ClipSettings::default()).unwrap();
+        // frames 0-11: the performer at rest, turning; then an expression, turned and not
+        for k in 0..12 {
+            r.push(k as f64, Some(turned(-12.0 + 2.0 * k as f32, 0.0))).unwrap();
+        }
+        r.push(12.0, Some(turned(10.0, 0.05))).unwrap();
+        r.push(13.0, Some(turned(0.0, 0.05))).unwrap();
+        let at = |r: &Recording, i: usize| r.estimates(&a).unwrap()[i].1.as_ref().unwrap().features.clone().unwrap().0;
+        // uncalibrated, the turn shows in the features; calibrated, the turned expression
+        // reads as the straight one
+        let drift = |x: &[f32], y: &[f32]| x.iter().zip(y).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+        assert!(drift(&at(&r, 12), &at(&r, 13)) > 0.015);
+        r.set_head_turns(Some(0..=11));
+        assert!(drift(&at(&r, 12), &at(&r, 13)) < 1e-3, "{}", drift(&at(&r, 12), &at(&r, 13)));
+        // the calibration frames themselves now read as rest
+        assert!(at(&r, 3).iter().all(|v| v.abs() < 1e-3));
+        // frames that do not exist, or too few with a face, are refused when the clip is made
+        r.set_head_turns(Some(10..=20));
+        assert!(r.clip(&a).is_err());
+        r.set_head_turns(Some(0..=3));
+        assert!(r.clip(&a).unwrap_err().to_string().contains("4 of them have a face"));
     }
 
     #[test]

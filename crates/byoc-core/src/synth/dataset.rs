@@ -30,8 +30,14 @@ pub const FORMAT_VERSION: u32 = 1;
 /// How [`generate`] reads its renders, recorded in the manifest so that a cache of
 /// datasets made another way is not reused: 1, twice (from the detector's region, then
 /// from the landmarks found there); 2, once, in the region the pinned rest landmarks
-/// predict (`anchors`); 3, the same with that prediction calibrated on the rest pose.
-pub const READER_VERSION: u32 = 3;
+/// predict (`anchors`); 3, the same with that prediction calibrated on the rest pose; 4,
+/// the same less what the character at rest reads at each head pose ([`REST_TURNS`]).
+pub const READER_VERSION: u32 = 4;
+/// Renders of the character at rest, turned, lit and framed at random as the samples
+/// are, that fit the dataset's head-turn calibration (`face::pose_calibration`): what a
+/// turn alone shows of the face is taken out of every sample, as a performer's few
+/// seconds of turning at rest take it out of theirs (README, "Head-turn calibration").
+pub const REST_TURNS: usize = 32;
 /// How a host's renders ([`DatasetBuilder`]) are read: 1 (as [`READER_VERSION`]'s 1)
 /// before, 4 from the region the rest pose settled in ([`read_from_rest`]).
 pub const HOST_READER_VERSION: u32 = 4;
@@ -198,6 +204,16 @@ pub struct Manifest {
     /// shape is which). Absent before, and where they were drawn by name.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub expressions_by_motion: bool,
+    /// How many renders of the character at rest, turned and lit as the samples are, fitted
+    /// the head-turn calibration taken out of every sample's landmark offsets
+    /// (`face::pose_calibration`, [`REST_TURNS`]); 0 in datasets made before it and in a
+    /// host's, which are not.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub rest_turns: usize,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 impl Manifest {
@@ -848,6 +864,7 @@ impl DatasetBuilder {
                 mirror: self.mirror.clone(),
                 motions: self.motions.is_some(),
                 expressions_by_motion: self.rules.atoms.is_through_motions(),
+                rest_turns: 0,
             },
             features: self.features.clone(),
             coefficients: self.coefficients.clone(),
@@ -978,6 +995,27 @@ pub fn generate_with(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, m
     // one warp per group of samples, each read at rest for its own neutral; a warp whose
     // rest the base model cannot read is left out (its group shows the character as it is)
     let identities = if spec.identity_warp > 0.0 { read_identities(c, trackers, spec, &camera, &base, known(&base).as_ref(), &neutral)? } else { Vec::new() };
+    // what the character at rest reads at each head pose, taken out of every sample (the
+    // warped identities' too: a warp barely changes it); read as the samples are
+    let calibration = {
+        let t = &mut trackers[0];
+        let rest_posed = c.pose(&vec![0.0; names.len()])?;
+        let mut renderer = Renderer::new();
+        let mut frames = Vec::with_capacity(REST_TURNS);
+        for k in 0..REST_TURNS {
+            let o = spec.augment.options(&base, &mut Rng::for_item(spec.seed ^ 0x7E57_7042, k as u64));
+            let settled = anchors.as_ref().and_then(|a| a.roi(&rest_posed, &camera, &o));
+            let mut render = |region: Option<&crate::face::roi::Roi>| {
+                let scissor = region.map(|roi| roi.pixel_bounds(2, o.width, o.height));
+                renderer.render_posed(c, &rest_posed, &camera, &RenderOptions { scissor, ..o.clone() })
+            };
+            if let (Some(f), _) = read_render(t, &mut render, known(&o).as_ref(), settled.as_ref(), false)? {
+                frames.push((neutral.features((&f).into())?, [f.pose.yaw, f.pose.pitch, f.pose.roll]));
+            }
+        }
+        // a character read at rest too seldom keeps its offsets as they are
+        (frames.len() >= REST_TURNS / 2).then(|| crate::face::pose_calibration::PoseCalibration::fit(&frames)).transpose()?
+    };
 
     let n = spec.n;
     let mut features = vec![0.0f32; n * FEATURE_LEN];
@@ -992,7 +1030,7 @@ pub fn generate_with(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, m
     let next = std::sync::atomic::AtomicUsize::new(0);
     let stop = std::sync::atomic::AtomicBool::new(false);
     std::thread::scope(|s| -> Result<()> {
-        let (rules, camera, base, names, known, anchors, neutral, identities, next, stop) = (&rules, &camera, &base, &names, &known, &anchors, &neutral, &identities, &next, &stop);
+        let (rules, camera, base, names, known, anchors, neutral, identities, calibration, next, stop) = (&rules, &camera, &base, &names, &known, &anchors, &neutral, &identities, &calibration, &next, &stop);
         let (rtx, rrx) = std::sync::mpsc::channel::<Result<Read>>();
         for t in trackers.iter_mut() {
             let rtx = rtx.clone();
@@ -1020,7 +1058,14 @@ pub fn generate_with(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, m
                         };
                         let (face, seen) = read_render(t, &mut render, known(&o).as_ref(), settled.as_ref(), i % DETECTOR_EVERY == 0)?;
                         let f = match face {
-                            Some(f) => Some((neutral.features((&f).into())?, [f.pose.yaw, f.pose.pitch, f.pose.roll])),
+                            Some(f) => {
+                                let pose = [f.pose.yaw, f.pose.pitch, f.pose.roll];
+                                let mut x = neutral.features((&f).into())?;
+                                if let Some(cal) = calibration {
+                                    cal.correct(&mut x, pose)?;
+                                }
+                                Some((x, pose))
+                            }
                             None => None,
                         };
                         Ok((i, coefs, f, seen))
@@ -1073,6 +1118,7 @@ pub fn generate_with(c: &Character, trackers: &mut [FaceTracker], spec: &Spec, m
             mirror: sides.map(|s| s.partners),
             motions: motions.is_some(),
             expressions_by_motion: rules.atoms.is_through_motions(),
+            rest_turns: calibration.as_ref().map_or(0, |c| c.frames()),
         },
         features,
         coefficients,
@@ -1183,6 +1229,7 @@ pub(crate) mod synthetic {
             mirror: None,
             motions: false,
             expressions_by_motion: false,
+            rest_turns: 0,
         }
     }
 }

@@ -193,12 +193,45 @@ pub struct Playback {
     /// landmarks could not be pinned to the mesh): how its weights are compared with
     /// another character's (`synth::retarget`).
     pub motions: Option<crate::synth::motions::Motions>,
+    /// The character at rest turning its head ([`HEAD_TURNS`] frames read as video), as a
+    /// performer's head-turn calibration: None where too few of them had a face.
+    pub calibration: Option<crate::face::pose_calibration::PoseCalibration>,
+    /// Whether `features` have had the calibration taken out ([`Playback::calibrate`]).
+    pub calibrated: bool,
+}
+
+/// Frames of the head-turn calibration [`play`] reads on the character at rest: a
+/// performer's few seconds of looking left, right, up and down and tilting the head.
+pub const HEAD_TURNS: usize = 48;
+
+/// The head's angles (yaw, pitch, roll in degrees, as `Augment` draws them) over the
+/// head-turn calibration: two yaw sweeps of ±12, four of pitch ±8 and a roll of ±6,
+/// out of step so that the three are not read as one.
+pub fn head_turn_angles(frames: usize) -> Vec<[f32; 3]> {
+    use std::f32::consts::TAU;
+    (0..frames)
+        .map(|i| {
+            let t = i as f32 / frames as f32;
+            [12.0 * (TAU * 2.0 * t).sin(), 8.0 * (TAU * 4.0 * t + 1.0).sin(), 6.0 * (TAU * t + 2.0).sin()]
+        })
+        .collect()
 }
 
 /// Version of the folder [`Playback::save`] writes.
 pub const PLAYBACK_FORMAT_VERSION: u32 = 1;
 
 impl Playback {
+    /// Takes the head-turn calibration out of every frame's features, once; false (and
+    /// nothing changed) where there is none.
+    pub fn calibrate(&mut self) -> Result<bool> {
+        let Some(c) = self.calibration.as_ref().filter(|_| !self.calibrated) else { return Ok(self.calibrated) };
+        for (x, p) in self.features.iter_mut().flatten() {
+            c.correct(x, *p)?;
+        }
+        self.calibrated = true;
+        Ok(true)
+    }
+
     /// Writes what the base model read of the take on one face, with the take's weights,
     /// for analysis outside the program (`tools/adapter_probe.py` scores its what-if
     /// adapters on it): `features.f32` (frames x [`FEATURE_LEN`], zeros where no face was
@@ -239,6 +272,7 @@ impl Playback {
             "frames": perf.len(),
             "feature_version": FEATURE_VERSION,
             "feature_len": FEATURE_LEN,
+            "head_turn_calibrated": self.calibrated,
             "channels": names.to_vec(),
             "recorded": names.iter().zip(perf.recorded).filter(|(_, r)| *r).map(|(n, _)| *n).collect::<Vec<_>>(),
         });
@@ -277,6 +311,18 @@ pub fn play(c: &crate::synth::character::Character, perf: &Performance, tracker:
         .ok_or_else(|| Error::invalid(format!("{}: no face found in its rest pose", c.name)))?;
     let neutral = Neutral::calibrated(Reading::from(&rest_face))?;
     let motions = crate::synth::anchors::LandmarkAnchors::pin(c, &camera, &base, &rest_face.landmarks).map(|a| crate::synth::motions::Motions::measure(c, &a)).transpose()?.flatten();
+    // the performer's head-turn calibration: the character at rest, turning, as video
+    tracker.reset();
+    let rest_weights = vec![0.0; c.blendshapes.len()];
+    let mut turns = Vec::with_capacity(HEAD_TURNS);
+    for [yaw, pitch, roll] in head_turn_angles(HEAD_TURNS) {
+        let q = glam::Quat::from_euler(glam::EulerRot::YXZ, yaw.to_radians(), pitch.to_radians(), roll.to_radians());
+        let img = renderer.render(c, &rest_weights, &camera, &RenderOptions { head_rotation: q, ..base.clone() })?;
+        if let Some(f) = tracker.process(&img.frame())?.into_iter().next() {
+            turns.push((neutral.features(Reading::from(&f))?, [f.pose.yaw, f.pose.pitch, f.pose.roll]));
+        }
+    }
+    let calibration = (turns.len() >= HEAD_TURNS / 2).then(|| crate::face::pose_calibration::PoseCalibration::fit(&turns)).transpose()?;
     tracker.reset();
     let mut features = Vec::with_capacity(perf.len());
     let mut raw_scores = Vec::with_capacity(perf.len());
@@ -297,7 +343,7 @@ pub fn play(c: &crate::synth::character::Character, perf: &Performance, tracker:
             }
         }
     }
-    Ok(Playback { features, raw_scores, motions })
+    Ok(Playback { features, raw_scores, motions, calibration, calibrated: false })
 }
 
 #[cfg(test)]
@@ -318,7 +364,7 @@ mod tests {
         let _ = std::fs::remove_dir_all(&root);
         let perf = take(3);
         let frame = |v: f32| Some(((0..FEATURE_LEN).map(|j| v + j as f32).collect::<Vec<f32>>(), [1.0, 2.0, 3.0]));
-        let pb = Playback { features: vec![frame(0.5), None, frame(7.0)], raw_scores: vec![None; 3], motions: None };
+        let pb = Playback { features: vec![frame(0.5), None, frame(7.0)], raw_scores: vec![None; 3], motions: None, calibration: None, calibrated: false };
         pb.save(&root.join("face"), &perf, "take", "face").unwrap();
         let f32s = |name: &str| std::fs::read(root.join("face").join(name)).unwrap().chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect::<Vec<f32>>();
         let features = f32s("features.f32");
@@ -335,7 +381,7 @@ mod tests {
         assert_eq!(meta["channels"].as_array().unwrap().len(), NUM_SCORES);
         assert_eq!(meta["recorded"].as_array().unwrap().len(), NUM_SCORES - 1, "the take does not record _neutral");
 
-        let short = Playback { features: vec![frame(0.0)], raw_scores: vec![None], motions: None };
+        let short = Playback { features: vec![frame(0.0)], raw_scores: vec![None], motions: None, calibration: None, calibrated: false };
         assert!(short.save(&root.join("short"), &perf, "take", "short").is_err());
         assert!(!root.join("short").exists(), "nothing written");
         std::fs::remove_dir_all(&root).unwrap();
