@@ -221,8 +221,8 @@ pub fn head_turn_angles(frames: usize) -> Vec<[f32; 3]> {
 pub const PLAYBACK_FORMAT_VERSION: u32 = 1;
 
 impl Playback {
-    /// Takes the head-turn calibration out of every frame's features, once; false (and
-    /// nothing changed) where there is none.
+    /// Takes the head-turn calibration out of every frame's features, once: true when they
+    /// have it out (now or before), false (and nothing changed) where there is none.
     pub fn calibrate(&mut self) -> Result<bool> {
         let Some(c) = self.calibration.as_ref().filter(|_| !self.calibrated) else { return Ok(self.calibrated) };
         for (x, p) in self.features.iter_mut().flatten() {
