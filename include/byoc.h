@@ -17,7 +17,7 @@
 #include <stdint.h>
 
 // Bumped whenever a signature, a struct layout or a meaning changes.
-#define BYOC_ABI_VERSION 12
+#define BYOC_ABI_VERSION 13
 
 // Values in one frame's expression features (feature layout 4: 1404 landmark offsets,
 // then MediaPipe's 52 blendshape scores).
@@ -95,6 +95,9 @@
 #define BYOC_NEUTRAL_GENERIC 0
 
 #define BYOC_NEUTRAL_FIRST_FACE 1
+
+// The most faces a head-turn take keeps (about 20 s at 30 fps; a few seconds do).
+#define BYOC_MAX_HEAD_TURN_FRAMES 600
 
 enum byoc_status
 #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
@@ -856,6 +859,35 @@ byoc_status byoc_tracker_range_load(struct byoc_tracker *tracker, const char *pa
 byoc_status byoc_tracker_range_state(const struct byoc_tracker *tracker,
                                      uint32_t *active,
                                      uint32_t *taking);
+
+// Starts a head-turn take (dropping one in progress): from the next frame on, every face
+// `byoc_tracker_process` finds is kept while the performer holds a relaxed face and turns
+// their head (left and right, up and down, a tilt) for a few seconds; end with
+// `byoc_tracker_head_turns_finish`. Frames are read as before until then. What
+// `byoc_recording_set_head_turns` does for a recording.
+byoc_status byoc_tracker_head_turns_begin(struct byoc_tracker *tracker);
+
+// Ends the take: its faces fit the head-turn calibration, taken out of every frame's
+// features from the next frame on (and refitted when the neutral changes). `frames` (may
+// be NULL) gets how many faces it was fitted from; `spread` (NULL, or 3 values) the
+// spread (standard deviation, degrees) of yaw, pitch and roll over them: an axis turned
+// by less than about a degree is left uncorrected. It needs at least 8 faces; a refused
+// take is kept, and so is the calibration in use.
+byoc_status byoc_tracker_head_turns_finish(struct byoc_tracker *tracker,
+                                           uint32_t *frames,
+                                           float *spread,
+                                           size_t spread_len);
+
+// Drops the head-turn calibration and a take in progress.
+byoc_status byoc_tracker_head_turns_clear(struct byoc_tracker *tracker);
+
+// `active` gets 1 when a head-turn calibration is in use, `taking` 1 while a take is in
+// progress, `frames` how many faces that take holds so far (0 without one; it stops
+// growing at `BYOC_MAX_HEAD_TURN_FRAMES`). Any may be NULL.
+byoc_status byoc_tracker_head_turns_state(const struct byoc_tracker *tracker,
+                                          uint32_t *active,
+                                          uint32_t *taking,
+                                          uint32_t *frames);
 
 #ifdef __cplusplus
 }  // extern "C"

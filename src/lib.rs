@@ -40,7 +40,7 @@ pub mod tracker;
 pub use boundary::{byoc_last_error, byoc_status, panic_inside_boundary};
 
 /// Bumped whenever a signature, a struct layout or a meaning changes.
-pub const BYOC_ABI_VERSION: u32 = 12;
+pub const BYOC_ABI_VERSION: u32 = 13;
 
 /// Values in one frame's expression features (feature layout 4: 1404 landmark offsets,
 /// then MediaPipe's 52 blendshape scores).

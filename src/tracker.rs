@@ -44,6 +44,10 @@ pub struct byoc_smoothing {
 pub const BYOC_NEUTRAL_GENERIC: u32 = 0;
 pub const BYOC_NEUTRAL_FIRST_FACE: u32 = 1;
 
+/// The most faces a head-turn take keeps (about 20 s at 30 fps; a few seconds do).
+pub const BYOC_MAX_HEAD_TURN_FRAMES: usize = 600;
+const _: () = assert!(BYOC_MAX_HEAD_TURN_FRAMES == byoc_core::anim::live::MAX_HEAD_TURN_FRAMES);
+
 #[repr(C)]
 #[derive(Clone, Copy)]
 pub struct byoc_tracker_options {
@@ -390,6 +394,68 @@ pub extern "C" fn byoc_tracker_range_state(tracker: *const byoc_tracker, active:
         with(tracker, "tracker", |t| {
             write_opt(active, t.range().is_some() as u32);
             write_opt(taking, t.is_taking_range() as u32);
+            Ok(())
+        })
+    })
+}
+
+/// Starts a head-turn take (dropping one in progress): from the next frame on, every face
+/// `byoc_tracker_process` finds is kept while the performer holds a relaxed face and turns
+/// their head (left and right, up and down, a tilt) for a few seconds; end with
+/// `byoc_tracker_head_turns_finish`. Frames are read as before until then. What
+/// `byoc_recording_set_head_turns` does for a recording.
+#[no_mangle]
+pub extern "C" fn byoc_tracker_head_turns_begin(tracker: *mut byoc_tracker) -> byoc_status {
+    guard(|| {
+        with(tracker, "tracker", |t| {
+            t.begin_head_turns();
+            Ok(())
+        })
+    })
+}
+
+/// Ends the take: its faces fit the head-turn calibration, taken out of every frame's
+/// features from the next frame on (and refitted when the neutral changes). `frames` (may
+/// be NULL) gets how many faces it was fitted from; `spread` (NULL, or 3 values) the
+/// spread (standard deviation, degrees) of yaw, pitch and roll over them: an axis turned
+/// by less than about a degree is left uncorrected. It needs at least 8 faces; a refused
+/// take is kept, and so is the calibration in use.
+#[no_mangle]
+pub extern "C" fn byoc_tracker_head_turns_finish(tracker: *mut byoc_tracker, frames: *mut u32, spread: *mut f32, spread_len: usize) -> byoc_status {
+    guard(|| {
+        let spread = if spread.is_null() { None } else { Some(slice_out(spread, spread_len, 3, "spread")?) };
+        with(tracker, "tracker", |t| {
+            let c = t.finish_head_turns()?;
+            write_opt(frames, c.frames() as u32);
+            if let Some(s) = spread {
+                s.copy_from_slice(&c.spread());
+            }
+            Ok(())
+        })
+    })
+}
+
+/// Drops the head-turn calibration and a take in progress.
+#[no_mangle]
+pub extern "C" fn byoc_tracker_head_turns_clear(tracker: *mut byoc_tracker) -> byoc_status {
+    guard(|| {
+        with(tracker, "tracker", |t| {
+            t.clear_head_turns();
+            Ok(())
+        })
+    })
+}
+
+/// `active` gets 1 when a head-turn calibration is in use, `taking` 1 while a take is in
+/// progress, `frames` how many faces that take holds so far (0 without one; it stops
+/// growing at `BYOC_MAX_HEAD_TURN_FRAMES`). Any may be NULL.
+#[no_mangle]
+pub extern "C" fn byoc_tracker_head_turns_state(tracker: *const byoc_tracker, active: *mut u32, taking: *mut u32, frames: *mut u32) -> byoc_status {
+    guard(|| {
+        with(tracker, "tracker", |t| {
+            write_opt(active, t.head_turns().is_some() as u32);
+            write_opt(taking, t.head_turn_take_frames().is_some() as u32);
+            write_opt(frames, t.head_turn_take_frames().unwrap_or(0) as u32);
             Ok(())
         })
     })

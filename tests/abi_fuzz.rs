@@ -149,6 +149,10 @@ const EXPORTS: &[&str] = &[
     "byoc_tracker_range_state",
     "byoc_recording_set_range",
     "byoc_recording_set_head_turns",
+    "byoc_tracker_head_turns_begin",
+    "byoc_tracker_head_turns_finish",
+    "byoc_tracker_head_turns_clear",
+    "byoc_tracker_head_turns_state",
 ];
 
 fn header() -> String {
@@ -2817,7 +2821,53 @@ impl<'a> World<'a> {
     fn op_tracker(&mut self) {
         let (t, role) = self.pick(Kind::Tracker, false);
         let h = self.meta(Kind::Tracker, t, role);
-        match self.r.below(16) {
+        match self.r.below(18) {
+            16 => {
+                // a head-turn take: begin, finish (with a spread buffer of any size), clear
+                let s = match self.r.below(4) {
+                    0 => {
+                        self.desc = format!("byoc_tracker_head_turns_begin({t:#x} {role:?})");
+                        call!(self, byoc_tracker_head_turns_begin(t as *mut _))
+                    }
+                    1 | 2 => {
+                        let mut frames = u32::from_ne_bytes([SENT; 4]);
+                        let mut spread = [f32::from_ne_bytes([SENT; 4]); 4];
+                        let len = self.r.pick(&[0usize, 2, 3, 4]);
+                        let null_spread = self.r.chance(0.3);
+                        self.desc = format!("byoc_tracker_head_turns_finish({t:#x} {role:?}, spread {}{len})", if null_spread { "NULL " } else { "" });
+                        let s = call!(self, byoc_tracker_head_turns_finish(t as *mut _, &mut frames, if null_spread { null_mut() } else { spread.as_mut_ptr() }, len));
+                        if s == BYOC_OK {
+                            if (frames as usize) < byoc_core::face::pose_calibration::MIN_FRAMES || frames as usize > BYOC_MAX_HEAD_TURN_FRAMES {
+                                self.fail("head-turns-finish", None, format!("fitted from {frames} frames"));
+                            }
+                            if !null_spread && !spread[..3].iter().all(|v| v.is_finite() && *v >= 0.0) {
+                                self.fail("head-turns-finish", None, format!("spread {spread:?}"));
+                            }
+                        } else {
+                            self.untouched("head-turns finish", frames == u32::from_ne_bytes([SENT; 4]) && spread.iter().all(|v| v.to_ne_bytes() == [SENT; 4]));
+                        }
+                        s
+                    }
+                    _ => {
+                        self.desc = format!("byoc_tracker_head_turns_clear({t:#x} {role:?})");
+                        call!(self, byoc_tracker_head_turns_clear(t as *mut _))
+                    }
+                };
+                self.status(s, &[role], None);
+            }
+            17 => {
+                let sent = u32::from_ne_bytes([SENT; 4]);
+                let (mut active, mut taking, mut frames) = (sent, sent, sent);
+                self.desc = format!("byoc_tracker_head_turns_state({t:#x} {role:?})");
+                let s = call!(self, byoc_tracker_head_turns_state(t as *const _, &mut active, &mut taking, &mut frames));
+                if self.status(s, &[role], None) {
+                    if active > 1 || taking > 1 || frames as usize > BYOC_MAX_HEAD_TURN_FRAMES || (taking == 0 && frames != 0) {
+                        self.fail("flag", None, format!("active = {active}, taking = {taking}, frames = {frames}"));
+                    }
+                } else {
+                    self.untouched("head-turns state", active == sent && taking == sent && frames == sent);
+                }
+            }
             12 => {
                 // a calibration take: begin, capture (the neutral, an expression, nonsense), finish
                 let s = match self.r.below(4) {

@@ -719,3 +719,97 @@ fn a_range_calibrated_live_is_saved_restored_and_applied() {
     byoc_tracker_free(b);
     byoc_adapter_free(adapter);
 }
+
+/// A live head-turn take through the ABI: the performer's relaxed face turned about reads
+/// as (almost) no expression once the take is finished, an expression still reads, a new
+/// neutral refits the calibration rather than leaving it against the old one, and bad
+/// calls change nothing.
+#[test]
+fn a_head_turn_take_live_takes_the_turns_out_of_the_features() {
+    if !common::models() {
+        return;
+    }
+    let dir = common::tmp_dir("abi-head-turns");
+    let adapter = adapter_through_the_abi(&dir);
+    let n = adapter_names(adapter).len();
+    let (_, c) = sample_character("obama_arkit52");
+    let camera = Camera::front_of_face(&c, 1.6);
+    let mut r = Renderer::new();
+    let jaw = c.blendshape_index("jawOpen").unwrap();
+    let render = |r: &mut Renderer, yaw: f32, pitch: f32, open: f32| {
+        let mut w = vec![0.0; c.blendshapes.len()];
+        w[jaw] = open;
+        let o = RenderOptions { width: 320, height: 320, head_rotation: Quat::from_euler(glam::EulerRot::YXZ, yaw.to_radians(), pitch.to_radians(), 0.0), ..Default::default() };
+        HostFrame::from_render(&r.render(&c, &w, &camera, &o).unwrap(), false)
+    };
+    let turns: Vec<HostFrame> = [(-12.0, 0.0), (-8.0, 5.0), (-4.0, -6.0), (0.0, 8.0), (4.0, -8.0), (8.0, 4.0), (12.0, 0.0), (10.0, -4.0), (6.0, 7.0), (-6.0, 3.0), (-10.0, -3.0), (2.0, 0.0)]
+        .iter()
+        .map(|&(y, p)| render(&mut r, y, p, 0.0))
+        .collect();
+    let (straight, turned, open) = (render(&mut r, 0.0, 0.0, 0.0), render(&mut r, 9.0, -5.0, 0.0), render(&mut r, 9.0, -5.0, 0.8));
+
+    let state = |t: *const byoc_tracker| {
+        let (mut active, mut taking, mut frames) = (9, 9, 9);
+        ok(byoc_tracker_head_turns_state(t, &mut active, &mut taking, &mut frames));
+        (active, taking, frames)
+    };
+    let mut time = 0.0;
+    // the shape block's size (root mean square) of the features one frame gives
+    let mut size = |t: *mut byoc_tracker, f: &HostFrame| {
+        let mut face = byoc_face::default();
+        let (mut co, mut x) = (vec![0.0f32; n], vec![0.0f32; BYOC_FEATURE_LEN]);
+        time += 0.04;
+        ok(byoc_tracker_process(t, &f.view(), time, &mut face, co.as_mut_ptr(), n, null_mut(), 0, x.as_mut_ptr(), x.len()));
+        assert_eq!(face.found, 1);
+        let s = &x[..byoc_core::face::features::SHAPE_LEN];
+        (s.iter().map(|v| v * v).sum::<f32>() / s.len() as f32).sqrt()
+    };
+    let (a, b) = (unsmoothed_tracker(), unsmoothed_tracker());
+    for t in [a, b] {
+        ok(byoc_tracker_set_adapter(t, adapter));
+        size(t, &straight);
+        ok(byoc_tracker_calibrate(t));
+    }
+    assert_eq!(state(a), (0, 0, 0));
+    assert_eq!(byoc_tracker_head_turns_finish(a, null_mut(), null_mut(), 0), BYOC_ERR_INVALID_ARGUMENT, "no take begun");
+    ok(byoc_tracker_head_turns_begin(a));
+    for f in &turns[..5] {
+        size(a, f);
+    }
+    assert_eq!(state(a), (0, 1, 5));
+    assert_eq!(byoc_tracker_head_turns_finish(a, null_mut(), null_mut(), 0), BYOC_ERR_INVALID_ARGUMENT, "too few faces");
+    assert!(last_error().contains("8 are needed"), "{}", last_error());
+    for f in &turns[5..] {
+        size(a, f);
+    }
+    assert_eq!(state(a), (0, 1, 12), "a refused finish keeps the take");
+    let (mut frames, mut spread) = (0u32, [0.0f32; 3]);
+    assert_eq!(byoc_tracker_head_turns_finish(a, &mut frames, spread.as_mut_ptr(), 2), BYOC_ERR_BUFFER_TOO_SMALL);
+    assert_eq!(state(a), (0, 1, 12));
+    ok(byoc_tracker_head_turns_finish(a, &mut frames, spread.as_mut_ptr(), 3));
+    assert_eq!((frames, state(a)), (12, (1, 0, 0)));
+    assert!(spread[0] > 5.0 && spread[1] > 3.0 && spread[2] < 2.0, "yaw, pitch, roll spread {spread:?}");
+
+    // the relaxed face at a new turn: what the turn showed of it is gone, the jaw is not
+    let (rest_a, rest_b) = (size(a, &turned), size(b, &turned));
+    let (open_a, open_b) = (size(a, &open), size(b, &open));
+    assert!(rest_a < 0.5 * rest_b, "a turned rest reads {rest_a} calibrated, {rest_b} not");
+    assert!(open_a > 0.7 * open_b && open_a > 3.0 * rest_a, "an open jaw reads {open_a} calibrated, {open_b} not, the rest {rest_a}");
+    // a new neutral (here the generic face, by a reset) refits the calibration against it:
+    // the turned rest still reads as rest, whereas uncalibrated it reads as everything the
+    // performer's face differs from the generic one by
+    ok(byoc_tracker_reset(a));
+    ok(byoc_tracker_reset(b));
+    assert_eq!(state(a), (1, 0, 0), "a reset keeps the calibration");
+    let (generic_a, generic_b) = (size(a, &turned), size(b, &turned));
+    assert!(generic_a < 0.3 * generic_b, "against the generic neutral: {generic_a} calibrated, {generic_b} not");
+    // clearing it gives the features as they were
+    ok(byoc_tracker_head_turns_begin(a));
+    ok(byoc_tracker_head_turns_clear(a));
+    assert_eq!(state(a), (0, 0, 0));
+    let (plain_a, plain_b) = (size(a, &turned), size(b, &turned));
+    assert!((plain_a - plain_b).abs() < 0.05 * plain_b, "cleared: {plain_a} against {plain_b}");
+    byoc_tracker_free(a);
+    byoc_tracker_free(b);
+    byoc_adapter_free(adapter);
+}

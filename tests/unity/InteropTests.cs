@@ -708,6 +708,46 @@ namespace Byoc.Tests
             }
         }
 
+        /// <summary>The root-mean-square size of the landmark block (468 x xyz) of a frame's features.</summary>
+        static double ShapeSize(float[] features)
+        {
+            const int shape = 468 * 3;
+            return Math.Sqrt(features.Take(shape).Sum(v => (double)v * v) / shape);
+        }
+
+        [Test]
+        static void AHeadTurnTakeTakesTheRestFaceOutOfTheFeatures()
+        {
+            using (var adapter = Adapter.Load(AdapterPath))
+            using (var tracker = OpenTracker(adapter))
+            {
+                tracker.WantFeatures = true;
+                Assert.True(ProcessPhoto(tracker, 0).HasFace, "face");
+                double before = ShapeSize(tracker.Features);
+                Assert.True(!tracker.HasHeadTurns && !tracker.IsTakingHeadTurns, "no calibration at first");
+                tracker.BeginHeadTurns();
+                for (int i = 1; i <= 3; i++) ProcessPhoto(tracker, i);
+                Assert.True(tracker.IsTakingHeadTurns && tracker.HeadTurnFrames == 3, "taking, " + tracker.HeadTurnFrames + " frames");
+                var refused = Assert.Status(ByocStatus.InvalidArgument, () => tracker.FinishHeadTurns(), "too few faces");
+                Assert.True(refused.NativeMessage.Contains("8 are needed"), refused.NativeMessage);
+                Assert.True(tracker.IsTakingHeadTurns && tracker.HeadTurnFrames == 3, "a refused take is kept");
+                for (int i = 4; i <= 9; i++) ProcessPhoto(tracker, i);
+                var result = tracker.FinishHeadTurns();
+                Assert.Equal(9, result.Frames, "faces fitted");
+                // one picture, read as a still: the head never turned
+                Assert.True(result.YawSpread < 0.01f && result.PitchSpread < 0.01f && result.RollSpread < 0.01f, "spread " + result.YawSpread + " " + result.PitchSpread + " " + result.RollSpread);
+                Assert.True(tracker.HasHeadTurns && !tracker.IsTakingHeadTurns, "the calibration is on");
+                // the face the take held reads as no expression now (generic neutral or not)
+                ProcessPhoto(tracker, 10);
+                double after = ShapeSize(tracker.Features);
+                Assert.True(before > 0.01 && after < 0.01 * before, "landmark offsets " + before + " before, " + after + " after");
+                tracker.ClearHeadTurns();
+                Assert.True(!tracker.HasHeadTurns, "cleared");
+                ProcessPhoto(tracker, 11);
+                Assert.Near(before, ShapeSize(tracker.Features), 1e-6, "cleared: the features as they were");
+            }
+        }
+
         [Test]
         static void ClipSessionRoundTripsThroughJson()
         {

@@ -76,6 +76,10 @@ namespace Byoc
         /// <summary>A range step (BeginRangeTake, CaptureRange, FinishRangeTake, ClearRange) ran on the
         /// tracker's thread: its name and the error message, or null when it worked.</summary>
         public event Action<FaceAnimator, string, string> RangeStepFinished;
+        /// <summary>A head-turn step (BeginHeadTurnTake, FinishHeadTurnTake, ClearHeadTurns) ran on the
+        /// tracker's thread: its name and the error message, or null when it worked.
+        /// LastHeadTurnResult tells what a finished take was fitted from.</summary>
+        public event Action<FaceAnimator, string, string> HeadTurnStepFinished;
 
         // results (main thread)
         public bool IsRunning { get { return _tracker != null; } }
@@ -95,6 +99,12 @@ namespace Byoc
         public bool HasRange { get; private set; }
         /// <summary>From BeginRangeTake until FinishRangeTake (or a failed begin).</summary>
         public bool IsTakingRange { get; private set; }
+        /// <summary>What a turn of the head shows of the performer's relaxed face is taken out of every frame.</summary>
+        public bool HasHeadTurns { get; private set; }
+        /// <summary>From BeginHeadTurnTake until FinishHeadTurnTake worked (or ClearHeadTurns).</summary>
+        public bool IsTakingHeadTurns { get; private set; }
+        /// <summary>The last finished head-turn take's faces and spread of angles.</summary>
+        public HeadTurnResult LastHeadTurnResult { get; private set; }
         public string LastError { get; private set; }
         public int FramesProcessed { get; private set; }
 
@@ -123,10 +133,10 @@ namespace Byoc
         bool _hasPending;
         // queued for the worker: 0 none, 1 calibrate, 2 reset (the last request wins)
         int _request;
-        // range steps queued for the tracker's thread, run in order (under _gate)
+        // range and head-turn steps queued for the tracker's thread, run in order (under _gate)
         readonly System.Collections.Generic.List<Action> _jobs = new System.Collections.Generic.List<Action>();
-        // range step results for the main thread (under _resultLock)
-        readonly System.Collections.Generic.List<RangeResult> _rangeResults = new System.Collections.Generic.List<RangeResult>();
+        // their results for the main thread (under _resultLock)
+        readonly System.Collections.Generic.List<StepResult> _stepResults = new System.Collections.Generic.List<StepResult>();
         string _rangePath;
         bool _calibrationDone;
         string _calibrationError;
@@ -270,6 +280,8 @@ namespace Byoc
             _rangePath = job.RangePath;
             HasRange = job.RangeRestored;
             IsTakingRange = false;
+            HasHeadTurns = false;
+            IsTakingHeadTurns = false;
             if (job.RangeWarning != null) Debug.LogWarning("BYOC: " + job.RangeWarning, this);
             if (processOnWorkerThread && Application.platform != RuntimePlatform.WebGLPlayer)
             {
@@ -561,16 +573,16 @@ namespace Byoc
                 }
             }
             if (calibrationFinished) EndCalibration(calibrationError);
-            RangeResult[] rangeResults = null;
+            StepResult[] stepResults = null;
             lock (_resultLock)
             {
-                if (_rangeResults.Count > 0)
+                if (_stepResults.Count > 0)
                 {
-                    rangeResults = _rangeResults.ToArray();
-                    _rangeResults.Clear();
+                    stepResults = _stepResults.ToArray();
+                    _stepResults.Clear();
                 }
             }
-            if (rangeResults != null) foreach (var r in rangeResults) EndRangeStep(r);
+            if (stepResults != null) foreach (var r in stepResults) EndStep(r);
             if (!fresh) return;
             HasFace = LastFace.HasFace;
             if (HasFace) HeadRotation = HeadPose.ToUnity(LastFace);
@@ -676,21 +688,21 @@ namespace Byoc
         public bool BeginRangeTake()
         {
             IsTakingRange = _tracker != null;
-            return RunRangeStep("begin", t => t.BeginRange());
+            return RunStep("begin", false, (t, r) => t.BeginRange());
         }
 
         /// <summary>Adds the newest frame to the take: expression null for the relaxed face, else an
         /// expression name made at weight in (0, 1] (1: as far as the performer can).</summary>
         public bool CaptureRange(string expression, float weight = 1f)
         {
-            return RunRangeStep(expression == null ? "neutral" : expression, t => t.CaptureRange(expression, weight));
+            return RunStep(expression == null ? "neutral" : expression, false, (t, r) => t.CaptureRange(expression, weight));
         }
 
         /// <summary>Ends the take: coefficients go through the range from then on, and it is saved
         /// for this user and adapter (persistRange).</summary>
         public bool FinishRangeTake()
         {
-            return RunRangeStep("finish", t =>
+            return RunStep("finish", false, (t, r) =>
             {
                 int unread = t.FinishRange();
                 if (unread > 0) Debug.LogWarning("BYOC: " + unread + " blendshape(s) the take's expressions name barely moved; they keep their default range.");
@@ -705,42 +717,69 @@ namespace Byoc
         /// <summary>Coefficients as the adapter gives them again; forgets the saved range.</summary>
         public bool ClearRange()
         {
-            return RunRangeStep("clear", t =>
+            return RunStep("clear", false, (t, r) =>
             {
                 t.LoadRange(null);
                 if (_rangePath != null && System.IO.File.Exists(_rangePath)) System.IO.File.Delete(_rangePath);
             });
         }
 
-        /// <summary>Runs a range step on the thread that owns the tracker (queued to the worker,
-        /// or now); false when not running.</summary>
-        bool RunRangeStep(string step, Action<Tracker> op)
+        // ---- the performer's head turns -----------------------------------------------------
+
+        /// <summary>Starts a head-turn take: ask the performer to hold a relaxed face and turn their
+        /// head slowly (left and right, up and down, a tilt) for a few seconds, then call
+        /// FinishHeadTurnTake. Every face read meanwhile is kept (Tracker.HeadTurnFrames counts them).
+        /// Best done once the neutral is calibrated and before a range take: a new neutral refits it,
+        /// a range is read through it. Not saved: it belongs to this session's camera and light.</summary>
+        public bool BeginHeadTurnTake()
+        {
+            IsTakingHeadTurns = _tracker != null;
+            return RunStep("begin", true, (t, r) => t.BeginHeadTurns());
+        }
+
+        /// <summary>Ends the take (it needs at least 8 faces; a refused take goes on): what the turns
+        /// showed of the relaxed face is taken out of every frame from then on.</summary>
+        public bool FinishHeadTurnTake()
+        {
+            return RunStep("finish", true, (t, r) => r.Fitted = t.FinishHeadTurns());
+        }
+
+        /// <summary>Drops the head-turn calibration and a take in progress.</summary>
+        public bool ClearHeadTurns()
+        {
+            return RunStep("clear", true, (t, r) => t.ClearHeadTurns());
+        }
+
+        /// <summary>Runs a range (headTurns false) or head-turn step on the thread that owns the
+        /// tracker (queued to the worker, or now); false when not running.</summary>
+        bool RunStep(string step, bool headTurns, Action<Tracker, StepResult> op)
         {
             if (_tracker == null) return false;
             Action job = () =>
             {
-                string error = null;
-                bool has = false, taking = false;
+                var r = new StepResult { Step = step, HeadTurns = headTurns };
                 try
                 {
                     lock (_trackerLock)
                     {
-                        if (_tracker == null) error = "the tracker was closed";
+                        if (_tracker == null) r.Error = "the tracker was closed";
                         else
                         {
-                            op(_tracker);
+                            op(_tracker, r);
                         }
                         if (_tracker != null)
                         {
-                            has = _tracker.HasRange;
-                            taking = _tracker.IsTakingRange;
+                            r.HasRange = _tracker.HasRange;
+                            r.Taking = _tracker.IsTakingRange;
+                            r.HasHeadTurns = _tracker.HasHeadTurns;
+                            r.TakingHeadTurns = _tracker.IsTakingHeadTurns;
                         }
                     }
                 }
-                catch (ByocException e) { error = e.NativeMessage; }
-                catch (System.IO.IOException e) { error = e.Message; }
-                catch (UnauthorizedAccessException e) { error = e.Message; }
-                lock (_resultLock) _rangeResults.Add(new RangeResult { Step = step, Error = error, HasRange = has, Taking = taking });
+                catch (ByocException e) { r.Error = e.NativeMessage; }
+                catch (System.IO.IOException e) { r.Error = e.Message; }
+                catch (UnauthorizedAccessException e) { r.Error = e.Message; }
+                lock (_resultLock) _stepResults.Add(r);
             };
             if (_worker != null)
             {
@@ -766,23 +805,29 @@ namespace Byoc
             foreach (var j in jobs) j();
         }
 
-        /// <summary>What a range step left, for the main thread.</summary>
-        struct RangeResult
+        /// <summary>What a range or head-turn step left, for the main thread.</summary>
+        sealed class StepResult
         {
             public string Step, Error;
-            public bool HasRange, Taking;
+            public bool HeadTurns;
+            public bool HasRange, Taking, HasHeadTurns, TakingHeadTurns;
+            public HeadTurnResult Fitted;
         }
 
-        void EndRangeStep(RangeResult r)
+        void EndStep(StepResult r)
         {
             HasRange = r.HasRange;
             IsTakingRange = r.Taking;
+            HasHeadTurns = r.HasHeadTurns;
+            IsTakingHeadTurns = r.TakingHeadTurns;
+            if (r.HeadTurns && r.Step == "finish" && r.Error == null) LastHeadTurnResult = r.Fitted;
+            string what = r.HeadTurns ? "head-turn " : "range ";
             if (r.Error != null)
             {
                 LastError = r.Error;
-                Debug.LogWarning("BYOC: range " + r.Step + " failed: " + r.Error, this);
+                Debug.LogWarning("BYOC: " + what + r.Step + " failed: " + r.Error, this);
             }
-            var handler = RangeStepFinished;
+            var handler = r.HeadTurns ? HeadTurnStepFinished : RangeStepFinished;
             if (handler != null) handler(this, r.Step, r.Error);
         }
 

@@ -287,7 +287,7 @@ namespace Byoc.Interop
 #endif
 
         /// <summary>BYOC_ABI_VERSION of the header these declarations follow.</summary>
-        public const uint BYOC_ABI_VERSION = 12;
+        public const uint BYOC_ABI_VERSION = 13;
 
         public const uint BYOC_PIXEL_RGB8 = 0;
         public const uint BYOC_PIXEL_RGBA8 = 1;
@@ -322,6 +322,8 @@ namespace Byoc.Interop
         public const float BYOC_BINDING_MAX_MAGNITUDE = 1e6f;
         /// <summary>The most frames byoc_clip_new_from_image makes ((rise + hold + fall) * fps + 1).</summary>
         public const uint BYOC_MAX_PICTURE_FRAMES = 100000;
+        /// <summary>The most faces a head-turn take keeps (about 20 s at 30 fps).</summary>
+        public const uint BYOC_MAX_HEAD_TURN_FRAMES = 600;
 
         /// <summary>The layout version of features and stored neutrals (a neutral of another one is not loaded).</summary>
         public const uint BYOC_FEATURE_VERSION = 4;
@@ -600,6 +602,18 @@ namespace Byoc.Interop
 
         [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
         public static extern ByocStatus byoc_tracker_range_state(TrackerHandle tracker, out uint active, out uint taking);
+
+        [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
+        public static extern ByocStatus byoc_tracker_head_turns_begin(TrackerHandle tracker);
+
+        [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
+        public static extern ByocStatus byoc_tracker_head_turns_finish(TrackerHandle tracker, out uint frames, float* spread, UIntPtr spreadLen);
+
+        [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
+        public static extern ByocStatus byoc_tracker_head_turns_clear(TrackerHandle tracker);
+
+        [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
+        public static extern ByocStatus byoc_tracker_head_turns_state(TrackerHandle tracker, out uint active, out uint taking, out uint frames);
 
         // ---- recording -----------------------------------------------------------------
         [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]

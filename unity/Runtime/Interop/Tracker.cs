@@ -257,7 +257,58 @@ namespace Byoc.Interop
             ByocLibrary.Check(ByocNative.byoc_tracker_range_state(_handle, out active, out taking), "byoc_tracker_range_state");
         }
 
+        // ---- a performer's head turns (byoc_tracker_head_turns_*) -------------------------
+
+        /// <summary>Starts a head-turn take (dropping one in progress): every face Process finds
+        /// from then on is kept while the performer holds a relaxed face and turns their head (left
+        /// and right, up and down, a tilt) for a few seconds; end with FinishHeadTurns.</summary>
+        public void BeginHeadTurns()
+        {
+            ByocLibrary.Check(ByocNative.byoc_tracker_head_turns_begin(_handle), "byoc_tracker_head_turns_begin");
+        }
+
+        /// <summary>Ends the take: what the turns showed of the relaxed face is taken out of every
+        /// frame from the next one on. It needs at least 8 faces; a refused take is kept.</summary>
+        public unsafe HeadTurnResult FinishHeadTurns()
+        {
+            uint frames;
+            var spread = new float[3];
+            fixed (float* p = spread)
+            {
+                ByocLibrary.Check(ByocNative.byoc_tracker_head_turns_finish(_handle, out frames, p, Sizes.Of(spread)), "byoc_tracker_head_turns_finish");
+            }
+            return new HeadTurnResult((int)frames, spread[0], spread[1], spread[2]);
+        }
+
+        /// <summary>Drops the head-turn calibration and a take in progress.</summary>
+        public void ClearHeadTurns()
+        {
+            ByocLibrary.Check(ByocNative.byoc_tracker_head_turns_clear(_handle), "byoc_tracker_head_turns_clear");
+        }
+
+        /// <summary>Whether a head-turn calibration is in use.</summary>
+        public bool HasHeadTurns { get { uint a, t, f; HeadTurnState(out a, out t, out f); return a != 0; } }
+        /// <summary>Whether a head-turn take is in progress.</summary>
+        public bool IsTakingHeadTurns { get { uint a, t, f; HeadTurnState(out a, out t, out f); return t != 0; } }
+        /// <summary>How many faces the take in progress holds (0 without one).</summary>
+        public int HeadTurnFrames { get { uint a, t, f; HeadTurnState(out a, out t, out f); return (int)f; } }
+
+        void HeadTurnState(out uint active, out uint taking, out uint frames)
+        {
+            ByocLibrary.Check(ByocNative.byoc_tracker_head_turns_state(_handle, out active, out taking, out frames), "byoc_tracker_head_turns_state");
+        }
+
         public void Dispose() { _handle.Dispose(); }
+    }
+
+    /// <summary>What a finished head-turn take was fitted from: its faces, and the spread
+    /// (standard deviation, degrees) of each angle over them. An axis turned by less than about a
+    /// degree is left uncorrected: ask the performer to turn further.</summary>
+    public struct HeadTurnResult
+    {
+        public readonly int Frames;
+        public readonly float YawSpread, PitchSpread, RollSpread;
+        public HeadTurnResult(int frames, float yaw, float pitch, float roll) { Frames = frames; YawSpread = yaw; PitchSpread = pitch; RollSpread = roll; }
     }
 
     /// <summary>One named expression of a calibration take.</summary>

@@ -1,6 +1,13 @@
 //! Live driving: frames in, a character's coefficients and head pose out, one frame at a
-//! time. Owns the face tracker, the (swappable) adapter, the neutral face and the
-//! smoothing; this is what the C ABI's tracker handle is.
+//! time. Owns the face tracker, the (swappable) adapter, the neutral face, the performer's
+//! head-turn calibration and range, and the smoothing; this is what the C ABI's tracker
+//! handle is.
+//!
+//! A head-turn take ([`LiveTracker::begin_head_turns`]) keeps every face read until
+//! [`LiveTracker::finish_head_turns`] fits a calibration on them (`face::pose_calibration`),
+//! taken out of every frame's features from then on, as `--head-turns` does for a
+//! recording. Its frames are kept, so that a new neutral refits it rather than leaving it
+//! relative to the old one.
 
 use std::path::Path;
 
@@ -15,9 +22,14 @@ use crate::face::reference::ReferenceFace;
 use crate::anim::range::{ChannelReading, Range, RangeBuilder};
 use crate::anim::smoothing::{Smoother, Smoothing};
 use crate::face::tracker::{FaceTracker, TrackedFace, TrackerOptions};
+use crate::face::pose_calibration::PoseCalibration;
+use crate::anim::recording::{fit_head_turns, RecordedFace};
 
 /// A gap longer than this (seconds, or a lost face) restarts the smoothing.
 const SMOOTHING_GAP: f64 = 0.5;
+/// The most frames a head-turn take keeps (about 20 s at 30 fps; a few seconds do): later
+/// faces are not added, so a take left running does not grow without end.
+pub const MAX_HEAD_TURN_FRAMES: usize = 600;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum NeutralMode {
@@ -78,6 +90,10 @@ pub struct LiveTracker {
     /// what a capture takes.
     range_take: Option<RangeBuilder>,
     last_outputs: Option<Vec<f32>>,
+    /// A head-turn take in progress: the faces read since it began.
+    head_turn_take: Option<Vec<RecordedFace>>,
+    /// The finished take's faces and the calibration fitted on them against the neutral.
+    head_turns: Option<(Vec<RecordedFace>, PoseCalibration)>,
 }
 
 impl LiveTracker {
@@ -97,6 +113,8 @@ impl LiveTracker {
             range: None,
             range_take: None,
             last_outputs: None,
+            head_turn_take: None,
+            head_turns: None,
         })
     }
 
@@ -183,7 +201,17 @@ impl LiveTracker {
     /// Uses the last face seen as the neutral.
     pub fn calibrate_now(&mut self) -> Result<()> {
         let (shape, scores) = self.last_shape.as_ref().ok_or_else(|| Error::invalid("no face seen yet to calibrate the neutral from"))?;
-        self.neutral = Neutral::calibrated(Reading { shape, scores })?;
+        let neutral = Neutral::calibrated(Reading { shape, scores })?;
+        self.use_neutral(neutral)
+    }
+
+    /// Makes `neutral` the one features are relative to, refitting the head-turn
+    /// calibration against it; nothing changes when that cannot be done.
+    fn use_neutral(&mut self, neutral: Neutral) -> Result<()> {
+        if let Some((faces, calibration)) = &mut self.head_turns {
+            *calibration = fit_head_turns(&neutral, faces.iter())?;
+        }
+        self.neutral = neutral;
         self.last_outputs = None;
         self.smoother.reset();
         Ok(())
@@ -192,21 +220,71 @@ impl LiveTracker {
     /// Sets a stored neutral (`features::NEUTRAL_LEN` values, as [`Neutral::to_values`]
     /// gave them).
     pub fn set_neutral(&mut self, values: &[f32]) -> Result<()> {
-        self.neutral = Neutral::from_values(values)?;
-        self.last_outputs = None;
+        self.use_neutral(Neutral::from_values(values)?)?;
         self.calibrate_next = false;
-        self.smoother.reset();
         Ok(())
     }
 
-    /// Back to the mode's starting neutral and a fresh tracking state; a calibration take
-    /// in progress is dropped, the range (like the adapter) stays.
+    /// Starts a head-turn take (dropping one in progress): every face read from the next
+    /// frame on is kept while the performer holds a relaxed face and turns their head (left
+    /// and right, up and down, a tilt) for a few seconds; then
+    /// [`LiveTracker::finish_head_turns`]. Frames are read as before until then.
+    pub fn begin_head_turns(&mut self) {
+        self.head_turn_take = Some(Vec::new());
+    }
+
+    /// Ends the take: its faces fit the head-turn calibration, taken out of every frame's
+    /// features from the next frame on. A take with too few faces is refused and kept.
+    pub fn finish_head_turns(&mut self) -> Result<&PoseCalibration> {
+        let faces = self.head_turn_take.as_ref().ok_or_else(|| Error::invalid("no head-turn take begun"))?;
+        if faces.len() < crate::face::pose_calibration::MIN_FRAMES {
+            return Err(Error::invalid(format!(
+                "the head-turn take has {} frames with a face, {} are needed (a few seconds of turning the head at rest)",
+                faces.len(),
+                crate::face::pose_calibration::MIN_FRAMES
+            )));
+        }
+        let calibration = fit_head_turns(&self.neutral, faces.iter())?;
+        let faces = self.head_turn_take.take().expect("checked above");
+        self.last_outputs = None;
+        self.smoother.reset();
+        Ok(&self.head_turns.insert((faces, calibration)).1)
+    }
+
+    /// Drops the head-turn calibration and a take in progress.
+    pub fn clear_head_turns(&mut self) {
+        self.head_turn_take = None;
+        if self.head_turns.take().is_some() {
+            self.last_outputs = None;
+            self.smoother.reset();
+        }
+    }
+
+    /// The head-turn calibration in use, if any.
+    pub fn head_turns(&self) -> Option<&PoseCalibration> {
+        self.head_turns.as_ref().map(|(_, c)| c)
+    }
+
+    /// How many faces the head-turn take in progress holds (None: no take).
+    pub fn head_turn_take_frames(&self) -> Option<usize> {
+        self.head_turn_take.as_ref().map(Vec::len)
+    }
+
+    /// Back to the mode's starting neutral and a fresh tracking state; calibration takes
+    /// in progress are dropped, the range and the head-turn calibration (like the adapter)
+    /// stay, the latter refitted against that neutral.
     pub fn reset(&mut self) {
         self.range_take = None;
+        self.head_turn_take = None;
         self.last_outputs = None;
         self.tracker.reset();
         self.smoother.reset();
-        self.neutral = Neutral::generic();
+        if self.use_neutral(Neutral::generic()).is_err() {
+            // (a fit that worked against one neutral works against another; were it to
+            // fail, the calibration goes rather than stay against the old neutral)
+            self.head_turns = None;
+            self.neutral = Neutral::generic();
+        }
         self.calibrate_next = self.mode == NeutralMode::FirstFace;
         self.last_time = None;
         self.last_face_time = None;
@@ -248,11 +326,17 @@ impl LiveTracker {
         }
         self.last_face_time = Some(time);
         if self.calibrate_next {
-            self.neutral = Neutral::calibrated((&face).into())?;
+            self.use_neutral(Neutral::calibrated((&face).into())?)?;
             self.calibrate_next = false;
         }
-        let features = self.neutral.features((&face).into())?;
+        let mut features = self.neutral.features((&face).into())?;
         let pose = face.pose;
+        if let Some((_, c)) = &self.head_turns {
+            c.correct(&mut features, [pose.yaw, pose.pitch, pose.roll])?;
+        }
+        if let Some(take) = self.head_turn_take.as_mut().filter(|t| t.len() < MAX_HEAD_TURN_FRAMES) {
+            take.push(RecordedFace::from(&face));
+        }
         let mut coefficients = match &self.adapter {
             Some(a) => a.predict(&features, [pose.yaw, pose.pitch, pose.roll])?,
             None => Vec::new(),

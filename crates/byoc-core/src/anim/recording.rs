@@ -48,9 +48,16 @@ impl From<&TrackedFace> for RecordedFace {
 }
 
 impl RecordedFace {
-    fn reading(&self) -> Reading<'_> {
+    pub(crate) fn reading(&self) -> Reading<'_> {
         Reading { shape: &self.shape, scores: &self.scores }
     }
+}
+
+/// The head-turn calibration of faces held at rest while the head turned, relative to
+/// `neutral` (a recording's named frames, or a live tracker's take).
+pub(crate) fn fit_head_turns<'a>(neutral: &Neutral, faces: impl IntoIterator<Item = &'a RecordedFace>) -> Result<PoseCalibration> {
+    let frames = faces.into_iter().map(|f| Ok((neutral.features(f.reading())?, [f.pose.yaw, f.pose.pitch, f.pose.roll]))).collect::<Result<Vec<_>>>()?;
+    PoseCalibration::fit(&frames)
 }
 
 #[derive(Clone, Debug)]
@@ -138,20 +145,15 @@ impl Recording {
         if first > last || last >= self.frames.len() {
             return Err(Error::invalid(format!("head turns at frames {first}-{last}: the recording has frames 0-{}", self.frames.len().saturating_sub(1))));
         }
-        let mut frames = Vec::new();
-        for (_, f) in self.frames[first..=last].iter() {
-            if let Some(f) = f {
-                frames.push((neutral.features(f.reading())?, [f.pose.yaw, f.pose.pitch, f.pose.roll]));
-            }
-        }
-        if frames.len() < crate::face::pose_calibration::MIN_FRAMES {
+        let faces: Vec<&RecordedFace> = self.frames[first..=last].iter().filter_map(|(_, f)| f.as_ref()).collect();
+        if faces.len() < crate::face::pose_calibration::MIN_FRAMES {
             return Err(Error::invalid(format!(
                 "head turns at frames {first}-{last}: {} of them have a face, {} are needed (a few seconds of turning the head at rest)",
-                frames.len(),
+                faces.len(),
                 crate::face::pose_calibration::MIN_FRAMES
             )));
         }
-        PoseCalibration::fit(&frames).map(Some)
+        fit_head_turns(neutral, faces).map(Some)
     }
 
     pub fn len(&self) -> usize {
