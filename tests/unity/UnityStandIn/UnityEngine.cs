@@ -239,7 +239,7 @@ namespace UnityEngine
     {
         None = 0, Backspace = 8, Tab = 9, Return = 13, Escape = 27, Space = 32, Comma = 44, Minus = 45, Period = 46, Slash = 47,
         Alpha0 = 48, Alpha1 = 49, Alpha2 = 50, Alpha9 = 57, BackQuote = 96,
-        A = 97, M = 109, N = 110, Z = 122, Delete = 127,
+        A = 97, H = 104, M = 109, N = 110, Z = 122, Delete = 127,
         Keypad0 = 256, Keypad5 = 261, Keypad9 = 265, KeypadPeriod = 266, KeypadEnter = 271,
         UpArrow = 273, DownArrow = 274, F1 = 282, F5 = 286, F12 = 293,
         RightShift = 303, LeftShift = 304, RightControl = 305, LeftControl = 306,

@@ -33,6 +33,8 @@ namespace Byoc.Samples
         public bool mirrorWebcamPreview = true;
         public KeyCode calibrateKey = KeyCode.N;
         public KeyCode forgetKey = KeyCode.M;
+        [Tooltip("Press to start a head-turn take (relaxed face, turn the head slowly for a few seconds), again to finish it.")]
+        public KeyCode headTurnsKey = KeyCode.H;
 
         [Header("XR")]
         [Tooltip("How far in front of the headset the character is put (m).")]
@@ -281,6 +283,7 @@ namespace Byoc.Samples
             {
                 if (ByocInput.GetKeyDown(calibrateKey)) Calibrate();
                 if (ByocInput.GetKeyDown(forgetKey)) ForgetCalibration();
+                if (ByocInput.GetKeyDown(headTurnsKey)) ToggleHeadTurns();
             }
             if (_preview != null && _source != null && _source.CurrentTexture != null && _previewMaterial.mainTexture != _source.CurrentTexture)
                 _previewMaterial.mainTexture = _source.CurrentTexture;
@@ -304,6 +307,15 @@ namespace Byoc.Samples
             if (_animator != null) _animator.ClearCalibration();
         }
 
+        /// <summary>Starts a head-turn take, or finishes the one running: keep a relaxed face and
+        /// turn the head slowly (left and right, up and down, a tilt) in between. For buttons and XR UI.</summary>
+        public void ToggleHeadTurns()
+        {
+            if (_animator == null) return;
+            if (_animator.IsTakingHeadTurns) _animator.FinishHeadTurnTake();
+            else _animator.BeginHeadTurnTake();
+        }
+
         string PanelText()
         {
             string s = "BYOC face demo: " + _status;
@@ -312,7 +324,8 @@ namespace Byoc.Samples
             if (_animator.IsOpening) s += "\nopening the base model...";
             s += "\n" + (_animator.HasFace ? "face: yes (frames " + _animator.FramesProcessed + ")" : "face: looking...");
             s += "\nneutral: " + (_animator.CalibrationPending ? "calibrating..." : _animator.IsCalibrated ? "calibrated" : "generic");
-            s += "\n" + calibrateKey + ": calibrate   " + forgetKey + ": forget";
+            s += "\nhead turns: " + (_animator.IsTakingHeadTurns ? "keep a relaxed face, turn your head slowly, then " + headTurnsKey + " again" : _animator.HasHeadTurns ? "taken out (" + _animator.LastHeadTurnResult.Frames + " frames)" : "not taken");
+            s += "\n" + calibrateKey + ": calibrate   " + forgetKey + ": forget   " + headTurnsKey + ": head turns";
             return s;
         }
 
