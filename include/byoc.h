@@ -868,7 +868,7 @@ byoc_status byoc_tracker_range_state(const struct byoc_tracker *tracker,
 byoc_status byoc_tracker_head_turns_begin(struct byoc_tracker *tracker);
 
 // Ends the take: its faces fit the head-turn calibration, taken out of every frame's
-// features from the next frame on (and refitted when the neutral changes). `frames` (may
+// features from the next frame on (and moved along when the neutral changes). `frames` (may
 // be NULL) gets how many faces it was fitted from; `spread` (NULL, or 3 values) the
 // spread (standard deviation, degrees) of yaw, pitch and roll over them: an axis turned
 // by less than about a degree is left uncorrected. It needs at least 8 faces; a refused
@@ -880,6 +880,16 @@ byoc_status byoc_tracker_head_turns_finish(struct byoc_tracker *tracker,
 
 // Drops the head-turn calibration and a take in progress.
 byoc_status byoc_tracker_head_turns_clear(struct byoc_tracker *tracker);
+
+// Saves the head-turn calibration in use as JSON, atomically. It keeps the performer's face
+// at rest itself, not against the neutral, so it loads against whichever neutral is in use
+// then.
+byoc_status byoc_tracker_head_turns_save(const struct byoc_tracker *tracker, const char *path);
+
+// Uses a head-turn calibration saved before; `path` NULL clears it (as
+// `byoc_tracker_head_turns_clear`). A refused file (damaged, of another feature layout)
+// changes nothing.
+byoc_status byoc_tracker_head_turns_load(struct byoc_tracker *tracker, const char *path);
 
 // `active` gets 1 when a head-turn calibration is in use, `taking` 1 while a take is in
 // progress, `frames` how many faces that take holds so far (0 without one; it stops

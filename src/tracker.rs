@@ -415,7 +415,7 @@ pub extern "C" fn byoc_tracker_head_turns_begin(tracker: *mut byoc_tracker) -> b
 }
 
 /// Ends the take: its faces fit the head-turn calibration, taken out of every frame's
-/// features from the next frame on (and refitted when the neutral changes). `frames` (may
+/// features from the next frame on (and moved along when the neutral changes). `frames` (may
 /// be NULL) gets how many faces it was fitted from; `spread` (NULL, or 3 values) the
 /// spread (standard deviation, degrees) of yaw, pitch and roll over them: an axis turned
 /// by less than about a degree is left uncorrected. It needs at least 8 faces; a refused
@@ -442,6 +442,34 @@ pub extern "C" fn byoc_tracker_head_turns_clear(tracker: *mut byoc_tracker) -> b
         with(tracker, "tracker", |t| {
             t.clear_head_turns();
             Ok(())
+        })
+    })
+}
+
+/// Saves the head-turn calibration in use as JSON, atomically. It keeps the performer's face
+/// at rest itself, not against the neutral, so it loads against whichever neutral is in use
+/// then.
+#[no_mangle]
+pub extern "C" fn byoc_tracker_head_turns_save(tracker: *const byoc_tracker, path: *const c_char) -> byoc_status {
+    guard(|| {
+        let p = path_arg(path, "path")?;
+        with(tracker, "tracker", |t| Ok(t.save_head_turns(&p)?))
+    })
+}
+
+/// Uses a head-turn calibration saved before; `path` NULL clears it (as
+/// `byoc_tracker_head_turns_clear`). A refused file (damaged, of another feature layout)
+/// changes nothing.
+#[no_mangle]
+pub extern "C" fn byoc_tracker_head_turns_load(tracker: *mut byoc_tracker, path: *const c_char) -> byoc_status {
+    guard(|| {
+        let p = opt_path_arg(path, "path")?;
+        with(tracker, "tracker", |t| match &p {
+            Some(p) => Ok(t.load_head_turns(p)?),
+            None => {
+                t.clear_head_turns();
+                Ok(())
+            }
         })
     })
 }

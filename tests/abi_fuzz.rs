@@ -153,6 +153,8 @@ const EXPORTS: &[&str] = &[
     "byoc_tracker_head_turns_finish",
     "byoc_tracker_head_turns_clear",
     "byoc_tracker_head_turns_state",
+    "byoc_tracker_head_turns_save",
+    "byoc_tracker_head_turns_load",
 ];
 
 fn header() -> String {
@@ -2848,10 +2850,22 @@ impl<'a> World<'a> {
                         }
                         s
                     }
-                    _ => {
-                        self.desc = format!("byoc_tracker_head_turns_clear({t:#x} {role:?})");
-                        call!(self, byoc_tracker_head_turns_clear(t as *mut _))
-                    }
+                    _ => match self.r.below(3) {
+                        0 => {
+                            self.desc = format!("byoc_tracker_head_turns_clear({t:#x} {role:?})");
+                            call!(self, byoc_tracker_head_turns_clear(t as *mut _))
+                        }
+                        1 => {
+                            let (path, _) = self.path(&self.dir.join("head-turns.json"));
+                            self.desc = format!("byoc_tracker_head_turns_save({t:#x} {role:?}, {path:?})");
+                            call!(self, byoc_tracker_head_turns_save(t as *const _, path.as_ptr()))
+                        }
+                        _ => {
+                            let path = self.head_turns_path();
+                            self.desc = format!("byoc_tracker_head_turns_load({t:#x} {role:?}, {path:?})");
+                            call!(self, byoc_tracker_head_turns_load(t as *mut _, path.as_ref().map_or(null(), |c| c.as_ptr())))
+                        }
+                    },
                 };
                 self.status(s, &[role], None);
             }
@@ -3043,16 +3057,26 @@ impl<'a> World<'a> {
 
     /// A range file to load: one a tracker saved, a damaged copy of it, nonsense, or NULL.
     fn range_path(&mut self) -> Option<CString> {
-        let saved = self.dir.join("range.json");
+        self.saved_path("range", "byoc-range")
+    }
+
+    fn head_turns_path(&mut self) -> Option<CString> {
+        self.saved_path("head-turns", "byoc-head-turns")
+    }
+
+    /// Where to load a file a tracker saved as `STEM.json` from: that file, a damaged copy
+    /// (of a bare header of `format` while none is saved), a missing one, or NULL.
+    fn saved_path(&mut self, stem: &str, format: &str) -> Option<CString> {
+        let saved = self.dir.join(format!("{stem}.json"));
         match self.r.below(6) {
             0 | 1 => Some(cp(&saved)),
             2 | 3 => {
-                let b = self.corrupt(&std::fs::read(&saved).unwrap_or_else(|_| b"{\"format\": \"byoc-range\"}".to_vec()));
-                let p = self.dir.join("corrupt.range.json");
+                let b = self.corrupt(&std::fs::read(&saved).unwrap_or_else(|_| format!("{{\"format\": \"{format}\"}}").into_bytes()));
+                let p = self.dir.join(format!("corrupt.{stem}.json"));
                 std::fs::write(&p, b).unwrap();
                 Some(cp(&p))
             }
-            4 => Some(self.path(&self.dir.join("missing.range.json")).0),
+            4 => Some(self.path(&self.dir.join(format!("missing.{stem}.json"))).0),
             _ => None,
         }
     }

@@ -149,6 +149,8 @@ fn every_export_survives_null_arguments() {
     st!(byoc_tracker_head_turns_begin(null_mut()));
     st!(byoc_tracker_head_turns_finish(null_mut(), null_mut(), null_mut(), 0));
     st!(byoc_tracker_head_turns_clear(null_mut()));
+    st!(byoc_tracker_head_turns_save(null(), null()));
+    st!(byoc_tracker_head_turns_load(null_mut(), null()));
     st!(byoc_tracker_head_turns_state(null(), null_mut(), null_mut(), null_mut()));
     // recording
     st!(byoc_recording_new(null(), BYOC_CLIP_NEUTRAL_AUTO, 0, null(), 0, null(), null_mut()));

@@ -722,8 +722,8 @@ fn a_range_calibrated_live_is_saved_restored_and_applied() {
 
 /// A live head-turn take through the ABI: the performer's relaxed face turned about reads
 /// as (almost) no expression once the take is finished, an expression still reads, a new
-/// neutral refits the calibration rather than leaving it against the old one, and bad
-/// calls change nothing.
+/// neutral moves the calibration along rather than leaving it against the old one, it is
+/// saved and restored against another neutral, and bad calls and files change nothing.
 #[test]
 fn a_head_turn_take_live_takes_the_turns_out_of_the_features() {
     if !common::models() {
@@ -798,11 +798,29 @@ fn a_head_turn_take_live_takes_the_turns_out_of_the_features() {
     // a new neutral (here the generic face, by a reset) refits the calibration against it:
     // the turned rest still reads as rest, whereas uncalibrated it reads as everything the
     // performer's face differs from the generic one by
+    let path = dir.join("me.head-turns.json");
+    ok(byoc_tracker_head_turns_save(a, cpath(&path).as_ptr()));
     ok(byoc_tracker_reset(a));
     ok(byoc_tracker_reset(b));
     assert_eq!(state(a), (1, 0, 0), "a reset keeps the calibration");
-    let (generic_a, generic_b) = (size(a, &turned), size(b, &turned));
+    // saved against the performer's neutral, loaded against the generic one, where `a` is now
+    let c = unsmoothed_tracker();
+    ok(byoc_tracker_set_adapter(c, adapter));
+    assert_eq!(byoc_tracker_head_turns_save(c, cpath(&dir.join("none.json")).as_ptr()), BYOC_ERR_INVALID_ARGUMENT, "nothing to save");
+    ok(byoc_tracker_head_turns_load(c, cpath(&path).as_ptr()));
+    assert_eq!(state(c), (1, 0, 0));
+    let (generic_a, generic_b, generic_c) = (size(a, &turned), size(b, &turned), size(c, &turned));
     assert!(generic_a < 0.3 * generic_b, "against the generic neutral: {generic_a} calibrated, {generic_b} not");
+    assert!((generic_c - generic_a).abs() < 1e-5, "restored from the file: {generic_c} against {generic_a}");
+    let bad = dir.join("bad.head-turns.json");
+    std::fs::write(&bad, &std::fs::read(&path).unwrap()[..200]).unwrap();
+    ok(byoc_tracker_head_turns_load(b, null()));
+    assert_eq!(byoc_tracker_head_turns_load(b, cpath(&bad).as_ptr()), BYOC_ERR_FORMAT);
+    assert_eq!(byoc_tracker_head_turns_load(c, cpath(&bad).as_ptr()), BYOC_ERR_FORMAT);
+    assert_eq!((state(b), state(c)), ((0, 0, 0), (1, 0, 0)), "a refused file changes nothing");
+    ok(byoc_tracker_head_turns_load(c, null()));
+    assert_eq!(state(c), (0, 0, 0), "NULL clears");
+    byoc_tracker_free(c);
     // clearing it gives the features as they were
     ok(byoc_tracker_head_turns_begin(a));
     ok(byoc_tracker_head_turns_clear(a));

@@ -741,6 +741,29 @@ namespace Byoc.Tests
                 ProcessPhoto(tracker, 10);
                 double after = ShapeSize(tracker.Features);
                 Assert.True(before > 0.01 && after < 0.01 * before, "landmark offsets " + before + " before, " + after + " after");
+                // saved, it restores the same reading in another tracker; a damaged file changes nothing
+                string path = Path.Combine(Path.GetTempPath(), "byoc-head-turns-" + Guid.NewGuid().ToString("N") + ".json");
+                try
+                {
+                    tracker.SaveHeadTurns(path);
+                    using (var other = OpenTracker(adapter))
+                    {
+                        other.WantFeatures = true;
+                        other.LoadHeadTurns(path);
+                        Assert.True(other.HasHeadTurns, "loaded");
+                        ProcessPhoto(other, 0);
+                        Assert.Near(after, ShapeSize(other.Features), 1e-6, "restored from the file");
+                        File.WriteAllText(path, "{\"format\": \"byoc-head-turns\"");
+                        Assert.Status(ByocStatus.Format, () => other.LoadHeadTurns(path), "a truncated file");
+                        Assert.True(other.HasHeadTurns, "a refused file changes nothing");
+                        other.LoadHeadTurns(null);
+                        Assert.True(!other.HasHeadTurns, "null clears");
+                    }
+                }
+                finally
+                {
+                    if (File.Exists(path)) File.Delete(path);
+                }
                 tracker.ClearHeadTurns();
                 Assert.True(!tracker.HasHeadTurns, "cleared");
                 ProcessPhoto(tracker, 11);

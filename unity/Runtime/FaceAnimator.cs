@@ -62,6 +62,8 @@ namespace Byoc
         public bool persistNeutral = true;
         [Tooltip("A performer's range (BeginRangeTake / CaptureRange / FinishRangeTake) is saved per user id and adapter under persistentDataPath/BYOC, and loaded when the animator opens.")]
         public bool persistRange = true;
+        [Tooltip("A performer's head-turn calibration (BeginHeadTurnTake / FinishHeadTurnTake) is saved per user id under persistentDataPath/BYOC, and loaded when the animator opens.")]
+        public bool persistHeadTurns = true;
         [Tooltip("Key that calibrates the neutral (None: call Calibrate() from your UI). Read through the Input System or the legacy Input Manager, whichever is active.")]
         public KeyCode calibrateKey = KeyCode.None;
         [Tooltip("Open the base model on a background thread (no main-thread hitch); off: in OnEnable.")]
@@ -137,7 +139,7 @@ namespace Byoc
         readonly System.Collections.Generic.List<Action> _jobs = new System.Collections.Generic.List<Action>();
         // their results for the main thread (under _resultLock)
         readonly System.Collections.Generic.List<StepResult> _stepResults = new System.Collections.Generic.List<StepResult>();
-        string _rangePath;
+        string _rangePath, _headTurnsPath;
         bool _calibrationDone;
         string _calibrationError;
         OpenJob _opening;
@@ -261,6 +263,7 @@ namespace Byoc
                 RangeFolder = System.IO.Path.GetDirectoryName(NeutralStore.PathFor(userId)),
                 UserId = userId,
                 PersistRange = persistRange,
+                PersistHeadTurns = persistHeadTurns,
             };
         }
 
@@ -280,9 +283,11 @@ namespace Byoc
             _rangePath = job.RangePath;
             HasRange = job.RangeRestored;
             IsTakingRange = false;
-            HasHeadTurns = false;
+            _headTurnsPath = job.HeadTurnsPath;
+            HasHeadTurns = job.HeadTurnsRestored;
             IsTakingHeadTurns = false;
             if (job.RangeWarning != null) Debug.LogWarning("BYOC: " + job.RangeWarning, this);
+            if (job.HeadTurnsWarning != null) Debug.LogWarning("BYOC: " + job.HeadTurnsWarning, this);
             if (processOnWorkerThread && Application.platform != RuntimePlatform.WebGLPlayer)
             {
                 _stop = false;
@@ -309,10 +314,10 @@ namespace Byoc
         /// an abandoning component, frees the handles.</summary>
         sealed class OpenJob
         {
-            public string AdapterFile, ModelsDir, OrtLibrary, NeutralPath, RangeFolder, UserId, RangePath;
+            public string AdapterFile, ModelsDir, OrtLibrary, NeutralPath, RangeFolder, UserId, RangePath, HeadTurnsPath;
             public ByocTrackerOptions Options;
-            public bool PersistNeutral, PersistRange, RangeRestored;
-            public string RangeWarning;
+            public bool PersistNeutral, PersistRange, RangeRestored, PersistHeadTurns, HeadTurnsRestored;
+            public string RangeWarning, HeadTurnsWarning;
             public Tracker Tracker;
             public Adapter Adapter;
             public bool NeutralRestored;
@@ -356,6 +361,20 @@ namespace Byoc
                         catch (ByocException e)
                         {
                             RangeWarning = "ignoring the saved range " + RangePath + ": " + e.NativeMessage;
+                        }
+                    }
+                    // after the neutral: the file holds the face at rest, read against it
+                    if (RangeFolder != null) HeadTurnsPath = RangeStore.HeadTurnsPathFor(RangeFolder, UserId);
+                    if (PersistHeadTurns && HeadTurnsPath != null && System.IO.File.Exists(HeadTurnsPath))
+                    {
+                        try
+                        {
+                            t.LoadHeadTurns(HeadTurnsPath);
+                            HeadTurnsRestored = true;
+                        }
+                        catch (ByocException e)
+                        {
+                            HeadTurnsWarning = "ignoring the saved head turns " + HeadTurnsPath + ": " + e.NativeMessage;
                         }
                     }
                 }
@@ -729,8 +748,8 @@ namespace Byoc
         /// <summary>Starts a head-turn take: ask the performer to hold a relaxed face and turn their
         /// head slowly (left and right, up and down, a tilt) for a few seconds, then call
         /// FinishHeadTurnTake. Every face read meanwhile is kept (Tracker.HeadTurnFrames counts them).
-        /// Best done once the neutral is calibrated and before a range take: a new neutral refits it,
-        /// a range is read through it. Not saved: it belongs to this session's camera and light.</summary>
+        /// Best done before a range take, which is read through it. Saved per user (persistHeadTurns)
+        /// and restored when the animator opens; a new neutral moves it along.</summary>
         public bool BeginHeadTurnTake()
         {
             IsTakingHeadTurns = _tracker != null;
@@ -741,13 +760,25 @@ namespace Byoc
         /// showed of the relaxed face is taken out of every frame from then on.</summary>
         public bool FinishHeadTurnTake()
         {
-            return RunStep("finish", true, (t, r) => r.Fitted = t.FinishHeadTurns());
+            return RunStep("finish", true, (t, r) =>
+            {
+                r.Fitted = t.FinishHeadTurns();
+                if (persistHeadTurns && _headTurnsPath != null)
+                {
+                    System.IO.Directory.CreateDirectory(System.IO.Path.GetDirectoryName(_headTurnsPath));
+                    t.SaveHeadTurns(_headTurnsPath);
+                }
+            });
         }
 
-        /// <summary>Drops the head-turn calibration and a take in progress.</summary>
+        /// <summary>Drops the head-turn calibration and a take in progress; forgets the saved one.</summary>
         public bool ClearHeadTurns()
         {
-            return RunStep("clear", true, (t, r) => t.ClearHeadTurns());
+            return RunStep("clear", true, (t, r) =>
+            {
+                t.ClearHeadTurns();
+                if (_headTurnsPath != null && System.IO.File.Exists(_headTurnsPath)) System.IO.File.Delete(_headTurnsPath);
+            });
         }
 
         /// <summary>Runs a range (headTurns false) or head-turn step on the thread that owns the

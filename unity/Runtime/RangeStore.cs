@@ -4,7 +4,7 @@ using System.Text;
 
 namespace Byoc
 {
-    /// <summary>Where a performer's range is kept: one JSON file (the library's format, written
+    /// <summary>Where a performer's range (and head-turn calibration, HeadTurnsPathFor) is kept: one JSON file (the library's format, written
     /// atomically by Tracker.SaveRange) per user id and adapter topology, beside the saved
     /// neutrals. The topology is in the name because a range only fits the blendshapes it
     /// was taken for: another adapter of the same names shares it, one of other names does
@@ -17,6 +17,15 @@ namespace Byoc
             if (blendshapes == null) throw new ArgumentNullException("blendshapes");
             string user = ByocAdapterAsset.Sanitize(string.IsNullOrEmpty(userId) ? "default" : userId);
             return Path.Combine(folder, "range_" + user + "_" + TopologyHash(blendshapes) + ".json");
+        }
+
+        /// <summary>A performer's head-turn calibration, beside their range: per user id only, since
+        /// it describes their face, whatever the character.</summary>
+        public static string HeadTurnsPathFor(string folder, string userId)
+        {
+            if (folder == null) throw new ArgumentNullException("folder");
+            string user = ByocAdapterAsset.Sanitize(string.IsNullOrEmpty(userId) ? "default" : userId);
+            return Path.Combine(folder, "head_turns_" + user + ".json");
         }
 
         /// <summary>FNV-1a (32 bits) of the names, one per line, in UTF-8: eight hex digits.</summary>

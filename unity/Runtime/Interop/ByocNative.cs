@@ -615,6 +615,12 @@ namespace Byoc.Interop
         [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
         public static extern ByocStatus byoc_tracker_head_turns_state(TrackerHandle tracker, out uint active, out uint taking, out uint frames);
 
+        [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
+        public static extern ByocStatus byoc_tracker_head_turns_save(TrackerHandle tracker, byte[] path);
+
+        [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
+        public static extern ByocStatus byoc_tracker_head_turns_load(TrackerHandle tracker, byte[] path);
+
         // ---- recording -----------------------------------------------------------------
         [DllImport(Lib, CallingConvention = Cdecl, ExactSpelling = true)]
         public static extern ByocStatus byoc_recording_new(AdapterHandle adapter, uint neutral, uint neutralFrame, float* stored, UIntPtr storedLen, ByocClipOptions* options, out IntPtr recording);

@@ -286,6 +286,19 @@ namespace Byoc.Interop
             ByocLibrary.Check(ByocNative.byoc_tracker_head_turns_clear(_handle), "byoc_tracker_head_turns_clear");
         }
 
+        /// <summary>Saves the head-turn calibration in use as JSON, atomically. It holds the
+        /// performer's face at rest itself, so it loads against whichever neutral is in use then.</summary>
+        public void SaveHeadTurns(string path)
+        {
+            ByocLibrary.Check(ByocNative.byoc_tracker_head_turns_save(_handle, Utf8.Required(path, "path")), "byoc_tracker_head_turns_save");
+        }
+
+        /// <summary>Uses a saved head-turn calibration; null clears it. A refused file changes nothing.</summary>
+        public void LoadHeadTurns(string path)
+        {
+            ByocLibrary.Check(ByocNative.byoc_tracker_head_turns_load(_handle, Utf8.Z(path)), "byoc_tracker_head_turns_load");
+        }
+
         /// <summary>Whether a head-turn calibration is in use.</summary>
         public bool HasHeadTurns { get { uint a, t, f; HeadTurnState(out a, out t, out f); return a != 0; } }
         /// <summary>Whether a head-turn take is in progress.</summary>

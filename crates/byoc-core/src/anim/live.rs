@@ -6,8 +6,8 @@
 //! A head-turn take ([`LiveTracker::begin_head_turns`]) keeps every face read until
 //! [`LiveTracker::finish_head_turns`] fits a calibration on them (`face::pose_calibration`),
 //! taken out of every frame's features from then on, as `--head-turns` does for a
-//! recording. Its frames are kept, so that a new neutral refits it rather than leaving it
-//! relative to the old one.
+//! recording. A new neutral moves it along (`PoseCalibration::rebase`) rather than leaving
+//! it against the old one; saved, it loads against whichever neutral is in use.
 
 use std::path::Path;
 
@@ -92,8 +92,8 @@ pub struct LiveTracker {
     last_outputs: Option<Vec<f32>>,
     /// A head-turn take in progress: the faces read since it began.
     head_turn_take: Option<Vec<RecordedFace>>,
-    /// The finished take's faces and the calibration fitted on them against the neutral.
-    head_turns: Option<(Vec<RecordedFace>, PoseCalibration)>,
+    /// The calibration in use, against the neutral in use.
+    head_turns: Option<PoseCalibration>,
 }
 
 impl LiveTracker {
@@ -202,25 +202,24 @@ impl LiveTracker {
     pub fn calibrate_now(&mut self) -> Result<()> {
         let (shape, scores) = self.last_shape.as_ref().ok_or_else(|| Error::invalid("no face seen yet to calibrate the neutral from"))?;
         let neutral = Neutral::calibrated(Reading { shape, scores })?;
-        self.use_neutral(neutral)
+        self.use_neutral(neutral);
+        Ok(())
     }
 
-    /// Makes `neutral` the one features are relative to, refitting the head-turn
-    /// calibration against it; nothing changes when that cannot be done.
-    fn use_neutral(&mut self, neutral: Neutral) -> Result<()> {
-        if let Some((faces, calibration)) = &mut self.head_turns {
-            *calibration = fit_head_turns(&neutral, faces.iter())?;
+    /// Makes `neutral` the one features are relative to, and the head-turn calibration's.
+    fn use_neutral(&mut self, neutral: Neutral) {
+        if let Some(c) = &mut self.head_turns {
+            c.rebase(&self.neutral, &neutral);
         }
         self.neutral = neutral;
         self.last_outputs = None;
         self.smoother.reset();
-        Ok(())
     }
 
     /// Sets a stored neutral (`features::NEUTRAL_LEN` values, as [`Neutral::to_values`]
     /// gave them).
     pub fn set_neutral(&mut self, values: &[f32]) -> Result<()> {
-        self.use_neutral(Neutral::from_values(values)?)?;
+        self.use_neutral(Neutral::from_values(values)?);
         self.calibrate_next = false;
         Ok(())
     }
@@ -245,10 +244,26 @@ impl LiveTracker {
             )));
         }
         let calibration = fit_head_turns(&self.neutral, faces.iter())?;
-        let faces = self.head_turn_take.take().expect("checked above");
+        self.head_turn_take = None;
         self.last_outputs = None;
         self.smoother.reset();
-        Ok(&self.head_turns.insert((faces, calibration)).1)
+        Ok(self.head_turns.insert(calibration))
+    }
+
+    /// Saves the head-turn calibration in use (atomically; see `PoseCalibration::save`).
+    pub fn save_head_turns(&self, path: &Path) -> Result<()> {
+        let c = self.head_turns.as_ref().ok_or_else(|| Error::invalid("the tracker has no head-turn calibration: take the head turns or load them first"))?;
+        c.save(&self.neutral, path)
+    }
+
+    /// Uses a saved head-turn calibration, against the neutral in use (and moved along with
+    /// it after). A refused file changes nothing.
+    pub fn load_head_turns(&mut self, path: &Path) -> Result<()> {
+        let c = PoseCalibration::load(path, &self.neutral)?;
+        self.head_turns = Some(c);
+        self.last_outputs = None;
+        self.smoother.reset();
+        Ok(())
     }
 
     /// Drops the head-turn calibration and a take in progress.
@@ -262,7 +277,7 @@ impl LiveTracker {
 
     /// The head-turn calibration in use, if any.
     pub fn head_turns(&self) -> Option<&PoseCalibration> {
-        self.head_turns.as_ref().map(|(_, c)| c)
+        self.head_turns.as_ref()
     }
 
     /// How many faces the head-turn take in progress holds (None: no take).
@@ -272,19 +287,14 @@ impl LiveTracker {
 
     /// Back to the mode's starting neutral and a fresh tracking state; calibration takes
     /// in progress are dropped, the range and the head-turn calibration (like the adapter)
-    /// stay, the latter refitted against that neutral.
+    /// stay, the latter moved to that neutral.
     pub fn reset(&mut self) {
         self.range_take = None;
         self.head_turn_take = None;
         self.last_outputs = None;
         self.tracker.reset();
         self.smoother.reset();
-        if self.use_neutral(Neutral::generic()).is_err() {
-            // (a fit that worked against one neutral works against another; were it to
-            // fail, the calibration goes rather than stay against the old neutral)
-            self.head_turns = None;
-            self.neutral = Neutral::generic();
-        }
+        self.use_neutral(Neutral::generic());
         self.calibrate_next = self.mode == NeutralMode::FirstFace;
         self.last_time = None;
         self.last_face_time = None;
@@ -326,12 +336,12 @@ impl LiveTracker {
         }
         self.last_face_time = Some(time);
         if self.calibrate_next {
-            self.use_neutral(Neutral::calibrated((&face).into())?)?;
+            self.use_neutral(Neutral::calibrated((&face).into())?);
             self.calibrate_next = false;
         }
         let mut features = self.neutral.features((&face).into())?;
         let pose = face.pose;
-        if let Some((_, c)) = &self.head_turns {
+        if let Some(c) = &self.head_turns {
             c.correct(&mut features, [pose.yaw, pose.pitch, pose.roll])?;
         }
         if let Some(take) = self.head_turn_take.as_mut().filter(|t| t.len() < MAX_HEAD_TURN_FRAMES) {

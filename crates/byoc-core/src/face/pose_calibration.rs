@@ -13,12 +13,25 @@
 //! that an axis the frames barely turn about gets no slope. [`PoseCalibration::correct`]
 //! subtracts it from a frame's landmark offsets; the blendshape scores are left as they
 //! are. Datasets fit one on their character's rest renders; a performer's comes from a
-//! few seconds of video (`--head-turns`).
+//! few seconds of video (`--head-turns`) or a live take (`anim::live`).
+//!
+//! Features are a face less its neutral, so a calibration fitted against one neutral is
+//! the same line against another with the intercept moved by the difference of the two
+//! ([`PoseCalibration::rebase`]); a saved one ([`PoseCalibration::save`]) stores the
+//! intercept against no neutral at all (the face at rest itself), so that it is read
+//! against whichever neutral is in use when it is loaded.
+
+use std::path::Path;
 
 use ndarray::{Array2, Axis};
+use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::face::features::{FEATURE_LEN, MAX_FEATURE_MAGNITUDE, SHAPE_LEN};
+use crate::face::features::{Neutral, FEATURE_LEN, FEATURE_VERSION, MAX_FEATURE_MAGNITUDE, SHAPE_LEN};
+use crate::face::reference::ReferenceFace;
+
+pub const HEAD_TURNS_FORMAT: &str = "byoc-head-turns";
+pub const HEAD_TURNS_VERSION: u32 = 1;
 
 /// The fewest frames a calibration is fitted from.
 pub const MIN_FRAMES: usize = 8;
@@ -103,12 +116,79 @@ impl PoseCalibration {
         self.spread
     }
 
+    /// The same calibration against `to` instead of `from`, the neutral it was fitted
+    /// against (features are a face less its neutral: only the intercept moves).
+    pub fn rebase(&mut self, from: &Neutral, to: &Neutral) {
+        let (from, to) = (from.points.iter().flatten(), to.points.iter().flatten());
+        for ((x, a), b) in self.intercept.iter_mut().zip(from).zip(to) {
+            *x += a - b;
+        }
+    }
+
+    /// Saves it, atomically (a performer's calibration is their work), with its intercept
+    /// made absolute by adding back `neutral`, the one it is against.
+    pub fn save(&self, neutral: &Neutral, path: &Path) -> Result<()> {
+        let rest: Vec<f32> = self.intercept.iter().zip(neutral.points.iter().flatten()).map(|(x, n)| x + n).collect();
+        let file = HeadTurnsFile {
+            format: HEAD_TURNS_FORMAT.into(),
+            version: HEAD_TURNS_VERSION,
+            feature_version: FEATURE_VERSION,
+            reference: ReferenceFace::builtin().fingerprint(),
+            frames: self.frames,
+            spread: self.spread,
+            rest,
+            slopes: self.slopes.to_vec(),
+        };
+        let text = serde_json::to_string(&file).expect("a calibration serialises");
+        crate::util::fsutil::write_atomic(path, text.as_bytes())
+    }
+
+    /// A calibration saved with [`PoseCalibration::save`], against `neutral`; a damaged
+    /// file or one of another feature layout is refused.
+    pub fn load(path: &Path, neutral: &Neutral) -> Result<PoseCalibration> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let bad = |m: String| Error::format(path.display().to_string(), m);
+        let f: HeadTurnsFile = serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
+        if f.format != HEAD_TURNS_FORMAT {
+            return Err(bad(format!("not a BYOC head-turn calibration (format {:?})", f.format)));
+        }
+        if f.version != HEAD_TURNS_VERSION {
+            return Err(bad(format!("head-turn calibration version {} is not supported (this build reads {HEAD_TURNS_VERSION})", f.version)));
+        }
+        if f.feature_version != FEATURE_VERSION || f.reference != ReferenceFace::builtin().fingerprint() {
+            return Err(bad(format!("made for feature layout {} ({}), this build reads {FEATURE_VERSION}: take the head turns again", f.feature_version, f.reference)));
+        }
+        if f.rest.len() != SHAPE_LEN || f.slopes.len() != 3 || f.slopes.iter().any(|s| s.len() != SHAPE_LEN) {
+            return Err(bad(format!("expected {SHAPE_LEN} rest values and 3 × {SHAPE_LEN} slopes")));
+        }
+        if f.frames < MIN_FRAMES || f.rest.iter().chain(f.slopes.iter().flatten()).chain(&f.spread).any(|v| !v.is_finite() || v.abs() > MAX_FEATURE_MAGNITUDE) || f.spread.iter().any(|&v| v < 0.0) {
+            return Err(bad(format!("values must be finite numbers within ±{MAX_FEATURE_MAGNITUDE}, from at least {MIN_FRAMES} frames")));
+        }
+        let intercept = f.rest.iter().zip(neutral.points.iter().flatten()).map(|(r, n)| r - n).collect();
+        let slopes = [0, 1, 2].map(|k| f.slopes[k].clone());
+        Ok(PoseCalibration { intercept, slopes, frames: f.frames, spread: f.spread })
+    }
+
     /// The root-mean-square size (landmark units) of what it subtracts at `pose`.
     pub fn size_at(&self, pose: [f32; 3]) -> f32 {
         let mut x = vec![0.0; FEATURE_LEN];
         self.correct(&mut x, pose).expect("a feature vector of the right length");
         (x[..SHAPE_LEN].iter().map(|v| v * v).sum::<f32>() / SHAPE_LEN as f32).sqrt()
     }
+}
+
+/// A saved calibration: the face at rest at a straight head (absolute, head-frame
+/// coordinates) and the offsets per degree of each angle.
+#[derive(Serialize, Deserialize)]
+struct HeadTurnsFile {
+    format: String,
+    version: u32,
+    feature_version: u32,
+    reference: String,
+    frames: usize,
+    spread: [f32; 3],
+    rest: Vec<f32>,
+    slopes: Vec<Vec<f32>>,
 }
 
 #[cfg(test)]
@@ -157,6 +237,60 @@ mod tests {
         assert!(c.slopes[2].iter().all(|v| v.abs() < 1e-6));
         // beyond the clamp the correction stops growing
         assert_eq!(c.size_at([90.0, 0.0, 0.0]), c.size_at([MAX_DEGREES, 0.0, 0.0]));
+    }
+
+    /// A neutral whose every coordinate is moved by `by`.
+    fn moved(n: &Neutral, by: f32) -> Neutral {
+        Neutral { points: n.points.iter().map(|p| p.map(|v| v + by)).collect(), ..n.clone() }
+    }
+
+    #[test]
+    fn against_another_neutral_it_is_the_fit_on_the_same_faces_against_that_one() {
+        let f = frames(30, 0.05, 0.01, 8.0);
+        let generic = Neutral::generic();
+        let other = moved(&generic, 0.02);
+        // the same faces against `other` are 0.02 less on every value
+        let against_other: Vec<_> = f.iter().map(|(x, p)| (x.iter().enumerate().map(|(j, v)| if j < SHAPE_LEN { v - 0.02 } else { *v }).collect(), *p)).collect();
+        let mut c = C::fit(&f).unwrap();
+        c.rebase(&generic, &other);
+        let want = C::fit(&against_other).unwrap();
+        let close = |a: &[f32], b: &[f32]| a.iter().zip(b).all(|(a, b)| (a - b).abs() < 1e-5);
+        assert!(close(&c.intercept, &want.intercept), "intercepts");
+        // (the same up to the rounding of the moved values)
+        assert!((0..3).all(|k| close(&c.slopes[k], &want.slopes[k])), "slopes");
+    }
+
+    #[test]
+    fn a_saved_calibration_loads_against_the_neutral_in_use_and_damage_is_refused() {
+        let dir = std::env::temp_dir().join(format!("byoc-head-turns-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("me.json");
+        let generic = Neutral::generic();
+        let other = moved(&generic, -0.01);
+        let c = C::fit(&frames(20, 0.05, 0.01, 8.0)).unwrap();
+        c.save(&generic, &path).unwrap();
+        assert_eq!(C::load(&path, &generic).unwrap().intercept.len(), SHAPE_LEN);
+        let same = C::load(&path, &generic).unwrap();
+        assert!(same.intercept.iter().zip(&c.intercept).all(|(a, b)| (a - b).abs() < 1e-6) && same.slopes == c.slopes && same.frames == 20);
+        let mut rebased = c.clone();
+        rebased.rebase(&generic, &other);
+        let loaded = C::load(&path, &other).unwrap();
+        assert!(loaded.intercept.iter().zip(&rebased.intercept).all(|(a, b)| (a - b).abs() < 1e-6));
+        // damaged, of another version, with a NaN, or cut short: refused
+        let text = std::fs::read_to_string(&path).unwrap();
+        for (what, bad) in [
+            ("cut", text[..text.len() / 2].to_string()),
+            ("version", text.replacen("\"version\":1", "\"version\":9", 1)),
+            ("layout", text.replacen(&format!("\"feature_version\":{FEATURE_VERSION}"), "\"feature_version\":1", 1)),
+            ("frames", text.replacen("\"frames\":20", "\"frames\":2", 1)),
+            ("format", text.replacen(HEAD_TURNS_FORMAT, "byoc-range", 1)),
+        ] {
+            assert_ne!(bad, text, "{what}: the damage took");
+            std::fs::write(&path, &bad).unwrap();
+            assert!(matches!(C::load(&path, &generic), Err(Error::Format { .. })), "{what}");
+        }
+        assert!(C::load(&dir.join("missing.json"), &generic).is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
