@@ -789,27 +789,30 @@ namespace Byoc
             Action job = () =>
             {
                 var r = new StepResult { Step = step, HeadTurns = headTurns };
-                try
+                lock (_trackerLock)
                 {
-                    lock (_trackerLock)
+                    try
                     {
                         if (_tracker == null) r.Error = "the tracker was closed";
-                        else
-                        {
-                            op(_tracker, r);
-                        }
-                        if (_tracker != null)
+                        else op(_tracker, r);
+                    }
+                    catch (ByocException e) { r.Error = e.NativeMessage; }
+                    catch (System.IO.IOException e) { r.Error = e.Message; }
+                    catch (UnauthorizedAccessException e) { r.Error = e.Message; }
+                    // the state after the step, whether it worked or not: a refused finish
+                    // keeps its take, and a failed step leaves the range or calibration in use
+                    if (_tracker != null)
+                    {
+                        try
                         {
                             r.HasRange = _tracker.HasRange;
                             r.Taking = _tracker.IsTakingRange;
                             r.HasHeadTurns = _tracker.HasHeadTurns;
                             r.TakingHeadTurns = _tracker.IsTakingHeadTurns;
                         }
+                        catch (ByocException e) { if (r.Error == null) r.Error = e.NativeMessage; }
                     }
                 }
-                catch (ByocException e) { r.Error = e.NativeMessage; }
-                catch (System.IO.IOException e) { r.Error = e.Message; }
-                catch (UnauthorizedAccessException e) { r.Error = e.Message; }
                 lock (_resultLock) _stepResults.Add(r);
             };
             if (_worker != null)
