@@ -67,14 +67,8 @@ fn face_json(f: &TrackedFace, features: Option<Vec<f32>>) -> Value {
 fn head_turn_calibration(records: &[Record], neutral: &byoc_core::face::features::Neutral, span: &crate::input::FrameSpan) -> crate::Result<PoseCalibration> {
     let (first, last) = (*span.0.start(), *span.0.end());
     let frames = records.get(first..=last).ok_or_else(|| crate::Error::invalid(format!("--head-turns {first}-{last}: the input has frames 0-{}", records.len().saturating_sub(1))))?;
-    let mut rest = Vec::new();
-    for f in frames.iter().filter_map(|r| r.faces.first()) {
-        rest.push((neutral.features(f.into())?, [f.pose.yaw, f.pose.pitch, f.pose.roll]));
-    }
-    if rest.len() < byoc_core::face::pose_calibration::MIN_FRAMES {
-        return Err(crate::Error::invalid(format!("--head-turns {first}-{last}: {} of those frames have a face, {} are needed", rest.len(), byoc_core::face::pose_calibration::MIN_FRAMES)));
-    }
-    Ok(PoseCalibration::fit(&rest)?)
+    let faces = frames.iter().filter_map(|r| r.faces.first()).map(|f| (f.into(), [f.pose.yaw, f.pose.pitch, f.pose.roll]));
+    Ok(PoseCalibration::fit_rest_faces(neutral, faces, &format!("--head-turns {first}-{last}"))?)
 }
 
 pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {

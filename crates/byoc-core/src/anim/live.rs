@@ -23,7 +23,7 @@ use crate::anim::range::{ChannelReading, Range, RangeBuilder};
 use crate::anim::smoothing::{Smoother, Smoothing};
 use crate::face::tracker::{FaceTracker, TrackedFace, TrackerOptions};
 use crate::face::pose_calibration::PoseCalibration;
-use crate::anim::recording::{fit_head_turns, RecordedFace};
+use crate::anim::recording::RecordedFace;
 
 /// A gap longer than this (seconds, or a lost face) restarts the smoothing.
 const SMOOTHING_GAP: f64 = 0.5;
@@ -236,14 +236,7 @@ impl LiveTracker {
     /// features from the next frame on. A take with too few faces is refused and kept.
     pub fn finish_head_turns(&mut self) -> Result<&PoseCalibration> {
         let faces = self.head_turn_take.as_ref().ok_or_else(|| Error::invalid("no head-turn take begun"))?;
-        if faces.len() < crate::face::pose_calibration::MIN_FRAMES {
-            return Err(Error::invalid(format!(
-                "the head-turn take has {} frames with a face, {} are needed (a few seconds of turning the head at rest)",
-                faces.len(),
-                crate::face::pose_calibration::MIN_FRAMES
-            )));
-        }
-        let calibration = fit_head_turns(&self.neutral, faces.iter())?;
+        let calibration = PoseCalibration::fit_rest_faces(&self.neutral, faces.iter().map(RecordedFace::at_rest), "the head-turn take's frames")?;
         self.head_turn_take = None;
         self.last_outputs = None;
         self.smoother.reset();

@@ -51,13 +51,11 @@ impl RecordedFace {
     pub(crate) fn reading(&self) -> Reading<'_> {
         Reading { shape: &self.shape, scores: &self.scores }
     }
-}
 
-/// The head-turn calibration of faces held at rest while the head turned, relative to
-/// `neutral` (a recording's named frames, or a live tracker's take).
-pub(crate) fn fit_head_turns<'a>(neutral: &Neutral, faces: impl IntoIterator<Item = &'a RecordedFace>) -> Result<PoseCalibration> {
-    let frames = faces.into_iter().map(|f| Ok((neutral.features(f.reading())?, [f.pose.yaw, f.pose.pitch, f.pose.roll]))).collect::<Result<Vec<_>>>()?;
-    PoseCalibration::fit(&frames)
+    /// Its reading and head angles, as a head-turn calibration is fitted on them.
+    pub(crate) fn at_rest(&self) -> (Reading<'_>, [f32; 3]) {
+        (self.reading(), [self.pose.yaw, self.pose.pitch, self.pose.roll])
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -145,15 +143,8 @@ impl Recording {
         if first > last || last >= self.frames.len() {
             return Err(Error::invalid(format!("head turns at frames {first}-{last}: the recording has frames 0-{}", self.frames.len().saturating_sub(1))));
         }
-        let faces: Vec<&RecordedFace> = self.frames[first..=last].iter().filter_map(|(_, f)| f.as_ref()).collect();
-        if faces.len() < crate::face::pose_calibration::MIN_FRAMES {
-            return Err(Error::invalid(format!(
-                "head turns at frames {first}-{last}: {} of them have a face, {} are needed (a few seconds of turning the head at rest)",
-                faces.len(),
-                crate::face::pose_calibration::MIN_FRAMES
-            )));
-        }
-        fit_head_turns(neutral, faces).map(Some)
+        let faces = self.frames[first..=last].iter().filter_map(|(_, f)| f.as_ref()).map(RecordedFace::at_rest);
+        PoseCalibration::fit_rest_faces(neutral, faces, &format!("head turns at frames {first}-{last}")).map(Some)
     }
 
     pub fn len(&self) -> usize {

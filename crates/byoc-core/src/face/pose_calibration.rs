@@ -27,7 +27,7 @@ use ndarray::{Array2, Axis};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::face::features::{Neutral, FEATURE_LEN, FEATURE_VERSION, MAX_FEATURE_MAGNITUDE, SHAPE_LEN};
+use crate::face::features::{Neutral, Reading, FEATURE_LEN, FEATURE_VERSION, MAX_FEATURE_MAGNITUDE, SHAPE_LEN};
 use crate::face::reference::ReferenceFace;
 
 pub const HEAD_TURNS_FORMAT: &str = "byoc-head-turns";
@@ -82,6 +82,18 @@ impl PoseCalibration {
         let slopes = [0, 1, 2].map(|k| b.row(k).iter().map(|&v| v as f32).collect::<Vec<f32>>());
         let spread = [0, 1, 2].map(|k| (pc.column(k).dot(&pc.column(k)) / n as f64).sqrt() as f32);
         Ok(PoseCalibration { intercept, slopes, frames: n, spread })
+    }
+
+    /// Fits one on the faces a performer held at rest while turning their head (each its
+    /// reading and head angles), against `neutral`: a recording's named frames, a live take,
+    /// `byoc track --head-turns`. `what` names those frames in the error when too few of
+    /// them have a face.
+    pub fn fit_rest_faces<'a>(neutral: &Neutral, faces: impl IntoIterator<Item = (Reading<'a>, [f32; 3])>, what: &str) -> Result<PoseCalibration> {
+        let frames = faces.into_iter().map(|(r, pose)| Ok((neutral.features(r)?, pose))).collect::<Result<Vec<_>>>()?;
+        if frames.len() < MIN_FRAMES {
+            return Err(Error::invalid(format!("{what}: {} of them have a face, {MIN_FRAMES} are needed (a few seconds of turning the head at rest)", frames.len())));
+        }
+        PoseCalibration::fit(&frames)
     }
 
     /// Subtracts from `features` what the face at rest reads at `pose` (degrees).
