@@ -33,6 +33,8 @@ build:
 # The face library every `byoc adapt` trains with (crates/byoc-core/src/synth/library.rs):
 # the sample astronaut and three faces made from the provisioned group portraits, rendered
 # once. Not the faces the demo drives the astronaut with (obama, obama2, biden).
+# The faces are made again on every run (a fifth of a second each; `character make` leaves
+# a file that would come out the same untouched), so a changed recipe reaches them.
 # `byoc faces` runs every time (a second when every entry is up to date) and renders again
 # only what a new build reads differently; the stamp (the faces it holds) moves only then
 # or when a face was added or removed by hand, so the adapter below is retrained exactly
@@ -42,7 +44,7 @@ LIBRARY       := $(BYOC_HOME)/faces/.built
 $(LIBRARY): FORCE | models build
 	@mkdir -p $(LIBRARY_CHARS)
 	@for p in $(BYOC_HOME)/samples/portraits/*.png; do n=$$(basename $${p%.*})_arkit52; \
-	  [ -f $(LIBRARY_CHARS)/$$n.glb ] || $(BIN) character make --photo $$p --topology arkit52 --name $$n --out $(LIBRARY_CHARS)/$$n.glb || exit 1; done
+	  $(BIN) character make --photo $$p --topology arkit52 --name $$n --out $(LIBRARY_CHARS)/$$n.glb || exit 1; done
 	@out=$$($(BIN) faces $(CHARS)/astronaut_arkit52.glb $(LIBRARY_CHARS)/*_arkit52.glb) || exit 1; echo "$$out"; \
 	  held=$$(cd $(BYOC_HOME)/faces && ls -d */); \
 	  if [ ! -f $@ ] || echo "$$out" | grep -qv "up to date" || [ "$$held" != "$$(cat $@)" ]; then echo "$$held" > $@; fi
@@ -172,7 +174,7 @@ FACES      := out/transfer/faces
 VROID      := $(wildcard ../shared/characters/vroid.glb)
 transfer: models build $(LIBRARY)
 	@mkdir -p $(FACES)
-	@[ -f $(FACES)/biden_arkit52.glb ] || $(BIN) character make --photo $(BYOC_HOME)/samples/photos/biden.jpg --topology arkit52 --name biden_arkit52 --out $(FACES)/biden_arkit52.glb
+	@$(BIN) character make --photo $(BYOC_HOME)/samples/photos/biden.jpg --topology arkit52 --name biden_arkit52 --out $(FACES)/biden_arkit52.glb
 	$(BIN) transfer $(CHARS)/astronaut_arkit52.glb $(CHARS)/obama_arkit52.glb $(CHARS)/obama2_arkit52.glb \
 	  $(FACES)/biden_arkit52.glb $$(ls $(LIBRARY_CHARS)/*_arkit52.glb) $(VROID) --n $(TRANSFER_N) \
 	  --faces $(BYOC_HOME)/faces --priors 0,0.25,0.75 --performance $(BYOC_HOME)/samples/performance/facecap.glb \

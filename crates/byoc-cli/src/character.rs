@@ -106,9 +106,12 @@ fn build(common: &crate::Common, photo: &std::path::Path, topology: &str, name: 
     Ok(portrait::make(&img, &face, &indices, topology, name)?)
 }
 
-fn write_glb(c: &character::Character, jpeg: Vec<u8>, out: &std::path::Path, extras: serde_json::Value) -> crate::Result<()> {
+/// Writes the character unless `out` already holds the same bytes (making is
+/// deterministic), and says whether it wrote: the Makefile remakes the library's faces on
+/// every run, and an unchanged face must not look new to what is rendered from it.
+fn write_glb(c: &character::Character, jpeg: Vec<u8>, out: &std::path::Path, extras: serde_json::Value) -> crate::Result<bool> {
     let glb = gltf_io::to_glb(c, &[jpeg], None, Some(extras))?;
-    Ok(byoc_core::util::fsutil::write_atomic(out, &glb)?)
+    Ok(byoc_core::util::fsutil::write_atomic_if_changed(out, &glb)?)
 }
 
 pub fn run(common: &crate::Common, cmd: Command) -> crate::Result<()> {
@@ -116,8 +119,12 @@ pub fn run(common: &crate::Common, cmd: Command) -> crate::Result<()> {
         Command::Make { photo, topology, out, name } => {
             let name = name.unwrap_or_else(|| out.file_stem().unwrap_or_default().to_string_lossy().into_owned());
             let (c, jpeg) = build(common, &photo, &topology, &name)?;
-            write_glb(&c, jpeg, &out, serde_json::json!({"byoc": {"topology": topology, "photo": photo.file_name().map(|f| f.to_string_lossy().into_owned())}}))?;
-            eprintln!("wrote {} ({} blendshapes)", out.display(), c.blendshapes.len());
+            let wrote = write_glb(&c, jpeg, &out, serde_json::json!({"byoc": {"topology": topology, "photo": photo.file_name().map(|f| f.to_string_lossy().into_owned())}}))?;
+            if wrote {
+                eprintln!("wrote {} ({} blendshapes)", out.display(), c.blendshapes.len());
+            } else {
+                eprintln!("{} is up to date ({} blendshapes)", out.display(), c.blendshapes.len());
+            }
         }
         Command::Samples { out, docs } => {
             let home = byoc_core::onnx::runtime::find_home(common.home.as_deref())?;

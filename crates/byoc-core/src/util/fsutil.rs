@@ -56,6 +56,16 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     write_atomic_with(path, |w| w.write_all(bytes))
 }
 
+/// Writes `bytes` into `path` atomically unless the file already holds exactly them, and
+/// says whether it wrote. An unchanged file keeps its modification time, so whatever is
+/// rebuilt from it (a Makefile rule, a fingerprinted cache) is not rebuilt for nothing.
+pub fn write_atomic_if_changed(path: &Path, bytes: &[u8]) -> Result<bool> {
+    match std::fs::read(path) {
+        Ok(old) if old == bytes => Ok(false),
+        _ => write_atomic(path, bytes).map(|()| true),
+    }
+}
+
 /// A folder of outputs that appears whole or not at all: files are written into a
 /// staging folder beside `out`, and [`Staged::commit`] moves each into `out` (a rename, so
 /// every file is either the old one or the new one). Dropped uncommitted (an error on the
@@ -151,6 +161,22 @@ mod tests {
         assert!(r.is_err());
         assert_eq!(std::fs::read(&p).unwrap(), b"old");
         assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1, "temp file left behind");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn the_same_bytes_leave_the_file_untouched() {
+        let dir = std::env::temp_dir().join(format!("byoc-fsutil-same-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let p = dir.join("face.glb");
+        assert!(write_atomic_if_changed(&p, b"face").unwrap(), "a missing file is written");
+        let made = std::fs::metadata(&p).unwrap().modified().unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        assert!(!write_atomic_if_changed(&p, b"face").unwrap(), "the same bytes were written again");
+        assert_eq!(std::fs::metadata(&p).unwrap().modified().unwrap(), made, "an unchanged file was touched");
+        assert!(write_atomic_if_changed(&p, b"other face").unwrap());
+        assert_eq!(std::fs::read(&p).unwrap(), b"other face");
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1, "temporary files left behind");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
