@@ -22,6 +22,7 @@ eval` measure the product.
   python tools/adapter_probe.py mix    [--data out/transfer]
   python tools/adapter_probe.py align  [--data out/transfer]
   python tools/adapter_probe.py turns  [--data out/transfer]
+  python tools/adapter_probe.py canonical [--data out/transfer] [--models .cache/byoc/models]
 
 Needs the datasets `make transfer` keeps (out/transfer/<face>_arkit52_10000_*). Every figure
 is the MAE over the better trivial predictor of that test set (predicting 0 on these) and
@@ -489,10 +490,91 @@ def turns_experiment(data):
             print(f"    {f:8} false activation at rest {pr[rest][y[rest] == 0].mean():.3f} ({rest.sum()} samples; most {top[worst]} {pr[rest][:, worst].mean():.2f}), with an expression {pr[~rest][y[~rest] == 0].mean():.3f}", flush=True)
 
 
+# the blendshape model's landmarks (crates/byoc-core/src/face/blendshapes.rs: SUBSET) and
+# the eye contours whose centre stands in for each iris, which the features do not hold
+BLENDSHAPE_SUBSET = [0, 1, 4, 5, 6, 7, 8, 10, 13, 14, 17, 21, 33, 37, 39, 40, 46, 52, 53, 54, 55, 58, 61, 63, 65, 66, 67, 70,
+    78, 80, 81, 82, 84, 87, 88, 91, 93, 95, 103, 105, 107, 109, 127, 132, 133, 136, 144, 145, 146, 148, 149, 150, 152, 153, 154,
+    155, 157, 158, 159, 160, 161, 162, 163, 168, 172, 173, 176, 178, 181, 185, 191, 195, 197, 234, 246, 249, 251, 263, 267, 269,
+    270, 276, 282, 283, 284, 285, 288, 291, 293, 295, 296, 297, 300, 308, 310, 311, 312, 314, 317, 318, 321, 323, 324, 332, 334,
+    336, 338, 356, 361, 362, 365, 373, 374, 375, 377, 378, 379, 380, 381, 382, 384, 385, 386, 387, 388, 389, 390, 397, 398, 400,
+    402, 405, 409, 415, 454, 466, 468, 469, 470, 471, 472, 473, 474, 475, 476, 477]
+EYE_CONTOURS = ([33, 7, 163, 144, 145, 153, 154, 155, 133, 173, 157, 158, 159, 160, 161, 246],
+                [263, 249, 390, 373, 374, 380, 381, 382, 362, 398, 384, 385, 386, 387, 388, 466])
+
+
+def canonical_experiment(data, models):
+    """MediaPipe's scores of the generic reference face moved by a face's offsets (minus the
+    reference's own) in place of the face's own scores, as the prior and alone: would scores
+    read on one shared identity transfer better? The iris is each eye contour's centre, so
+    these scores cannot see gaze."""
+    import onnxruntime as ort
+    session = ort.InferenceSession(os.path.join(models, "face_blendshapes.onnx"))
+    here = os.path.dirname(os.path.abspath(__file__))
+    ref = np.array(json.load(open(os.path.join(here, "..", "crates/byoc-core/assets/reference_face.json")))["points"], np.float32)
+
+    def scores_of(shape):
+        iris = []
+        for eye in EYE_CONTOURS:
+            c = shape[eye].mean(0)
+            iris += [c] + [c + d for d in ([0.09, 0, 0], [0, 0.09, 0], [-0.09, 0, 0], [0, -0.09, 0])]
+        pts = np.concatenate([shape, np.array(iris, np.float32)])
+        # head frame (y up, one inter-ocular distance) to pixels (y down); the model normalises
+        xy = np.stack([pts[:, 0] * 100 + 128, -pts[:, 1] * 100 + 128], 1)[BLENDSHAPE_SUBSET].astype(np.float32)
+        return session.run(None, {session.get_inputs()[0].name: xy[None]})[0]
+
+    rest = scores_of(ref)
+    names = ["_neutral"] + MEDIAPIPE_NAMES
+    print("the reference face's own strongest scores: " + ", ".join(f"{names[i]} {rest[i]:.2f}" for i in np.argsort(-rest)[:4]))
+
+    def canonical(rows, topology):
+        s = np.array([scores_of(ref + r[:468 * 3].reshape(468, 3)) - rest for r in rows], np.float32)
+        out = np.full((len(rows), len(topology)), np.nan, np.float32)
+        for j, t in enumerate(topology):
+            if t in names:
+                out[:, j] = np.clip(s[:, names.index(t)], 0, 1)
+        return out
+
+    s = Setup(data, library=True)
+    top = s.sets["astronaut"]["topology"]
+    tests = {"own": ("astronaut", "test", None)} | {f: (f, "train", 1500) for f in OTHER_FACES}
+    tests = {k: (s.sets[f]["x"][s.sets[f]["split"][sp][:cap]], s.sets[f]["y"][s.sets[f]["split"][sp][:cap]], s.sets[f]["scores"][s.sets[f]["split"][sp][:cap]]) for k, (f, sp, cap) in tests.items()}
+    moved = {k: canonical(x, top) for k, (x, _, _) in tests.items()}
+    alone = lambda sc, y: ratio_and_r(np.nan_to_num(sc), y)
+    print("rendered faces, MediaPipe alone: its own scores against the reference face moved")
+    for k, (x, y, sc) in tests.items():
+        a, b = alone(sc, y), alone(moved[k], y)
+        print(f"  {k:8}: {a[0]:.2f} r {a[1]:.2f} | {b[0]:.2f} r {b[1]:.2f}", flush=True)
+    global PRIOR
+    layers = train(s.x, s.y, s.xv, s.yv, epochs=40)
+    print("one adapter (with the library), the prior from its own scores / from the reference face moved")
+    for w in (0.25, 0.5):
+        PRIOR = w
+        cells = []
+        for k, (x, y, sc) in tests.items():
+            a, b = figures(layers, s.pca(x), y, sc), figures(layers, s.pca(x), y, moved[k])
+            cells.append(f"{k} {a[0]:.2f}/{b[0]:.2f} r {a[1]:.2f}/{b[1]:.2f}")
+        print(f"  prior {w}: " + " | ".join(cells), flush=True)
+    for name, t in s.takes.items():
+        f = t["found"]
+        m = np.full_like(t["scores"], np.nan)
+        m[f] = canonical(t["x"][f], top)
+        cells = []
+        for label, sc in (("own scores", t["scores"]), ("reference moved", m)):
+            p = np.zeros((len(t["y"]), len(t["cols"])), np.float32)
+            p[f] = np.nan_to_num(sc[f])[:, t["cols"]]
+            a = ratio_and_r(p, t["y"])
+            PRIOR = 0.5
+            p[f] = predict(layers, s.pca(t["x"][f]), sc[f])[:, t["cols"]]
+            b = ratio_and_r(p, t["y"])
+            cells.append(f"{label}: alone {a[0]:.2f} r {a[1]:.2f}, prior 0.5 {b[0]:.2f} r {b[1]:.2f}")
+        print(f"  the take, {name:6}: " + " | ".join(cells), flush=True)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("experiment", choices=["base", "curve", "epochs", "depth", "pca", "loss", "forward", "regions", "mix", "align", "turns"])
+    ap.add_argument("experiment", choices=["base", "curve", "epochs", "depth", "pca", "loss", "forward", "regions", "mix", "align", "turns", "canonical"])
     ap.add_argument("--data", default="out/transfer")
+    ap.add_argument("--models", default=".cache/byoc/models", help="the provisioned models (canonical)")
     ap.add_argument("--prior", type=float, default=0.0)
     a = ap.parse_args()
     global PRIOR, MIX
@@ -552,6 +634,8 @@ def main():
         align_experiment(a.data)
     elif a.experiment == "turns":
         turns_experiment(a.data)
+    elif a.experiment == "canonical":
+        canonical_experiment(a.data, a.models)
     else:
         for k in [40, 80, 160, 320]:
             s = Setup(a.data, library=False, k=k)
