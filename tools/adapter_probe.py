@@ -22,6 +22,7 @@ eval` measure the product.
   python tools/adapter_probe.py mix    [--data out/transfer]
   python tools/adapter_probe.py align  [--data out/transfer]
   python tools/adapter_probe.py turns  [--data out/transfer]
+  python tools/adapter_probe.py library [--data out/transfer]
   python tools/adapter_probe.py canonical [--data out/transfer] [--models .cache/byoc/models]
 
 Needs the datasets `make transfer` keeps (out/transfer/<face>_arkit52_10000_*). Every figure
@@ -282,11 +283,11 @@ def invert(models, weights, z, pose, l1=0.0, iters=300):
 class Setup:
     """The astronaut's renders (and with `library`, the library faces'), the other faces to test on."""
 
-    def __init__(self, data, library, k=160, rows=None):
+    def __init__(self, data, library, k=160, rows=None, library_rows=None):
         faces = ["astronaut"] + (LIBRARY if library else [])
         self.sets = {f: load(data, f) for f in faces + OTHER_FACES}
         own = self.sets["astronaut"]
-        take = lambda f: self.sets[f]["split"]["train"][:rows] if f == "astronaut" else self.sets[f]["split"]["train"]
+        take = lambda f: self.sets[f]["split"]["train"][:rows] if f == "astronaut" else self.sets[f]["split"]["train"][:library_rows]
         x = np.concatenate([self.sets[f]["x"][take(f)] for f in faces])
         self.pca = Pca(x, k, own["shape_len"])
         self.x = self.pca(x)
@@ -572,7 +573,7 @@ def canonical_experiment(data, models):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("experiment", choices=["base", "curve", "epochs", "depth", "pca", "loss", "forward", "regions", "mix", "align", "turns", "canonical"])
+    ap.add_argument("experiment", choices=["base", "curve", "epochs", "depth", "pca", "loss", "forward", "regions", "mix", "align", "turns", "canonical", "library"])
     ap.add_argument("--data", default="out/transfer")
     ap.add_argument("--models", default=".cache/byoc/models", help="the provisioned models (canonical)")
     ap.add_argument("--prior", type=float, default=0.0)
@@ -634,6 +635,12 @@ def main():
         align_experiment(a.data)
     elif a.experiment == "turns":
         turns_experiment(a.data)
+    elif a.experiment == "library":
+        print("the astronaut and the three library faces, fewer or more of each library face's renders")
+        for rows in [2000, 4000, 8000]:
+            s = Setup(a.data, library=True, library_rows=rows)
+            layers = train(s.x, s.y, s.xv, s.yv, epochs=40)
+            print(f"{rows:5} renders of each library face: {s.line(layers)}", flush=True)
     elif a.experiment == "canonical":
         canonical_experiment(a.data, a.models)
     else:
