@@ -23,6 +23,7 @@ eval` measure the product.
   python tools/adapter_probe.py align  [--data out/transfer]
   python tools/adapter_probe.py turns  [--data out/transfer]
   python tools/adapter_probe.py library [--data out/transfer]
+  python tools/adapter_probe.py autoturns [--data out/transfer] [--raw out/transfer_raw]
   python tools/adapter_probe.py canonical [--data out/transfer] [--models .cache/byoc/models]
 
 Needs the datasets `make transfer` keeps (out/transfer/<face>_arkit52_10000_*). Every figure
@@ -571,11 +572,50 @@ def canonical_experiment(data, models):
         print(f"  the take, {name:6}: " + " | ".join(cells), flush=True)
 
 
+def autoturns_experiment(data, raw):
+    """Could a clip's own frames stand in for a head-turn take? The captured take as read
+    with no head turns (`raw`: `byoc transfer ... --no-head-turns --save-playbacks
+    RAW/playbacks`), its turns fitted on its own frames (an intercept and slopes, as
+    `PoseCalibration::fit`, or slopes alone), against the take read after a head-turn take
+    (`data`'s playbacks) and the take as read."""
+    shape_len = 468 * 3
+
+    def fit(x, pose, intercept):
+        pm, vm = (pose.mean(0), x.mean(0)) if intercept else (np.zeros(3), np.zeros(x.shape[1]))
+        pc = pose - pm
+        b = np.linalg.solve(pc.T @ pc + len(x) * np.eye(3), pc.T @ (x - vm))  # the 1-degree ridge
+        return vm - pm @ b, b
+
+    def corrected(t, b0, b):
+        x = t["x"].copy()
+        pose = np.clip(x[:, shape_len:shape_len + 3] * POSE_DEGREES, -30, 30)
+        x[:, :shape_len] -= b0 + pose @ b
+        return dict(t, x=x)
+
+    s = Setup(data, library=True)
+    top = s.sets["astronaut"]["topology"]
+    layers = train(s.x, s.y, s.xv, s.yv, epochs=40)
+    global PRIOR
+    print("one adapter (with the library); the take on each face: as read, after a head-turn take, its turns fitted on its own frames")
+    for prior in (0.0, 0.5):
+        PRIOR = prior
+        for face in ["astronaut_arkit52", "facecap_head"] + [f + "_arkit52" for f in OTHER_FACES]:
+            t, cal = load_take(raw, face, top), load_take(data, face, top)
+            if t is None or cal is None:
+                continue
+            f = t["found"]
+            x, pose = t["x"][f][:, :shape_len], t["x"][f][:, shape_len:shape_len + 3] * POSE_DEGREES
+            arms = [("as read", t), ("head-turn take", cal), ("own frames", corrected(t, *fit(x, pose, True))), ("own frames, slopes only", corrected(t, 0, fit(x, pose, False)[1]))]
+            cells = [f"{name} {r[0]:.2f} r {r[1]:.2f}" for name, r in ((n, take_figures(layers, s.pca, a)) for n, a in arms)]
+            print(f"  prior {prior}, on {face:18} (pose spread {', '.join(f'{v:.1f}' for v in pose.std(0))}): " + " | ".join(cells), flush=True)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("experiment", choices=["base", "curve", "epochs", "depth", "pca", "loss", "forward", "regions", "mix", "align", "turns", "canonical", "library"])
+    ap.add_argument("experiment", choices=["base", "curve", "epochs", "depth", "pca", "loss", "forward", "regions", "mix", "align", "turns", "canonical", "library", "autoturns"])
     ap.add_argument("--data", default="out/transfer")
     ap.add_argument("--models", default=".cache/byoc/models", help="the provisioned models (canonical)")
+    ap.add_argument("--raw", default="out/transfer_raw", help="a folder whose playbacks/ hold the take read with --no-head-turns (autoturns)")
     ap.add_argument("--prior", type=float, default=0.0)
     a = ap.parse_args()
     global PRIOR, MIX
@@ -643,6 +683,8 @@ def main():
             print(f"{rows:5} renders of each library face: {s.line(layers)}", flush=True)
     elif a.experiment == "canonical":
         canonical_experiment(a.data, a.models)
+    elif a.experiment == "autoturns":
+        autoturns_experiment(a.data, a.raw)
     else:
         for k in [40, 80, 160, 320]:
             s = Setup(a.data, library=False, k=k)
