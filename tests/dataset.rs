@@ -610,6 +610,7 @@ fn transfer_reads_the_take_played_on_each_face_with_the_other_faces_adapters() {
     assert_eq!(m["faces"], serde_json::json!(["astronaut_arkit52", "obama_arkit52"]), "{m}");
     let frames = v["performance"]["frames"].as_u64().unwrap();
     let rows = v["performance"]["rows"].as_array().unwrap();
+    let (mut beat_own, mut beat_head, mut beat_cells) = ((0, 0), (0, 0), (0, 0));
     for i in 0..2 {
         assert!(m["cells"][i][i].is_null(), "the diagonal is the take's own rows");
         let cell = &m["cells"][i][1 - i];
@@ -621,6 +622,21 @@ fn transfer_reads_the_take_played_on_each_face_with_the_other_faces_adapters() {
         let own = rows.iter().find(|r| r["frames"] == format!("on {face}") && r["reader"].as_str().unwrap().ends_with("adapter")).expect("the own adapter's row");
         assert_eq!(own["reader"], format!("{face} adapter"));
         assert_ne!(own["metrics"]["test_mae"], m["cells"][1 - i][i]["test_mae"], "another adapter reads the same frames otherwise");
+        // the count of adapters that beat FaceLandmarker is the rows' own verdict
+        let head = format!("on {}'s head", v["performance"]["take"].as_str().unwrap());
+        let on_head = |reader: &str| rows.iter().find(|r| r["reader"] == reader && r["frames"] == head.as_str()).expect("a row on the take's head");
+        // (a figure that could not be computed is null, and never better)
+        let better = |a: &serde_json::Value, b: &serde_json::Value| {
+            let f = |r: &serde_json::Value, k: &str| r["metrics"][k].as_f64();
+            matches!((f(a, "ratio"), f(b, "ratio"), f(a, "mean_r"), f(b, "mean_r")), (Some(ra), Some(rb), Some(a), Some(b)) if ra < rb && a > b)
+        };
+        beat_own.0 += better(own, fl) as u64;
+        beat_head.0 += better(on_head(&format!("{face} adapter")), on_head("MediaPipe FaceLandmarker")) as u64;
+        let cell_of = |c: &serde_json::Value| serde_json::json!({"metrics": c});
+        beat_cells.0 += better(&cell_of(&m["cells"][1 - i][i]), &cell_of(&m["facelandmarker"][i])) as u64;
+        beat_own.1 += 1;
+        beat_head.1 += 1;
+        beat_cells.1 += 1;
         // --priors reads the same adapters again: at their own weight (0.5) as they are
         for j in 0..2 {
             let at = |k: usize| v["by_prior"][k]["matrix"][i][j]["test_mae"].as_f64().unwrap();
@@ -628,6 +644,10 @@ fn transfer_reads_the_take_played_on_each_face_with_the_other_faces_adapters() {
             assert_ne!(at(0), at(1), "the prior's weight changes the reading");
         }
     }
+    let pair = |(a, b): (u64, u64)| serde_json::json!([a, b]);
+    assert_eq!(v["performance"]["beat_facelandmarker"], serde_json::json!({"own_character": pair(beat_own), "own_head": pair(beat_head)}));
+    assert_eq!(m["beat_facelandmarker"], pair(beat_cells));
+    assert!(stdout.contains(&format!("on its own character {} of 2 adapters", beat_own.0)), "{stdout}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -121,6 +121,28 @@ pub struct PerformanceResult {
     pub frames: usize,
     pub channels: Vec<String>,
     pub rows: Vec<PerformanceRow>,
+    /// How many of the adapters beat FaceLandmarker on the same frames on both figures:
+    /// on the take played on each one's own character, and on the take's own head.
+    pub beat_peer: BeatPeer,
+}
+
+/// Adapters that read a take better than FaceLandmarker on the same frames on both
+/// figures (a lower ratio to the better trivial predictor and a higher mean r), of those
+/// that could be compared; the bar for a real performance, counted every run.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct BeatPeer {
+    pub own_character: (usize, usize),
+    pub own_head: (usize, usize),
+}
+
+/// Better than `peer` on both figures: a lower ratio and a higher mean r.
+fn beats(adapter: &Metrics, peer: &Metrics) -> bool {
+    matches!((adapter.mean_r, peer.mean_r), (Some(a), Some(b)) if adapter.ratio < peer.ratio && a > b)
+}
+
+fn tally(count: &mut (usize, usize), adapter: &Metrics, peer: &Metrics) {
+    count.0 += beats(adapter, peer) as usize;
+    count.1 += 1;
 }
 
 /// The take played on every character and read by the adapters of the others: cell
@@ -240,6 +262,7 @@ pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[P
     let home = byoc_core::onnx::runtime::find_home(common.home.as_deref())?;
     let mut tracker = byoc_core::face::tracker::FaceTracker::open(Some(&home), common.tracker_options(byoc_core::face::tracker::Mode::Video, 1))?;
     let mut rows: Vec<Vec<PerformanceRow>> = sets.iter().map(|_| Vec::new()).collect();
+    let mut beat: Vec<BeatPeer> = vec![BeatPeer::default(); sets.len()];
     let mut channels = Vec::new();
     let n = characters.len();
     let through_prior = cross.iter().flatten().any(|a| a.meta.training.prior_in_loss);
@@ -292,9 +315,12 @@ pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[P
     keep(&on_head, &format!("{take}_head"))?;
     let found_head = on_head.features.iter().flatten().count();
     // an adapter reading the take on its own head, and the channels scored
-    let head_rows = |a: &byoc_core::adapter::Adapter, reader: String| -> crate::Result<(Vec<PerformanceRow>, Vec<String>)> {
+    let head_rows = |a: &byoc_core::adapter::Adapter, reader: String, beat: &mut BeatPeer| -> crate::Result<(Vec<PerformanceRow>, Vec<String>)> {
         let pred = read_by(a, &on_head)?;
         let (m, ch) = score_take(&pred, &a.meta.topology, &perf)?;
+        if let Some(p) = &head_peer {
+            tally(&mut beat.own_head, &m, &score_take(&by_name(&a.meta.topology, p), &a.meta.topology, &perf)?.0);
+        }
         let frames = format!("on {take}'s head");
         let mut rows = vec![PerformanceRow { reader: reader.clone(), frames: frames.clone(), found: found_head, scored: perf.len(), metrics: m }];
         rows.extend(range_rows(&a.meta.topology, &adapter_rest(a)?, &pred, &perf, &reader, &frames)?);
@@ -307,21 +333,23 @@ pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[P
         keep(&on_own, &c.name)?;
         let found_own = on_own.features.iter().flatten().count();
         let raw: Vec<Option<Vec<f32>>> = on_own.raw_scores.iter().map(|s| s.map(|s| s.to_vec())).collect();
-        for (rows, set) in rows.iter_mut().zip(sets) {
+        for ((rows, set), beat) in rows.iter_mut().zip(sets).zip(beat.iter_mut()) {
             let Some(a) = set.get(i) else { continue };
             let pred = read_by(a, &on_own)?;
             let (m, ch) = score_take(&pred, &a.meta.topology, &perf)?;
             channels = ch;
             let (reader, frames) = (adapter_label(a), format!("on {}", c.name));
-            rows.push(PerformanceRow { reader: reader.clone(), frames: frames.clone(), found: found_own, scored: perf.len(), metrics: m });
+            rows.push(PerformanceRow { reader: reader.clone(), frames: frames.clone(), found: found_own, scored: perf.len(), metrics: m.clone() });
             rows.extend(range_rows(&a.meta.topology, &adapter_rest(a)?, &pred, &perf, &reader, &frames)?);
             if let Some(p) = &own_peer {
                 let fl = by_name(&a.meta.topology, p);
-                rows.push(PerformanceRow { reader: "MediaPipe FaceLandmarker".into(), frames: frames.clone(), found: p.iter().flatten().count(), scored: perf.len(), metrics: score_take(&fl, &a.meta.topology, &perf)?.0 });
+                let fl_metrics = score_take(&fl, &a.meta.topology, &perf)?.0;
+                tally(&mut beat.own_character, &m, &fl_metrics);
+                rows.push(PerformanceRow { reader: "MediaPipe FaceLandmarker".into(), frames: frames.clone(), found: p.iter().flatten().count(), scored: perf.len(), metrics: fl_metrics });
                 rows.extend(range_rows(&a.meta.topology, &vec![0.0; a.outputs()], &fl, &perf, "MediaPipe FaceLandmarker", &frames)?);
             }
             rows.push(PerformanceRow { reader: "our copy of its scores (raw)".into(), frames: format!("on {}", c.name), found: found_own, scored: perf.len(), metrics: score_take(&by_name(&a.meta.topology, &raw), &a.meta.topology, &perf)?.0 });
-            rows.extend(head_rows(a, adapter_label(a))?.0);
+            rows.extend(head_rows(a, adapter_label(a), beat)?.0);
         }
         if let Some(m) = matrix.as_mut() {
             m.faces.push(c.name.clone());
@@ -339,9 +367,9 @@ pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[P
     }
     // with no character to play it on, every adapter reads the take's own head alone
     if characters.is_empty() {
-        for (rows, set) in rows.iter_mut().zip(sets) {
+        for ((rows, set), beat) in rows.iter_mut().zip(sets).zip(beat.iter_mut()) {
             for a in set.iter() {
-                let (r, ch) = head_rows(a, "adapter".into())?;
+                let (r, ch) = head_rows(a, "adapter".into(), beat)?;
                 channels = ch;
                 rows.extend(r);
             }
@@ -358,7 +386,7 @@ pub fn performance_sections(common: &crate::Common, path: &Path, characters: &[P
             rows.push(PerformanceRow { reader: "our copy of its scores (raw)".into(), frames: format!("on {take}'s head"), found: found_head, scored: perf.len(), metrics: score_take(&by_name(&a.meta.topology, &raw), &a.meta.topology, &perf)?.0 });
         }
     }
-    Ok((rows.into_iter().map(|rows| PerformanceResult { take: take.clone(), frames: perf.len(), channels: channels.clone(), rows }).collect(), matrix))
+    Ok((rows.into_iter().zip(beat).map(|(rows, beat_peer)| PerformanceResult { take: take.clone(), frames: perf.len(), channels: channels.clone(), rows, beat_peer }).collect(), matrix))
 }
 
 /// A matrix's (column, row-label) widths: columns as wide as the longest face name, with a gap.
@@ -390,11 +418,28 @@ pub fn print_take_matrix(m: &TakeMatrix, who: &str) {
     }
     println!("{:<wr$}{}", "FaceLandmarker (no adapter)", m.facelandmarker.iter().map(|c| format!("{:>wc$}", c.as_ref().map_or("-".into(), cell))).collect::<String>());
     println!("the take on other faces: {}", take_cells_summary(&m.cells));
+    if let Some((beat, of)) = take_matrix_beat(m) {
+        println!("cells better than FaceLandmarker on the same frames on both figures: {beat} of {of}");
+    }
     if let Some(w) = &m.without_prior {
         println!("the same adapters without the MediaPipe prior: {}", take_cells_summary(w));
     }
     let fl: Vec<Vec<Option<Metrics>>> = vec![m.facelandmarker.clone()];
     println!("FaceLandmarker on the same frames: {}", take_cells_summary(&fl));
+}
+
+/// Off-diagonal cells that beat FaceLandmarker on the take played on the same face, on
+/// both figures, of the cells it could be compared with; None where it never ran.
+fn take_matrix_beat(m: &TakeMatrix) -> Option<(usize, usize)> {
+    let mut count = (0, 0);
+    for row in &m.cells {
+        for (cell, peer) in row.iter().zip(&m.facelandmarker) {
+            if let (Some(c), Some(p)) = (cell, peer) {
+                tally(&mut count, c, p);
+            }
+        }
+    }
+    (count.1 > 0).then_some(count)
 }
 
 pub fn take_matrix_json(m: &TakeMatrix, topology: &[String]) -> serde_json::Value {
@@ -404,6 +449,7 @@ pub fn take_matrix_json(m: &TakeMatrix, topology: &[String]) -> serde_json::Valu
         "cells": cells(&m.cells),
         "without_prior": m.without_prior.as_ref().map(cells),
         "facelandmarker": m.facelandmarker.iter().map(|m| m.as_ref().map(|m| crate::adapt::metrics_json(m, topology))).collect::<Vec<_>>(),
+        "beat_facelandmarker": take_matrix_beat(m).map(|(beat, of)| [beat, of]),
     })
 }
 
@@ -425,12 +471,23 @@ pub fn print_performance(r: &PerformanceResult) {
             m.key_r.map_or("-".into(), |v| format!("{v:.2}"))
         );
     }
+    let count = |(beat, of): (usize, usize)| format!("{beat} of {of}");
+    let b = r.beat_peer;
+    if b.own_character.1 + b.own_head.1 > 0 {
+        println!(
+            "  better than FaceLandmarker on the same frames on both figures (a lower ratio and a higher mean r): on its own character {} adapters, on {}'s head {}",
+            count(b.own_character),
+            r.take,
+            count(b.own_head)
+        );
+    }
 }
 
 pub fn performance_json(r: &PerformanceResult) -> serde_json::Value {
     json!({
         "take": r.take, "frames": r.frames, "channels": r.channels,
         "rows": r.rows.iter().map(|row| json!({"reader": row.reader, "frames": row.frames, "faces": row.found, "scored": row.scored, "metrics": crate::adapt::metrics_json(&row.metrics, &r.channels)})).collect::<Vec<_>>(),
+        "beat_facelandmarker": {"own_character": [r.beat_peer.own_character.0, r.beat_peer.own_character.1], "own_head": [r.beat_peer.own_head.0, r.beat_peer.own_head.1]},
     })
 }
 
