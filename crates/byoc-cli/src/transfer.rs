@@ -471,15 +471,14 @@ pub fn print_performance(r: &PerformanceResult) {
             m.key_r.map_or("-".into(), |v| format!("{v:.2}"))
         );
     }
-    let count = |(beat, of): (usize, usize)| format!("{beat} of {of}");
     let b = r.beat_peer;
-    if b.own_character.1 + b.own_head.1 > 0 {
-        println!(
-            "  better than FaceLandmarker on the same frames on both figures (a lower ratio and a higher mean r): on its own character {} adapters, on {}'s head {}",
-            count(b.own_character),
-            r.take,
-            count(b.own_head)
-        );
+    let parts: Vec<String> = [(b.own_character, "on its own character".to_string()), (b.own_head, format!("on {}'s head", r.take))]
+        .into_iter()
+        .filter(|((_, of), _)| *of > 0)
+        .map(|((beat, of), what)| format!("{what} {beat} of {of} adapters"))
+        .collect();
+    if !parts.is_empty() {
+        println!("  better than FaceLandmarker on the same frames on both figures (a lower ratio and a higher mean r): {}", parts.join(", "));
     }
 }
 
