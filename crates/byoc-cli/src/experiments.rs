@@ -284,6 +284,11 @@ pub fn run(common: &crate::Common, a: Args) -> crate::Result<()> {
             let m = &r.metrics;
             app.push_str(&format!("| {} | {} | {}/{} | {:.4} | {:.4} | **{:.2}** | {} | {} |\n", r.reader, r.frames, r.found, r.scored, m.test_mae, m.zero_mae, m.ratio, opt(m.mean_r, 2), opt(m.key_r, 2)));
         }
+        if let Some(line) = crate::transfer::beat_peer_line(section) {
+            let mut line = line;
+            line[..1].make_ascii_uppercase();
+            app.push_str(&format!("\n{line}.\n"));
+        }
     }
 
     // report

@@ -471,15 +471,20 @@ pub fn print_performance(r: &PerformanceResult) {
             m.key_r.map_or("-".into(), |v| format!("{v:.2}"))
         );
     }
+    if let Some(line) = beat_peer_line(r) {
+        println!("  {line}");
+    }
+}
+
+/// The count of adapters that beat FaceLandmarker, in words; None where nothing was compared.
+pub fn beat_peer_line(r: &PerformanceResult) -> Option<String> {
     let b = r.beat_peer;
     let parts: Vec<String> = [(b.own_character, "on its own character".to_string()), (b.own_head, format!("on {}'s head", r.take))]
         .into_iter()
         .filter(|((_, of), _)| *of > 0)
         .map(|((beat, of), what)| format!("{what} {beat} of {of} adapters"))
         .collect();
-    if !parts.is_empty() {
-        println!("  better than FaceLandmarker on the same frames on both figures (a lower ratio and a higher mean r): {}", parts.join(", "));
-    }
+    (!parts.is_empty()).then(|| format!("better than FaceLandmarker on the same frames on both figures (a lower ratio and a higher mean r): {}", parts.join(", ")))
 }
 
 pub fn performance_json(r: &PerformanceResult) -> serde_json::Value {
