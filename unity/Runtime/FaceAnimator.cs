@@ -328,6 +328,24 @@ namespace Byoc
 
             public bool Done { get { lock (_lock) return _done; } }
 
+            /// <summary>Loads a saved file into the tracker when there is one: true when it
+            /// took; a file the plugin refuses is left alone and becomes a warning.</summary>
+            static bool Restore(string path, Action<string> load, string what, out string warning)
+            {
+                warning = null;
+                if (path == null || !System.IO.File.Exists(path)) return false;
+                try
+                {
+                    load(path);
+                    return true;
+                }
+                catch (ByocException e)
+                {
+                    warning = "ignoring the saved " + what + " " + path + ": " + e.NativeMessage;
+                    return false;
+                }
+            }
+
             public void Run()
             {
                 Adapter a = null;
@@ -351,32 +369,10 @@ namespace Byoc
                         }
                     }
                     if (RangeFolder != null) RangePath = RangeStore.PathFor(RangeFolder, UserId, a.Names);
-                    if (PersistRange && RangePath != null && System.IO.File.Exists(RangePath))
-                    {
-                        try
-                        {
-                            t.LoadRange(RangePath);
-                            RangeRestored = true;
-                        }
-                        catch (ByocException e)
-                        {
-                            RangeWarning = "ignoring the saved range " + RangePath + ": " + e.NativeMessage;
-                        }
-                    }
+                    RangeRestored = PersistRange && Restore(RangePath, t.LoadRange, "range", out RangeWarning);
                     // after the neutral: the file holds the face at rest, read against it
                     if (RangeFolder != null) HeadTurnsPath = RangeStore.HeadTurnsPathFor(RangeFolder, UserId);
-                    if (PersistHeadTurns && HeadTurnsPath != null && System.IO.File.Exists(HeadTurnsPath))
-                    {
-                        try
-                        {
-                            t.LoadHeadTurns(HeadTurnsPath);
-                            HeadTurnsRestored = true;
-                        }
-                        catch (ByocException e)
-                        {
-                            HeadTurnsWarning = "ignoring the saved head turns " + HeadTurnsPath + ": " + e.NativeMessage;
-                        }
-                    }
+                    HeadTurnsRestored = PersistHeadTurns && Restore(HeadTurnsPath, t.LoadHeadTurns, "head turns", out HeadTurnsWarning);
                 }
                 catch (Exception e)
                 {
